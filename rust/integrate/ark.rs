@@ -6,7 +6,8 @@
 //!
 //! - Every implicit stage solves (I − hγL) Y_i = r_i with the same matrix;
 //!   step sizes are kept on a ladder 2^(k/8) s so the block-tridiagonal
-//!   factorisations are few and reused (a small cache holds the last ones).
+//!   factorisations are few and reused (a cache holds one octave of rungs,
+//!   and a step grows only when the controller asks for ≥ 1.2×).
 //! - Both parts share b, so y_{n+1} = y_n + h Σ b_i f(Y_i) and the embedded
 //!   2nd-order error estimate is h Σ (b_i − b̂_i) f(Y_i); it is filtered by
 //!   (I − hγL)⁻¹ (Shampine's device, as in RADAU5) so that stiff, strongly
@@ -63,8 +64,12 @@ const EXPO1: f64 = 1.0 / 3.0 - BETA * 0.75;
 const NONFINITE_SHRINK: f64 = 0.25;
 /// Rungs per octave of the step-size ladder.
 const LADDER: f64 = 8.0;
-/// Factorisations kept for reuse.
-const CACHE: usize = 4;
+/// Factorisations kept for reuse: one octave of the ladder.
+const CACHE: usize = 8;
+/// An accepted step grows only if the controller asks for at least this
+/// factor (as in RADAU5): small rises would land on the next rung, cost a
+/// factorisation and often fall back at the next step.
+const GROW_MIN: f64 = 1.2;
 /// Most stiff diagonal entries a system may hand over per step.
 const MAX_TAIL: usize = 8;
 
@@ -361,6 +366,8 @@ impl Stepper for ArkImex {
                     h_new = h_new.min(h);
                 } else if truncated {
                     h_new = h_new.max(proposal);
+                } else if h_new > h && h_new < GROW_MIN * h {
+                    h_new = h;
                 }
                 self.err_old = err.max(1e-4);
                 std::mem::swap(&mut self.y, &mut self.y_prev);

@@ -68,9 +68,8 @@ pub struct ChainOperator {
     pub chains: Vec<Chain>,
     /// Extra diagonal of each chain's last block (b entries per chain).
     tails: Vec<Vec<f64>>,
-    /// Gathered right-hand sides / solutions (and products), per chain.
+    /// Per chain: the gathered input of a product, the forward sweep of a solve.
     scratch: Vec<Vec<f64>>,
-    scratch_out: Vec<Vec<f64>>,
 }
 
 /// LU factors of I − c·L, chain by chain (see [`ChainOperator::factor`]).
@@ -125,7 +124,7 @@ impl ChainOperator {
         assert!(chains.iter().all(|c| (1..=4).contains(&c.b)), "blocks of 1 to 4 components");
         let scratch: Vec<Vec<f64>> = chains.iter().map(|c| vec![0.0; c.index.len()]).collect();
         let tails = chains.iter().map(|c| vec![0.0; c.b]).collect();
-        ChainOperator { dim, chains, tails, scratch_out: scratch.clone(), scratch }
+        ChainOperator { dim, chains, tails, scratch }
     }
 
     /// Sets the tail diagonal: zero everywhere except the given (state index,
@@ -172,23 +171,20 @@ impl ChainOperator {
 
     /// out = L·y (components outside every chain get 0).
     pub fn apply(&mut self, y: &[f64], out: &mut [f64]) {
+        assert!(y.len() == self.dim && out.len() == self.dim, "vectors of the operator's dimension");
         out.fill(0.0);
-        self.scratch
-            .par_iter_mut()
-            .zip(self.scratch_out.par_iter_mut())
-            .zip(self.chains.par_iter().zip(self.tails.par_iter()))
-            .for_each(|((buf, prod), (ch, tail))| {
+        let shared = SharedSlice::new(out);
+        self.scratch.par_iter_mut().zip(self.chains.par_iter().zip(self.tails.par_iter())).for_each(
+            |(buf, (ch, tail))| {
                 gather(ch, y, buf);
                 match ch.b {
-                    1 => apply_chain::<1>(ch, tail, buf, prod),
-                    2 => apply_chain::<2>(ch, tail, buf, prod),
-                    3 => apply_chain::<3>(ch, tail, buf, prod),
-                    _ => apply_chain::<4>(ch, tail, buf, prod),
+                    1 => apply_chain::<1>(ch, tail, buf, &shared),
+                    2 => apply_chain::<2>(ch, tail, buf, &shared),
+                    3 => apply_chain::<3>(ch, tail, buf, &shared),
+                    _ => apply_chain::<4>(ch, tail, buf, &shared),
                 }
-            });
-        for (prod, ch) in self.scratch_out.iter().zip(&self.chains) {
-            scatter(ch, prod, out);
-        }
+            },
+        );
     }
 
     /// Buffers for a factorisation of this operator (filled by [`Self::factor_into`]).
@@ -241,19 +237,55 @@ impl ChainOperator {
     /// Solves (I − c·L) x = r in place (x holds r on entry).
     pub fn solve_in_place(&mut self, f: &Factorization, x: &mut [f64]) {
         assert!(f.c.is_finite(), "solve with a failed factorisation");
-        let xs: &[f64] = x;
+        assert_eq!(x.len(), self.dim, "vector of the operator's dimension");
+        let shared = SharedSlice::new(x);
         self.scratch.par_iter_mut().zip(self.chains.par_iter()).zip(f.chains.par_iter()).for_each(|((buf, ch), cf)| {
-            gather(ch, xs, buf);
             match ch.b {
-                1 => solve_chain::<1>(ch, cf, f.c, buf),
-                2 => solve_chain::<2>(ch, cf, f.c, buf),
-                3 => solve_chain::<3>(ch, cf, f.c, buf),
-                _ => solve_chain::<4>(ch, cf, f.c, buf),
+                1 => solve_chain::<1>(ch, cf, f.c, buf, &shared),
+                2 => solve_chain::<2>(ch, cf, f.c, buf, &shared),
+                3 => solve_chain::<3>(ch, cf, f.c, buf, &shared),
+                _ => solve_chain::<4>(ch, cf, f.c, buf, &shared),
             }
         });
-        for (buf, ch) in self.scratch.iter().zip(&self.chains) {
-            scatter(ch, buf, x);
+    }
+}
+
+/// A state vector that the chains read and write concurrently, each only at
+/// its own indices. [`ChainOperator::new`] checks that the chains' index sets
+/// are disjoint and inside the vector, so no two threads touch the same
+/// element and every access is in bounds: this replaces a gather into and a
+/// serial scatter out of per-chain buffers.
+struct SharedSlice {
+    ptr: *mut f64,
+    len: usize,
+}
+// SAFETY: see the type's documentation; accesses are per-chain disjoint.
+unsafe impl Sync for SharedSlice {}
+unsafe impl Send for SharedSlice {}
+
+impl SharedSlice {
+    fn new(x: &mut [f64]) -> SharedSlice {
+        SharedSlice { ptr: x.as_mut_ptr(), len: x.len() }
+    }
+    /// x[i], or 0 at an absent slot.
+    #[inline(always)]
+    fn get(&self, i: usize) -> f64 {
+        if i == ABSENT {
+            return 0.0;
         }
+        assert!(i < self.len);
+        // SAFETY: in bounds; element i belongs to the calling chain only.
+        unsafe { *self.ptr.add(i) }
+    }
+    /// x[i] = v (nothing at an absent slot).
+    #[inline(always)]
+    fn set(&self, i: usize, v: f64) {
+        if i == ABSENT {
+            return;
+        }
+        assert!(i < self.len);
+        // SAFETY: in bounds; element i belongs to the calling chain only.
+        unsafe { *self.ptr.add(i) = v }
     }
 }
 
@@ -261,15 +293,6 @@ impl ChainOperator {
 fn gather(ch: &Chain, y: &[f64], buf: &mut [f64]) {
     for (v, &i) in buf.iter_mut().zip(&ch.index) {
         *v = if i == ABSENT { 0.0 } else { y[i] };
-    }
-}
-
-/// The chain's components of `out` = buf.
-fn scatter(ch: &Chain, buf: &[f64], out: &mut [f64]) {
-    for (&v, &i) in buf.iter().zip(&ch.index) {
-        if i != ABSENT {
-            out[i] = v;
-        }
     }
 }
 
@@ -287,8 +310,8 @@ fn mul_add<const B: usize>(acc: &mut [f64; B], m: &[f64], x: &[f64], scale: f64)
     }
 }
 
-/// prod = L·buf over one gathered chain.
-fn apply_chain<const B: usize>(ch: &Chain, tail: &[f64], buf: &[f64], prod: &mut [f64]) {
+/// out = L·buf over one gathered chain, written at the chain's indices.
+fn apply_chain<const B: usize>(ch: &Chain, tail: &[f64], buf: &[f64], out: &SharedSlice) {
     let n = ch.n_blocks();
     let bb = B * B;
     for k in 0..n {
@@ -304,7 +327,9 @@ fn apply_chain<const B: usize>(ch: &Chain, tail: &[f64], buf: &[f64], prod: &mut
                 acc[r] += tail[r] * buf[k * B + r];
             }
         }
-        prod[k * B..(k + 1) * B].copy_from_slice(&acc);
+        for r in 0..B {
+            out.set(ch.index[k * B + r], acc[r]);
+        }
     }
 }
 
@@ -429,30 +454,42 @@ fn factor_chain(ch: &Chain, tail: &[f64], c: f64, f: &mut ChainFactor) -> Result
     Ok(())
 }
 
-/// Forward and backward block sweeps on a gathered right-hand side.
-fn solve_chain<const B: usize>(ch: &Chain, f: &ChainFactor, c: f64, x: &mut [f64]) {
-    let n = x.len() / B;
+/// Forward and backward block sweeps: reads r at the chain's indices of `x`,
+/// keeps the forward sweep in `z`, writes the solution back into `x`.
+fn solve_chain<const B: usize>(ch: &Chain, f: &ChainFactor, c: f64, z: &mut [f64], x: &SharedSlice) {
+    let n = z.len() / B;
+    if n == 0 {
+        return;
+    }
     let bb = B * B;
+    let index = &ch.index;
     // Forward: z_k = D'_k⁻¹ (r_k + c·lower_k z_{k−1}).
     let mut prev = [0.0; B];
     for k in 0..n {
         let mut r = [0.0; B];
-        r.copy_from_slice(&x[k * B..(k + 1) * B]);
+        for (j, v) in r.iter_mut().enumerate() {
+            *v = x.get(index[k * B + j]);
+        }
         if k > 0 {
             mul_add::<B>(&mut r, &ch.lower[k * bb..], &prev, c);
         }
-        let mut z = [0.0; B];
-        mul_add::<B>(&mut z, &f.dinv[k * bb..], &r, 1.0);
-        x[k * B..(k + 1) * B].copy_from_slice(&z);
-        prev = z;
+        let mut zk = [0.0; B];
+        mul_add::<B>(&mut zk, &f.dinv[k * bb..], &r, 1.0);
+        z[k * B..(k + 1) * B].copy_from_slice(&zk);
+        prev = zk;
     }
     // Backward: x_k = z_k − U'_k x_{k+1}.
     let mut next = prev;
+    for (j, &v) in next.iter().enumerate() {
+        x.set(index[(n - 1) * B + j], v);
+    }
     for k in (0..n.saturating_sub(1)).rev() {
         let mut xk = [0.0; B];
-        xk.copy_from_slice(&x[k * B..(k + 1) * B]);
+        xk.copy_from_slice(&z[k * B..(k + 1) * B]);
         mul_add::<B>(&mut xk, &f.upper_solved[k * bb..], &next, -1.0);
-        x[k * B..(k + 1) * B].copy_from_slice(&xk);
+        for (j, &v) in xk.iter().enumerate() {
+            x.set(index[k * B + j], v);
+        }
         next = xk;
     }
 }
