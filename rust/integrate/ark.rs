@@ -231,15 +231,19 @@ fn stage_rhs(
     m: usize,
 ) {
     out.par_chunks_mut(CHUNK).enumerate().for_each(|(c, o)| {
-        let base = c * CHUNK;
-        for (l, v) in o.iter_mut().enumerate() {
-            let i = base + l;
-            let mut acc = 0.0;
-            for j in 0..m {
-                // f = N + L·Y: a^E on N = k − g, a^I on L·Y = g.
-                acc += ae[j] * k[j][i] + (ai[j] - ae[j]) * g[j][i];
+        let range = c * CHUNK..c * CHUNK + o.len();
+        // One stage at a time over the chunk, so that each pass vectorises;
+        // per element the sums are formed in the same order as a scalar loop.
+        o.fill(0.0);
+        for j in 0..m {
+            // f = N + L·Y: a^E on N = k − g, a^I on L·Y = g.
+            let (a_n, a_l) = (ae[j], ai[j] - ae[j]);
+            for ((v, &kv), &gv) in o.iter_mut().zip(&k[j][range.clone()]).zip(&g[j][range.clone()]) {
+                *v += a_n * kv + a_l * gv;
             }
-            *v = y[i] + h * acc;
+        }
+        for (v, &yv) in o.iter_mut().zip(&y[range]) {
+            *v = yv + h * *v;
         }
     });
 }
@@ -301,9 +305,9 @@ impl Stepper for ArkImex {
                     let inv = 1.0 / (h * GAMMA);
                     let (g, y_i, r) = (&mut self.g[i], &self.stage, &self.rhs);
                     g.par_chunks_mut(CHUNK).enumerate().for_each(|(c, gc)| {
-                        let base = c * CHUNK;
-                        for (l, v) in gc.iter_mut().enumerate() {
-                            *v = (y_i[base + l] - r[base + l]) * inv;
+                        let range = c * CHUNK..c * CHUNK + gc.len();
+                        for ((v, &yv), &rv) in gc.iter_mut().zip(&y_i[range.clone()]).zip(&r[range]) {
+                            *v = (yv - rv) * inv;
                         }
                     });
                 }
@@ -316,16 +320,20 @@ impl Stepper for ArkImex {
                 let (k, y) = (&self.k, &self.y);
                 self.y_prev.par_chunks_mut(CHUNK).zip(self.err_vec.par_chunks_mut(CHUNK)).enumerate().for_each(
                     |(c, (yn, e))| {
-                        let base = c * CHUNK;
-                        for l in 0..yn.len() {
-                            let i = base + l;
-                            let (mut acc, mut err) = (0.0, 0.0);
-                            for j in 0..4 {
-                                acc += B[j] * k[j][i];
-                                err += (B[j] - B_HAT[j]) * k[j][i];
+                        let range = c * CHUNK..c * CHUNK + yn.len();
+                        // Stage by stage (vectorises); same summation order per element.
+                        yn.fill(0.0);
+                        e.fill(0.0);
+                        for j in 0..4 {
+                            let (b, d) = (B[j], B[j] - B_HAT[j]);
+                            for ((acc, err), &kv) in yn.iter_mut().zip(e.iter_mut()).zip(&k[j][range.clone()]) {
+                                *acc += b * kv;
+                                *err += d * kv;
                             }
-                            yn[l] = y[i] + h * acc;
-                            e[l] = h * err;
+                        }
+                        for ((acc, err), &yv) in yn.iter_mut().zip(e.iter_mut()).zip(&y[range]) {
+                            *acc = yv + h * *acc;
+                            *err *= h;
                         }
                     },
                 );

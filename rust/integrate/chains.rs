@@ -68,8 +68,66 @@ pub struct ChainOperator {
     pub chains: Vec<Chain>,
     /// Extra diagonal of each chain's last block (b entries per chain).
     tails: Vec<Vec<f64>>,
+    /// Per chain: its coupling blocks without their structural zeros.
+    couplings: Vec<Coupling>,
     /// Per chain: the gathered input of a product, the forward sweep of a solve.
     scratch: Vec<Vec<f64>>,
+}
+
+/// The off-diagonal blocks of a chain, stored compactly. In a chain whose
+/// first h of b slots are node unknowns and the rest element unknowns
+/// (as in the Timoshenko chains), an element's rates depend only on its own
+/// two nodes and a node's on its two elements, so only the first h rows of
+/// `lower` and the first h columns of `upper` can be non-zero: `lower` is
+/// kept as h×b blocks and `upper` as b×h. Other chains have h = b (dense).
+/// Skipping the zeros makes products and sweeps a third cheaper in memory
+/// traffic and arithmetic, with bit-identical results.
+#[derive(Debug, Clone, PartialEq)]
+struct Coupling {
+    h: usize,
+    lower: Vec<f64>,
+    upper: Vec<f64>,
+}
+
+impl Coupling {
+    fn of(ch: &Chain) -> Coupling {
+        let (b, n) = (ch.b, ch.n_blocks());
+        let h = b / 2;
+        let sparse = b % 2 == 0
+            && (0..n).all(|k| {
+                (0..b).all(|r| {
+                    (0..b).all(|c| {
+                        (r < h || ch.lower[(k * b + r) * b + c] == 0.0) && (c < h || ch.upper[(k * b + r) * b + c] == 0.0)
+                    })
+                })
+            });
+        let h = if sparse { h } else { b };
+        let mut lower = Vec::with_capacity(n * h * b);
+        let mut upper = Vec::with_capacity(n * b * h);
+        for k in 0..n {
+            for r in 0..h {
+                lower.extend_from_slice(&ch.lower[(k * b + r) * b..(k * b + r + 1) * b]);
+            }
+            for r in 0..b {
+                upper.extend_from_slice(&ch.upper[(k * b + r) * b..(k * b + r) * b + h]);
+            }
+        }
+        Coupling { h, lower, upper }
+    }
+}
+
+/// Calls `$f::<B, H>($args)` for the chain's block size B and node-slot count H.
+macro_rules! by_shape {
+    ($b:expr, $h:expr, $f:ident ( $($arg:expr),* )) => {
+        match ($b, $h) {
+            (1, _) => $f::<1, 1>($($arg),*),
+            (2, 1) => $f::<2, 1>($($arg),*),
+            (2, _) => $f::<2, 2>($($arg),*),
+            (3, _) => $f::<3, 3>($($arg),*),
+            (4, 2) => $f::<4, 2>($($arg),*),
+            _ => $f::<4, 4>($($arg),*),
+        }
+    };
 }
 
 /// LU factors of I − c·L, chain by chain (see [`ChainOperator::factor`]).
@@ -84,7 +142,7 @@ pub struct Factorization {
 struct ChainFactor {
     /// Inverses of the Schur-complement diagonal blocks D'_k (row-major).
     dinv: Vec<f64>,
-    /// D'_k⁻¹ · (−c·upper_k).
+    /// D'_k⁻¹ · (−c·upper_k), b×h blocks (see [`Coupling`]).
     upper_solved: Vec<f64>,
     /// The last block's D' before its tail term and LU.
     tail_schur: Vec<f64>,
@@ -124,7 +182,8 @@ impl ChainOperator {
         assert!(chains.iter().all(|c| (1..=4).contains(&c.b)), "blocks of 1 to 4 components");
         let scratch: Vec<Vec<f64>> = chains.iter().map(|c| vec![0.0; c.index.len()]).collect();
         let tails = chains.iter().map(|c| vec![0.0; c.b]).collect();
-        ChainOperator { dim, chains, tails, scratch }
+        let couplings = chains.iter().map(Coupling::of).collect();
+        ChainOperator { dim, chains, tails, couplings, scratch }
     }
 
     /// Sets the tail diagonal: zero everywhere except the given (state index,
@@ -174,17 +233,14 @@ impl ChainOperator {
         assert!(y.len() == self.dim && out.len() == self.dim, "vectors of the operator's dimension");
         out.fill(0.0);
         let shared = SharedSlice::new(out);
-        self.scratch.par_iter_mut().zip(self.chains.par_iter().zip(self.tails.par_iter())).for_each(
-            |(buf, (ch, tail))| {
+        self.scratch
+            .par_iter_mut()
+            .zip(self.chains.par_iter().zip(self.couplings.par_iter()))
+            .zip(self.tails.par_iter())
+            .for_each(|((buf, (ch, cp)), tail)| {
                 gather(ch, y, buf);
-                match ch.b {
-                    1 => apply_chain::<1>(ch, tail, buf, &shared),
-                    2 => apply_chain::<2>(ch, tail, buf, &shared),
-                    3 => apply_chain::<3>(ch, tail, buf, &shared),
-                    _ => apply_chain::<4>(ch, tail, buf, &shared),
-                }
-            },
-        );
+                by_shape!(ch.b, cp.h, apply_chain(ch, cp, tail, buf, &shared));
+            });
     }
 
     /// Buffers for a factorisation of this operator (filled by [`Self::factor_into`]).
@@ -192,11 +248,12 @@ impl ChainOperator {
         let chains = self
             .chains
             .iter()
-            .map(|ch| {
+            .zip(&self.couplings)
+            .map(|(ch, cp)| {
                 let (b, n) = (ch.b, ch.n_blocks());
                 ChainFactor {
                     dinv: vec![0.0; n * b * b],
-                    upper_solved: vec![0.0; n * b * b],
+                    upper_solved: vec![0.0; n * b * cp.h],
                     tail_schur: vec![0.0; b * b],
                 }
             })
@@ -215,7 +272,8 @@ impl ChainOperator {
             .zip(self.chains.par_iter())
             .enumerate()
             .filter_map(|(k, (cf, ch))| {
-                factor_chain(ch, &self.tails[k], c, cf).err().map(|block| SingularBlock { chain: k, block })
+                let (cp, tail) = (&self.couplings[k], &self.tails[k]);
+                by_shape!(ch.b, cp.h, factor_chain(ch, cp, tail, c, cf)).err().map(|block| SingularBlock { chain: k, block })
             })
             .min_by_key(|s| s.chain);
         match failed {
@@ -239,14 +297,13 @@ impl ChainOperator {
         assert!(f.c.is_finite(), "solve with a failed factorisation");
         assert_eq!(x.len(), self.dim, "vector of the operator's dimension");
         let shared = SharedSlice::new(x);
-        self.scratch.par_iter_mut().zip(self.chains.par_iter()).zip(f.chains.par_iter()).for_each(|((buf, ch), cf)| {
-            match ch.b {
-                1 => solve_chain::<1>(ch, cf, f.c, buf, &shared),
-                2 => solve_chain::<2>(ch, cf, f.c, buf, &shared),
-                3 => solve_chain::<3>(ch, cf, f.c, buf, &shared),
-                _ => solve_chain::<4>(ch, cf, f.c, buf, &shared),
-            }
-        });
+        self.scratch
+            .par_iter_mut()
+            .zip(self.chains.par_iter().zip(self.couplings.par_iter()))
+            .zip(f.chains.par_iter())
+            .for_each(|((buf, (ch, cp)), cf)| {
+                by_shape!(ch.b, cp.h, solve_chain(ch, cp, cf, f.c, buf, &shared));
+            });
     }
 }
 
@@ -296,32 +353,36 @@ fn gather(ch: &Chain, y: &[f64], buf: &mut [f64]) {
     }
 }
 
-/// acc += m·x for a row-major B×B block m.
+/// acc[..R] += scale · m·x for a row-major R×C block m.
 #[inline(always)]
-fn mul_add<const B: usize>(acc: &mut [f64; B], m: &[f64], x: &[f64], scale: f64) {
-    let m = &m[..B * B];
-    let x = &x[..B];
-    for r in 0..B {
+fn mul_add<const R: usize, const C: usize>(acc: &mut [f64], m: &[f64], x: &[f64], scale: f64) {
+    let (m, x, acc) = (&m[..R * C], &x[..C], &mut acc[..R]);
+    for r in 0..R {
         let mut s = 0.0;
-        for c in 0..B {
-            s += m[r * B + c] * x[c];
+        for c in 0..C {
+            s += m[r * C + c] * x[c];
         }
         acc[r] += scale * s;
     }
 }
 
 /// out = L·buf over one gathered chain, written at the chain's indices.
-fn apply_chain<const B: usize>(ch: &Chain, tail: &[f64], buf: &[f64], out: &SharedSlice) {
+fn apply_chain<const B: usize, const H: usize>(
+    ch: &Chain,
+    cp: &Coupling,
+    tail: &[f64],
+    buf: &[f64],
+    out: &SharedSlice,
+) {
     let n = ch.n_blocks();
-    let bb = B * B;
     for k in 0..n {
         let mut acc = [0.0; B];
-        mul_add::<B>(&mut acc, &ch.diag[k * bb..], &buf[k * B..], 1.0);
+        mul_add::<B, B>(&mut acc, &ch.diag[k * B * B..], &buf[k * B..], 1.0);
         if k > 0 {
-            mul_add::<B>(&mut acc, &ch.lower[k * bb..], &buf[(k - 1) * B..], 1.0);
+            mul_add::<H, B>(&mut acc, &cp.lower[k * H * B..], &buf[(k - 1) * B..], 1.0);
         }
         if k + 1 < n {
-            mul_add::<B>(&mut acc, &ch.upper[k * bb..], &buf[(k + 1) * B..], 1.0);
+            mul_add::<B, H>(&mut acc, &cp.upper[k * B * H..], &buf[(k + 1) * B..], 1.0);
         } else {
             for r in 0..B {
                 acc[r] += tail[r] * buf[k * B + r];
@@ -405,48 +466,54 @@ fn invert_block(a: &mut [f64], inv: &mut [f64], b: usize) -> Result<(), ()> {
 }
 
 /// Block Thomas factorisation of I − c·L for one chain into `f`. Err(block) if singular.
-fn factor_chain(ch: &Chain, tail: &[f64], c: f64, f: &mut ChainFactor) -> Result<(), usize> {
-    let (b, n) = (ch.b, ch.n_blocks());
-    let bb = b * b;
+fn factor_chain<const B: usize, const H: usize>(
+    ch: &Chain,
+    cp: &Coupling,
+    tail: &[f64],
+    c: f64,
+    f: &mut ChainFactor,
+) -> Result<(), usize> {
+    let n = ch.n_blocks();
+    let bb = B * B;
     let ChainFactor { dinv, upper_solved, tail_schur, .. } = f;
     for k in 0..n {
-        // D'_k = I − c·diag_k − (−c·lower_k) · U'_{k−1}.
+        // D'_k = I − c·diag_k − (−c·lower_k) · U'_{k−1}; lower_k·U'_{k−1} lives in the leading H×H.
         let mut d = [0.0; 16];
-        for r in 0..b {
-            for col in 0..b {
-                d[r * b + col] = if r == col { 1.0 } else { 0.0 } - c * ch.diag[k * bb + r * b + col];
+        for r in 0..B {
+            for col in 0..B {
+                d[r * B + col] = if r == col { 1.0 } else { 0.0 } - c * ch.diag[k * bb + r * B + col];
             }
         }
         if k > 0 {
-            let (low, u) = (&ch.lower[k * bb..(k + 1) * bb], &upper_solved[(k - 1) * bb..k * bb]);
-            for r in 0..b {
-                for col in 0..b {
+            let (low, u) = (&cp.lower[k * H * B..(k + 1) * H * B], &upper_solved[(k - 1) * B * H..k * B * H]);
+            for r in 0..H {
+                for col in 0..H {
                     let mut acc = 0.0;
-                    for m in 0..b {
-                        acc += low[r * b + m] * u[m * b + col];
+                    for m in 0..B {
+                        acc += low[r * B + m] * u[m * H + col];
                     }
-                    d[r * b + col] += c * acc;
+                    d[r * B + col] += c * acc;
                 }
             }
         }
         if k + 1 == n {
             tail_schur.copy_from_slice(&d[..bb]);
-            for r in 0..b {
-                d[r * b + r] -= c * tail[r];
+            for r in 0..B {
+                d[r * B + r] -= c * tail[r];
             }
         }
         let inv = &mut dinv[k * bb..(k + 1) * bb];
-        invert_block(&mut d[..bb], inv, b).map_err(|_| k)?;
+        invert_block(&mut d[..bb], inv, B).map_err(|_| k)?;
         if k + 1 < n {
-            // U'_k = D'_k⁻¹ (−c·upper_k).
-            let up = &ch.upper[k * bb..(k + 1) * bb];
-            for r in 0..b {
-                for col in 0..b {
+            // U'_k = D'_k⁻¹ (−c·upper_k), B×H.
+            let up = &cp.upper[k * B * H..(k + 1) * B * H];
+            for r in 0..B {
+                for col in 0..H {
                     let mut acc = 0.0;
-                    for m in 0..b {
-                        acc += inv[r * b + m] * up[m * b + col];
+                    for m in 0..B {
+                        acc += inv[r * B + m] * up[m * H + col];
                     }
-                    upper_solved[k * bb + r * b + col] = -c * acc;
+                    upper_solved[k * B * H + r * H + col] = -c * acc;
                 }
             }
         }
@@ -456,12 +523,18 @@ fn factor_chain(ch: &Chain, tail: &[f64], c: f64, f: &mut ChainFactor) -> Result
 
 /// Forward and backward block sweeps: reads r at the chain's indices of `x`,
 /// keeps the forward sweep in `z`, writes the solution back into `x`.
-fn solve_chain<const B: usize>(ch: &Chain, f: &ChainFactor, c: f64, z: &mut [f64], x: &SharedSlice) {
+fn solve_chain<const B: usize, const H: usize>(
+    ch: &Chain,
+    cp: &Coupling,
+    f: &ChainFactor,
+    c: f64,
+    z: &mut [f64],
+    x: &SharedSlice,
+) {
     let n = z.len() / B;
     if n == 0 {
         return;
     }
-    let bb = B * B;
     let index = &ch.index;
     // Forward: z_k = D'_k⁻¹ (r_k + c·lower_k z_{k−1}).
     let mut prev = [0.0; B];
@@ -471,10 +544,10 @@ fn solve_chain<const B: usize>(ch: &Chain, f: &ChainFactor, c: f64, z: &mut [f64
             *v = x.get(index[k * B + j]);
         }
         if k > 0 {
-            mul_add::<B>(&mut r, &ch.lower[k * bb..], &prev, c);
+            mul_add::<H, B>(&mut r, &cp.lower[k * H * B..], &prev, c);
         }
         let mut zk = [0.0; B];
-        mul_add::<B>(&mut zk, &f.dinv[k * bb..], &r, 1.0);
+        mul_add::<B, B>(&mut zk, &f.dinv[k * B * B..], &r, 1.0);
         z[k * B..(k + 1) * B].copy_from_slice(&zk);
         prev = zk;
     }
@@ -483,10 +556,10 @@ fn solve_chain<const B: usize>(ch: &Chain, f: &ChainFactor, c: f64, z: &mut [f64
     for (j, &v) in next.iter().enumerate() {
         x.set(index[(n - 1) * B + j], v);
     }
-    for k in (0..n.saturating_sub(1)).rev() {
+    for k in (0..n - 1).rev() {
         let mut xk = [0.0; B];
         xk.copy_from_slice(&z[k * B..(k + 1) * B]);
-        mul_add::<B>(&mut xk, &f.upper_solved[k * bb..], &next, -1.0);
+        mul_add::<B, H>(&mut xk, &f.upper_solved[k * B * H..], &next, -1.0);
         for (j, &v) in xk.iter().enumerate() {
             x.set(index[k * B + j], v);
         }
@@ -552,6 +625,65 @@ mod tests {
         op.solve(&f, &r, &mut x);
         for i in 0..dim {
             assert!((x[i] - x_true[i]).abs() < 1e-12, "with tail, component {i}: {} vs {}", x[i], x_true[i]);
+        }
+    }
+
+    /// A chain with the Timoshenko chains' structural zeros (rows of element
+    /// slots zero in `lower`, columns of element slots zero in `upper`) takes
+    /// the compact path; its product must equal the dense block product
+    /// (written out here) and its solve invert I − cL to round-off.
+    #[test]
+    fn compact_couplings_match_the_dense_operator() {
+        let (b, n) = (4, 9);
+        let dim = b * n;
+        let mut ch = Chain::zeros(b, (0..dim).collect());
+        let mut seed = 7u64;
+        let mut rnd = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64 / (1u64 << 53) as f64) - 0.5
+        };
+        for k in 0..n {
+            for r in 0..b {
+                for c in 0..b {
+                    *ch.entry(1, k, r, c) = rnd() - if r == c { 3.0 } else { 0.0 };
+                    if k > 0 && r < 2 {
+                        *ch.entry(0, k, r, c) = rnd();
+                    }
+                    if k + 1 < n && c < 2 {
+                        *ch.entry(2, k, r, c) = rnd();
+                    }
+                }
+            }
+        }
+        let dense = ch.clone();
+        let mut op = ChainOperator::new(dim, vec![ch]);
+        assert_eq!(op.couplings[0].h, 2, "structural zeros detected");
+        let x_true: Vec<f64> = (0..dim).map(|i| (i as f64 * 0.37).cos()).collect();
+        let mut lx = vec![0.0; dim];
+        op.apply(&x_true, &mut lx);
+        for k in 0..n {
+            for r in 0..b {
+                let mut want = 0.0;
+                for c in 0..b {
+                    want += dense.diag[(k * b + r) * b + c] * x_true[k * b + c];
+                    if k > 0 {
+                        want += dense.lower[(k * b + r) * b + c] * x_true[(k - 1) * b + c];
+                    }
+                    if k + 1 < n {
+                        want += dense.upper[(k * b + r) * b + c] * x_true[(k + 1) * b + c];
+                    }
+                }
+                assert!((lx[k * b + r] - want).abs() < 1e-13, "row {k},{r}: {} vs {want}", lx[k * b + r]);
+            }
+        }
+        let c = 0.6;
+        let r: Vec<f64> = x_true.iter().zip(&lx).map(|(x, l)| x - c * l).collect();
+        let mut f = op.new_factorization();
+        op.factor_into(c, &mut f).unwrap();
+        let mut x = vec![0.0; dim];
+        op.solve(&f, &r, &mut x);
+        for i in 0..dim {
+            assert!((x[i] - x_true[i]).abs() < 1e-12, "component {i}: {} vs {}", x[i], x_true[i]);
         }
     }
 }

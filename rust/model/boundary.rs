@@ -21,7 +21,14 @@ pub fn ramp(t: f64, t_ramp: f64) -> (f64, f64) {
 /// Smooth sign tanh(x/ε) (SPEC §3, ε documented in `Params::sign_eps`).
 #[inline(always)]
 pub fn smooth_sign(x: f64, eps: f64) -> f64 {
-    (x / eps).tanh()
+    let u = x / eps;
+    // Beyond |u| = 20, 1 − tanh|u| < 1e-17 rounds to 0: tanh is exactly ±1
+    // in f64, so the shortcut changes no result and skips libm's expm1 for
+    // the spinning string's many nodes.
+    if u.abs() >= 20.0 {
+        return 1f64.copysign(u);
+    }
+    u.tanh()
 }
 
 #[cfg(test)]
@@ -41,5 +48,15 @@ mod tests {
             assert!((fd - ramp(t, 5.0).1).abs() < 1e-8);
         }
         assert!((ramp(2.5, 5.0).0 - 0.5).abs() < 1e-15);
+    }
+
+    /// The shortcut of smooth_sign beyond |x/ε| = 20 returns what tanh does.
+    #[test]
+    fn smooth_sign_shortcut_is_exact() {
+        for u in [20.0, 20.5, 21.0, 25.0, 50.0, 1e3, 1e300] {
+            assert_eq!(smooth_sign(u, 1.0), u.tanh());
+            assert_eq!(smooth_sign(-u, 1.0), (-u).tanh());
+        }
+        assert_eq!(19.9f64.tanh(), 1.0, "tanh already rounds to 1 below the shortcut");
     }
 }
