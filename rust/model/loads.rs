@@ -5,7 +5,7 @@
 
 use super::boundary::smooth_sign;
 use super::params::Params;
-use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
+use nalgebra::{Matrix2, Matrix3, Vector2, Vector3};
 use std::f64::consts::PI;
 
 /// Constant properties of a node, precomputed once (SPEC §2).
@@ -142,6 +142,13 @@ pub fn friction(
 /// v̇ + r_o Ω̇ × u = (r_o/r_c)(Ω × v). Unless `literal_static_friction`, rows 7–9
 /// are projected on two tangents t1, t2 ⊥ u and the normal row is replaced by
 /// u·f_s = 0 (SPEC §3.4): the penalty force owns the normal direction.
+///
+/// Rows 1–6 give v̇ = (k_lin + f_s)/ρ_s S and Ω̇ = J⁻¹(k_ang + r_o[u]× f_s)
+/// explicitly, so the system reduces exactly to A f_s = c with
+/// A = I/ρ_s S − r_o²[u]× J⁻¹ [u]× (symmetric positive definite) and
+/// c = (r_o/r_c)(Ω × v) − k_lin/ρ_s S + r_o[u]× J⁻¹ k_ang: a 3×3 solve
+/// (literal), or with f_s = α t1 + β t2 a 2×2 one. `lin`, `ang` in N/m and N;
+/// returns f_s in N/m, None if the system is singular.
 pub fn static_friction(
     nc: &NodeConst,
     p: &Params,
@@ -152,49 +159,24 @@ pub fn static_friction(
     ang: &Vector3<f64>,
 ) -> Option<Vector3<f64>> {
     let ro = nc.r_contact;
-    let mut a = SMatrix::<f64, 9, 9>::zeros();
-    let mut b = SVector::<f64, 9>::zeros();
     let ux = u.cross_matrix() * ro; // ux · w = r_o u × w
-    for r in 0..3 {
-        a[(r, r)] = nc.rho_area;
-        a[(r, 3 + r)] = -1.0;
-        b[r] = lin[r];
-        for k in 0..3 {
-            a[(3 + r, 3 + k)] = -ux[(r, k)];
-        }
-        a[(3 + r, 6 + r)] = nc.inertia[r];
-        b[3 + r] = ang[r];
-    }
-    let rolling_rhs = (ro / nc.clearance) * omega.cross(v);
-    // Row of the rolling condition along direction t: tᵀ v̇ − tᵀ (r_o [u]×) Ω̇ = t·k.
-    let mut rolling_row = |row: usize, t: &Vector3<f64>| {
-        let tu = ux.transpose() * t;
-        for k in 0..3 {
-            a[(row, k)] = t[k];
-            a[(row, 6 + k)] = -tu[k];
-        }
-        b[row] = t.dot(&rolling_rhs);
-    };
+    let j_inv = Matrix3::from_diagonal(&nc.inertia.map(|j| 1.0 / j));
+    let inv_mass = 1.0 / nc.rho_area;
+    let a = Matrix3::identity() * inv_mass - ux * j_inv * ux;
+    let c = (ro / nc.clearance) * omega.cross(v) - lin * inv_mass + ux * (j_inv * ang);
     if p.literal_static_friction {
-        for (r, t) in [Vector3::x(), Vector3::y(), Vector3::z()].iter().enumerate() {
-            rolling_row(6 + r, t);
-        }
-    } else {
-        let mut t1 = Vector3::z().cross(u);
-        if t1.norm_squared() < 1e-12 {
-            t1 = Vector3::x().cross(u);
-        }
-        let t1 = t1.normalize();
-        let t2 = u.cross(&t1);
-        rolling_row(6, &t1);
-        rolling_row(7, &t2);
-        for k in 0..3 {
-            a[(8, 3 + k)] = u[k];
-        }
-        b[8] = 0.0;
+        return a.lu().solve(&c);
     }
-    let x = a.lu().solve(&b)?;
-    Some(Vector3::new(x[3], x[4], x[5]))
+    let mut t1 = Vector3::z().cross(u);
+    if t1.norm_squared() < 1e-12 {
+        t1 = Vector3::x().cross(u);
+    }
+    let t1 = t1.normalize();
+    let t2 = u.cross(&t1);
+    let (at1, at2) = (a * t1, a * t2);
+    let reduced = Matrix2::new(t1.dot(&at1), t1.dot(&at2), t2.dot(&at1), t2.dot(&at2));
+    let ab = reduced.lu().solve(&Vector2::new(t1.dot(&c), t2.dot(&c)))?;
+    Some(ab.x * t1 + ab.y * t2)
 }
 
 impl NodeConst {

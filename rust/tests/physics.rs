@@ -2,11 +2,11 @@
 //! and thread-count independence, checked on single right-hand-side evaluations.
 
 use crate::integrate::{DormandPrince, OdeSystem, StepLimits, Stepper, Tolerances};
-use crate::model::loads::{wall_contact, NodeConst};
+use crate::model::loads::{static_friction, wall_contact, NodeConst};
 use crate::model::state::*;
 use crate::model::{FrictionState, Grid, Model, Params};
 use crate::testing::{short_spec, table2_spec, whirling_state};
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 
 fn model(spec: crate::model::GridSpec, p: Params) -> Model {
     Model::new(Grid::build(&spec).unwrap(), p).unwrap()
@@ -184,6 +184,95 @@ fn static_friction_keeps_rolling_contact_at_rest() {
     assert_eq!(m.diagnostics()[i].friction, FrictionState::Kinetic);
     let slip = tangential_slip_acceleration(&m, &y, &dy, i);
     assert!(slip > 1.0, "literal Eq. 18 slip acceleration {slip} m/s²");
+}
+
+/// Eq. 18 assembled as printed: the 9×9 system in (v̇, f_s, Ω̇), with the
+/// rolling rows projected on the tangents and u·f_s = 0 unless `literal`.
+fn static_friction_9x9(
+    nc: &NodeConst,
+    literal: bool,
+    u: &Vector3<f64>,
+    v: &Vector3<f64>,
+    omega: &Vector3<f64>,
+    lin: &Vector3<f64>,
+    ang: &Vector3<f64>,
+) -> Vector3<f64> {
+    let ro = nc.r_contact;
+    let mut a = SMatrix::<f64, 9, 9>::zeros();
+    let mut b = SVector::<f64, 9>::zeros();
+    let ux = u.cross_matrix() * ro;
+    for r in 0..3 {
+        a[(r, r)] = nc.rho_area;
+        a[(r, 3 + r)] = -1.0;
+        b[r] = lin[r];
+        for k in 0..3 {
+            a[(3 + r, 3 + k)] = -ux[(r, k)];
+        }
+        a[(3 + r, 6 + r)] = nc.inertia[r];
+        b[3 + r] = ang[r];
+    }
+    let w = (ro / nc.clearance) * omega.cross(v);
+    let mut row = |i: usize, t: &Vector3<f64>| {
+        let tu = ux.transpose() * t;
+        for k in 0..3 {
+            a[(i, k)] = t[k];
+            a[(i, 6 + k)] = -tu[k];
+        }
+        b[i] = t.dot(&w);
+    };
+    if literal {
+        for (r, t) in [Vector3::x(), Vector3::y(), Vector3::z()].iter().enumerate() {
+            row(6 + r, t);
+        }
+    } else {
+        let t1 = Vector3::z().cross(u).normalize();
+        row(6, &t1);
+        row(7, &u.cross(&t1));
+        for k in 0..3 {
+            a[(8, 3 + k)] = u[k];
+        }
+    }
+    let x = a.lu().solve(&b).unwrap();
+    Vector3::new(x[3], x[4], x[5])
+}
+
+/// The static friction's reduced 2×2 (3×3 literal) solve is an exact
+/// elimination of Eq. 18: it agrees with the full 9×9 system to round-off
+/// (1e-10 relative, the 9×9's condition number being ~1e4) for collar
+/// properties and assorted contact directions, velocities and loads.
+#[test]
+fn reduced_static_friction_equals_the_9x9_system() {
+    let (ji, ro) = (7850.0 * 4.83e-5, 0.0889);
+    let nc = NodeConst {
+        rho_area: 7850.0 * 0.0208,
+        inertia: Vector3::new(ji, ji, 2.0 * ji),
+        r_contact: ro,
+        clearance: 0.0318,
+        ..NodeConst::default()
+    };
+    let mut seed = 3u64;
+    let mut rnd = || {
+        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        ((seed >> 11) as f64 / (1u64 << 53) as f64) - 0.5
+    };
+    for case in 0..20 {
+        let phi = 6.283 * rnd();
+        // Contact directions near the body's x–y plane, tilted as a bent collar's are.
+        let u = Vector3::new(phi.cos(), phi.sin(), 0.2 * rnd()).normalize();
+        let v = Vector3::new(rnd(), rnd(), 0.1 * rnd());
+        let omega = Vector3::new(rnd(), rnd(), 10.0 + rnd());
+        let lin = Vector3::new(1e4 * rnd(), 1e4 * rnd(), 1e3 * rnd());
+        let ang = Vector3::new(1e2 * rnd(), 1e2 * rnd(), 1e2 * rnd());
+        for literal in [false, true] {
+            let p = Params { literal_static_friction: literal, ..Params::default() };
+            let got = static_friction(&nc, &p, &u, &v, &omega, &lin, &ang).unwrap();
+            let want = static_friction_9x9(&nc, literal, &u, &v, &omega, &lin, &ang);
+            assert!((got - want).norm() <= 1e-10 * want.norm(), "case {case} literal {literal}: {got:?} vs {want:?}");
+            if !literal {
+                assert!(got.dot(&u).abs() <= 1e-12 * got.norm(), "f_s must lie in the tangent plane");
+            }
+        }
+    }
 }
 
 /// Eqs. 15–16 with deviation 2: kinetic friction on a node spinning against
