@@ -22,6 +22,7 @@
 //! That is stable here because I − cL, c > 0, has a positive-definite
 //! symmetric part in the energy norm of a damped, conservative L.
 
+use super::vecops::CHUNK;
 use rayon::prelude::*;
 
 /// Slot of a chain block that is not a state component.
@@ -70,9 +71,20 @@ pub struct ChainOperator {
     tails: Vec<Vec<f64>>,
     /// Per chain: its coupling blocks without their structural zeros.
     couplings: Vec<Coupling>,
-    /// Per chain: the gathered input of a product, the forward sweep of a solve.
+    /// Per chain: the gathered input of a product or solve (and the solution).
     scratch: Vec<Vec<f64>>,
+    /// Per chain: the product of [`ChainOperator::apply`].
+    scratch_out: Vec<Vec<f64>>,
+    /// For each state component, the chain and slot holding it (packed as
+    /// chain << 24 | slot), or [`NOT_OWNED`]: results are written back in
+    /// parallel over contiguous ranges of the state, so that no two threads
+    /// write into the same cache line (the chains' components interleave
+    /// within each station).
+    owner: Vec<u32>,
 }
+
+/// `owner` entry of a component that no chain holds.
+const NOT_OWNED: u32 = u32::MAX;
 
 /// The off-diagonal blocks of a chain, stored compactly. In a chain whose
 /// first h of b slots are node unknowns and the rest element unknowns
@@ -181,9 +193,18 @@ impl ChainOperator {
         }
         assert!(chains.iter().all(|c| (1..=4).contains(&c.b)), "blocks of 1 to 4 components");
         let scratch: Vec<Vec<f64>> = chains.iter().map(|c| vec![0.0; c.index.len()]).collect();
+        assert!(chains.len() < 255 && chains.iter().all(|c| c.index.len() < 1 << 24), "too many chains or slots");
+        let mut owner = vec![NOT_OWNED; dim];
+        for (c, ch) in chains.iter().enumerate() {
+            for (slot, &i) in ch.index.iter().enumerate() {
+                if i != ABSENT {
+                    owner[i] = ((c as u32) << 24) | slot as u32;
+                }
+            }
+        }
         let tails = chains.iter().map(|c| vec![0.0; c.b]).collect();
         let couplings = chains.iter().map(Coupling::of).collect();
-        ChainOperator { dim, chains, tails, couplings, scratch }
+        ChainOperator { dim, chains, tails, couplings, scratch_out: scratch.clone(), scratch, owner }
     }
 
     /// Sets the tail diagonal: zero everywhere except the given (state index,
@@ -230,17 +251,16 @@ impl ChainOperator {
 
     /// out = L·y (components outside every chain get 0).
     pub fn apply(&mut self, y: &[f64], out: &mut [f64]) {
-        assert!(y.len() == self.dim && out.len() == self.dim, "vectors of the operator's dimension");
-        out.fill(0.0);
-        let shared = SharedSlice::new(out);
         self.scratch
             .par_iter_mut()
+            .zip(self.scratch_out.par_iter_mut())
             .zip(self.chains.par_iter().zip(self.couplings.par_iter()))
             .zip(self.tails.par_iter())
-            .for_each(|((buf, (ch, cp)), tail)| {
+            .for_each(|(((buf, prod), (ch, cp)), tail)| {
                 gather(ch, y, buf);
-                by_shape!(ch.b, cp.h, apply_chain(ch, cp, tail, buf, &shared));
+                by_shape!(ch.b, cp.h, apply_chain(ch, cp, tail, buf, prod));
             });
+        write_back(&self.owner, &self.scratch_out, out, true);
     }
 
     /// Buffers for a factorisation of this operator (filled by [`Self::factor_into`]).
@@ -295,55 +315,33 @@ impl ChainOperator {
     /// Solves (I − c·L) x = r in place (x holds r on entry).
     pub fn solve_in_place(&mut self, f: &Factorization, x: &mut [f64]) {
         assert!(f.c.is_finite(), "solve with a failed factorisation");
-        assert_eq!(x.len(), self.dim, "vector of the operator's dimension");
-        let shared = SharedSlice::new(x);
+        let (xs, c): (&[f64], f64) = (x, f.c);
         self.scratch
             .par_iter_mut()
             .zip(self.chains.par_iter().zip(self.couplings.par_iter()))
             .zip(f.chains.par_iter())
             .for_each(|((buf, (ch, cp)), cf)| {
-                by_shape!(ch.b, cp.h, solve_chain(ch, cp, cf, f.c, buf, &shared));
+                gather(ch, xs, buf);
+                by_shape!(ch.b, cp.h, solve_chain(cp, cf, c, buf));
             });
+        write_back(&self.owner, &self.scratch, x, false);
     }
 }
 
-/// A state vector that the chains read and write concurrently, each only at
-/// its own indices. [`ChainOperator::new`] checks that the chains' index sets
-/// are disjoint and inside the vector, so no two threads touch the same
-/// element and every access is in bounds: this replaces a gather into and a
-/// serial scatter out of per-chain buffers.
-struct SharedSlice {
-    ptr: *mut f64,
-    len: usize,
-}
-// SAFETY: see the type's documentation; accesses are per-chain disjoint.
-unsafe impl Sync for SharedSlice {}
-unsafe impl Send for SharedSlice {}
-
-impl SharedSlice {
-    fn new(x: &mut [f64]) -> SharedSlice {
-        SharedSlice { ptr: x.as_mut_ptr(), len: x.len() }
-    }
-    /// x[i], or 0 at an absent slot.
-    #[inline(always)]
-    fn get(&self, i: usize) -> f64 {
-        if i == ABSENT {
-            return 0.0;
+/// out[i] = the value its owning chain holds for component i, in parallel
+/// over contiguous ranges of `out`; components no chain holds are zeroed if
+/// `zero_others`, else left alone.
+fn write_back(owner: &[u32], bufs: &[Vec<f64>], out: &mut [f64], zero_others: bool) {
+    assert_eq!(owner.len(), out.len(), "vector of the operator's dimension");
+    out.par_chunks_mut(CHUNK).zip(owner.par_chunks(CHUNK)).for_each(|(o, w)| {
+        for (v, &k) in o.iter_mut().zip(w) {
+            if k != NOT_OWNED {
+                *v = bufs[(k >> 24) as usize][(k & 0xFF_FFFF) as usize];
+            } else if zero_others {
+                *v = 0.0;
+            }
         }
-        assert!(i < self.len);
-        // SAFETY: in bounds; element i belongs to the calling chain only.
-        unsafe { *self.ptr.add(i) }
-    }
-    /// x[i] = v (nothing at an absent slot).
-    #[inline(always)]
-    fn set(&self, i: usize, v: f64) {
-        if i == ABSENT {
-            return;
-        }
-        assert!(i < self.len);
-        // SAFETY: in bounds; element i belongs to the calling chain only.
-        unsafe { *self.ptr.add(i) = v }
-    }
+    });
 }
 
 /// buf = the chain's components of y (0 at absent slots).
@@ -366,13 +364,13 @@ fn mul_add<const R: usize, const C: usize>(acc: &mut [f64], m: &[f64], x: &[f64]
     }
 }
 
-/// out = L·buf over one gathered chain, written at the chain's indices.
+/// prod = L·buf over one gathered chain.
 fn apply_chain<const B: usize, const H: usize>(
     ch: &Chain,
     cp: &Coupling,
     tail: &[f64],
     buf: &[f64],
-    out: &SharedSlice,
+    prod: &mut [f64],
 ) {
     let n = ch.n_blocks();
     for k in 0..n {
@@ -388,9 +386,7 @@ fn apply_chain<const B: usize, const H: usize>(
                 acc[r] += tail[r] * buf[k * B + r];
             }
         }
-        for r in 0..B {
-            out.set(ch.index[k * B + r], acc[r]);
-        }
+        prod[k * B..(k + 1) * B].copy_from_slice(&acc);
     }
 }
 
@@ -521,48 +517,29 @@ fn factor_chain<const B: usize, const H: usize>(
     Ok(())
 }
 
-/// Forward and backward block sweeps: reads r at the chain's indices of `x`,
-/// keeps the forward sweep in `z`, writes the solution back into `x`.
-fn solve_chain<const B: usize, const H: usize>(
-    ch: &Chain,
-    cp: &Coupling,
-    f: &ChainFactor,
-    c: f64,
-    z: &mut [f64],
-    x: &SharedSlice,
-) {
-    let n = z.len() / B;
-    if n == 0 {
-        return;
-    }
-    let index = &ch.index;
+/// Forward and backward block sweeps on a gathered right-hand side, in place.
+fn solve_chain<const B: usize, const H: usize>(cp: &Coupling, f: &ChainFactor, c: f64, x: &mut [f64]) {
+    let n = x.len() / B;
     // Forward: z_k = D'_k⁻¹ (r_k + c·lower_k z_{k−1}).
     let mut prev = [0.0; B];
     for k in 0..n {
         let mut r = [0.0; B];
-        for (j, v) in r.iter_mut().enumerate() {
-            *v = x.get(index[k * B + j]);
-        }
+        r.copy_from_slice(&x[k * B..(k + 1) * B]);
         if k > 0 {
             mul_add::<H, B>(&mut r, &cp.lower[k * H * B..], &prev, c);
         }
-        let mut zk = [0.0; B];
-        mul_add::<B, B>(&mut zk, &f.dinv[k * B * B..], &r, 1.0);
-        z[k * B..(k + 1) * B].copy_from_slice(&zk);
-        prev = zk;
+        let mut z = [0.0; B];
+        mul_add::<B, B>(&mut z, &f.dinv[k * B * B..], &r, 1.0);
+        x[k * B..(k + 1) * B].copy_from_slice(&z);
+        prev = z;
     }
     // Backward: x_k = z_k − U'_k x_{k+1}.
     let mut next = prev;
-    for (j, &v) in next.iter().enumerate() {
-        x.set(index[(n - 1) * B + j], v);
-    }
-    for k in (0..n - 1).rev() {
+    for k in (0..n.saturating_sub(1)).rev() {
         let mut xk = [0.0; B];
-        xk.copy_from_slice(&z[k * B..(k + 1) * B]);
+        xk.copy_from_slice(&x[k * B..(k + 1) * B]);
         mul_add::<B, H>(&mut xk, &f.upper_solved[k * B * H..], &next, -1.0);
-        for (j, &v) in xk.iter().enumerate() {
-            x.set(index[k * B + j], v);
-        }
+        x[k * B..(k + 1) * B].copy_from_slice(&xk);
         next = xk;
     }
 }
