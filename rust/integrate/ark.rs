@@ -6,7 +6,7 @@
 //!
 //! - Every implicit stage solves (I − hγL) Y_i = r_i with the same matrix;
 //!   step sizes are kept on a ladder 2^(k/8) s so the block-tridiagonal
-//!   factorisations are few and reused (a cache holds one octave of rungs,
+//!   factorisations are few and reused (a cache holds two octaves of rungs,
 //!   and a step grows only when the controller asks for ≥ 1.2×).
 //! - Both parts share b, so y_{n+1} = y_n + h Σ b_i f(Y_i) and the embedded
 //!   2nd-order error estimate is h Σ (b_i − b̂_i) f(Y_i); it is filtered by
@@ -64,8 +64,9 @@ const EXPO1: f64 = 1.0 / 3.0 - BETA * 0.75;
 const NONFINITE_SHRINK: f64 = 0.25;
 /// Rungs per octave of the step-size ladder.
 const LADDER: f64 = 8.0;
-/// Factorisations kept for reuse: one octave of the ladder.
-const CACHE: usize = 8;
+/// Factorisations kept for reuse: two octaves of the ladder (rejections in
+/// wall contact move the step by several rungs at once).
+const CACHE: usize = 16;
 /// An accepted step grows only if the controller asks for at least this
 /// factor (as in RADAU5): small rises would land on the next rung, cost a
 /// factorisation and often fall back at the next step.

@@ -18,11 +18,16 @@
 //! The factorisation is block LU without pivoting between blocks (block
 //! Thomas algorithm); each diagonal block is inverted explicitly (LU with
 //! partial pivoting), so that a solve is only small fixed-size matrix–vector
-//! products (blocks of 1 to 4 components, monomorphised).
+//! products (blocks of 1 to 4 components, monomorphised), and the
+//! structural zeros of the off-diagonal blocks are not stored ([`Coupling`]).
+//! Products and solves sweep along the stations once, advancing every chain
+//! at each station, on one thread: measured on the Table 2 string this is as
+//! fast as solving the chains on separate threads (the work is bound by
+//! memory traffic, and the chains' components share cache lines), and
+//! simpler. Factorisations run the chains in parallel.
 //! That is stable here because I − cL, c > 0, has a positive-definite
 //! symmetric part in the energy norm of a damped, conservative L.
 
-use super::vecops::CHUNK;
 use rayon::prelude::*;
 
 /// Slot of a chain block that is not a state component.
@@ -71,20 +76,9 @@ pub struct ChainOperator {
     tails: Vec<Vec<f64>>,
     /// Per chain: its coupling blocks without their structural zeros.
     couplings: Vec<Coupling>,
-    /// Per chain: the gathered input of a product or solve (and the solution).
+    /// Per chain: the forward sweep of a solve.
     scratch: Vec<Vec<f64>>,
-    /// Per chain: the product of [`ChainOperator::apply`].
-    scratch_out: Vec<Vec<f64>>,
-    /// For each state component, the chain and slot holding it (packed as
-    /// chain << 24 | slot), or [`NOT_OWNED`]: results are written back in
-    /// parallel over contiguous ranges of the state, so that no two threads
-    /// write into the same cache line (the chains' components interleave
-    /// within each station).
-    owner: Vec<u32>,
 }
-
-/// `owner` entry of a component that no chain holds.
-const NOT_OWNED: u32 = u32::MAX;
 
 /// The off-diagonal blocks of a chain, stored compactly. In a chain whose
 /// first h of b slots are node unknowns and the rest element unknowns
@@ -193,18 +187,9 @@ impl ChainOperator {
         }
         assert!(chains.iter().all(|c| (1..=4).contains(&c.b)), "blocks of 1 to 4 components");
         let scratch: Vec<Vec<f64>> = chains.iter().map(|c| vec![0.0; c.index.len()]).collect();
-        assert!(chains.len() < 255 && chains.iter().all(|c| c.index.len() < 1 << 24), "too many chains or slots");
-        let mut owner = vec![NOT_OWNED; dim];
-        for (c, ch) in chains.iter().enumerate() {
-            for (slot, &i) in ch.index.iter().enumerate() {
-                if i != ABSENT {
-                    owner[i] = ((c as u32) << 24) | slot as u32;
-                }
-            }
-        }
         let tails = chains.iter().map(|c| vec![0.0; c.b]).collect();
         let couplings = chains.iter().map(Coupling::of).collect();
-        ChainOperator { dim, chains, tails, couplings, scratch_out: scratch.clone(), scratch, owner }
+        ChainOperator { dim, chains, tails, couplings, scratch }
     }
 
     /// Sets the tail diagonal: zero everywhere except the given (state index,
@@ -250,17 +235,25 @@ impl ChainOperator {
     }
 
     /// out = L·y (components outside every chain get 0).
+    ///
+    /// Like the solves, one pass along the stations that advances every
+    /// chain at each block: the chains' components interleave within a
+    /// station, so this reads and writes each cache line of the state once,
+    /// and the chains' independent block products overlap in the core.
     pub fn apply(&mut self, y: &[f64], out: &mut [f64]) {
-        self.scratch
-            .par_iter_mut()
-            .zip(self.scratch_out.par_iter_mut())
-            .zip(self.chains.par_iter().zip(self.couplings.par_iter()))
-            .zip(self.tails.par_iter())
-            .for_each(|(((buf, prod), (ch, cp)), tail)| {
-                gather(ch, y, buf);
-                by_shape!(ch.b, cp.h, apply_chain(ch, cp, tail, buf, prod));
-            });
-        write_back(&self.owner, &self.scratch_out, out, true);
+        assert!(y.len() == self.dim && out.len() == self.dim, "vectors of the operator's dimension");
+        out.fill(0.0);
+        for k in 0..self.max_blocks() {
+            for ((ch, cp), tail) in self.chains.iter().zip(&self.couplings).zip(&self.tails) {
+                if k < ch.n_blocks() {
+                    by_shape!(ch.b, cp.h, apply_block(ch, cp, tail, k, y, out));
+                }
+            }
+        }
+    }
+
+    fn max_blocks(&self) -> usize {
+        self.chains.iter().map(Chain::n_blocks).max().unwrap_or(0)
     }
 
     /// Buffers for a factorisation of this operator (filled by [`Self::factor_into`]).
@@ -312,42 +305,49 @@ impl ChainOperator {
         self.solve_in_place(f, x);
     }
 
-    /// Solves (I − c·L) x = r in place (x holds r on entry).
+    /// Solves (I − c·L) x = r in place (x holds r on entry): a forward and a
+    /// backward sweep along the stations, every chain advanced one block per
+    /// station (see [`Self::apply`] for why).
     pub fn solve_in_place(&mut self, f: &Factorization, x: &mut [f64]) {
         assert!(f.c.is_finite(), "solve with a failed factorisation");
-        let (xs, c): (&[f64], f64) = (x, f.c);
-        self.scratch
-            .par_iter_mut()
-            .zip(self.chains.par_iter().zip(self.couplings.par_iter()))
-            .zip(f.chains.par_iter())
-            .for_each(|((buf, (ch, cp)), cf)| {
-                gather(ch, xs, buf);
-                by_shape!(ch.b, cp.h, solve_chain(cp, cf, c, buf));
-            });
-        write_back(&self.owner, &self.scratch, x, false);
+        assert_eq!(x.len(), self.dim, "vector of the operator's dimension");
+        let n_max = self.max_blocks();
+        for k in 0..n_max {
+            for ((ch, cp), (cf, z)) in self.chains.iter().zip(&self.couplings).zip(f.chains.iter().zip(&mut self.scratch)) {
+                if k < ch.n_blocks() {
+                    by_shape!(ch.b, cp.h, forward_block(ch, cp, cf, f.c, k, x, z));
+                }
+            }
+        }
+        for k in (0..n_max).rev() {
+            for ((ch, cp), (cf, z)) in self.chains.iter().zip(&self.couplings).zip(f.chains.iter().zip(&mut self.scratch)) {
+                if k < ch.n_blocks() {
+                    by_shape!(ch.b, cp.h, backward_block(ch, cf, k, z, x));
+                }
+            }
+        }
     }
 }
 
-/// out[i] = the value its owning chain holds for component i, in parallel
-/// over contiguous ranges of `out`; components no chain holds are zeroed if
-/// `zero_others`, else left alone.
-fn write_back(owner: &[u32], bufs: &[Vec<f64>], out: &mut [f64], zero_others: bool) {
-    assert_eq!(owner.len(), out.len(), "vector of the operator's dimension");
-    out.par_chunks_mut(CHUNK).zip(owner.par_chunks(CHUNK)).for_each(|(o, w)| {
-        for (v, &k) in o.iter_mut().zip(w) {
-            if k != NOT_OWNED {
-                *v = bufs[(k >> 24) as usize][(k & 0xFF_FFFF) as usize];
-            } else if zero_others {
-                *v = 0.0;
-            }
+/// Block k of a chain's components of y (0 at absent slots).
+#[inline(always)]
+fn block_of<const B: usize>(ch: &Chain, k: usize, y: &[f64]) -> [f64; B] {
+    let mut v = [0.0; B];
+    for (j, &i) in ch.index[k * B..(k + 1) * B].iter().enumerate() {
+        if i != ABSENT {
+            v[j] = y[i];
         }
-    });
+    }
+    v
 }
 
-/// buf = the chain's components of y (0 at absent slots).
-fn gather(ch: &Chain, y: &[f64], buf: &mut [f64]) {
-    for (v, &i) in buf.iter_mut().zip(&ch.index) {
-        *v = if i == ABSENT { 0.0 } else { y[i] };
+/// Writes block k of a chain's components into x (nothing at absent slots).
+#[inline(always)]
+fn set_block<const B: usize>(ch: &Chain, k: usize, v: &[f64; B], x: &mut [f64]) {
+    for (j, &i) in ch.index[k * B..(k + 1) * B].iter().enumerate() {
+        if i != ABSENT {
+            x[i] = v[j];
+        }
     }
 }
 
@@ -364,30 +364,31 @@ fn mul_add<const R: usize, const C: usize>(acc: &mut [f64], m: &[f64], x: &[f64]
     }
 }
 
-/// prod = L·buf over one gathered chain.
-fn apply_chain<const B: usize, const H: usize>(
+/// Row block k of L·y for one chain, written into out.
+#[inline(always)]
+fn apply_block<const B: usize, const H: usize>(
     ch: &Chain,
     cp: &Coupling,
     tail: &[f64],
-    buf: &[f64],
-    prod: &mut [f64],
+    k: usize,
+    y: &[f64],
+    out: &mut [f64],
 ) {
     let n = ch.n_blocks();
-    for k in 0..n {
-        let mut acc = [0.0; B];
-        mul_add::<B, B>(&mut acc, &ch.diag[k * B * B..], &buf[k * B..], 1.0);
-        if k > 0 {
-            mul_add::<H, B>(&mut acc, &cp.lower[k * H * B..], &buf[(k - 1) * B..], 1.0);
-        }
-        if k + 1 < n {
-            mul_add::<B, H>(&mut acc, &cp.upper[k * B * H..], &buf[(k + 1) * B..], 1.0);
-        } else {
-            for r in 0..B {
-                acc[r] += tail[r] * buf[k * B + r];
-            }
-        }
-        prod[k * B..(k + 1) * B].copy_from_slice(&acc);
+    let mut acc = [0.0; B];
+    mul_add::<B, B>(&mut acc, &ch.diag[k * B * B..], &block_of::<B>(ch, k, y), 1.0);
+    if k > 0 {
+        mul_add::<H, B>(&mut acc, &cp.lower[k * H * B..], &block_of::<B>(ch, k - 1, y), 1.0);
     }
+    if k + 1 < n {
+        mul_add::<B, H>(&mut acc, &cp.upper[k * B * H..], &block_of::<B>(ch, k + 1, y), 1.0);
+    } else {
+        let yk = block_of::<B>(ch, k, y);
+        for r in 0..B {
+            acc[r] += tail[r] * yk[r];
+        }
+    }
+    set_block::<B>(ch, k, &acc, out);
 }
 
 /// LU with partial pivoting of a b×b row-major block, in place. Err if singular.
@@ -517,31 +518,37 @@ fn factor_chain<const B: usize, const H: usize>(
     Ok(())
 }
 
-/// Forward and backward block sweeps on a gathered right-hand side, in place.
-fn solve_chain<const B: usize, const H: usize>(cp: &Coupling, f: &ChainFactor, c: f64, x: &mut [f64]) {
-    let n = x.len() / B;
-    // Forward: z_k = D'_k⁻¹ (r_k + c·lower_k z_{k−1}).
-    let mut prev = [0.0; B];
-    for k in 0..n {
-        let mut r = [0.0; B];
-        r.copy_from_slice(&x[k * B..(k + 1) * B]);
-        if k > 0 {
-            mul_add::<H, B>(&mut r, &cp.lower[k * H * B..], &prev, c);
-        }
-        let mut z = [0.0; B];
-        mul_add::<B, B>(&mut z, &f.dinv[k * B * B..], &r, 1.0);
-        x[k * B..(k + 1) * B].copy_from_slice(&z);
-        prev = z;
+/// Forward sweep, block k: z_k = D'_k⁻¹ (r_k + c·lower_k z_{k−1}), r_k read from x.
+#[inline(always)]
+fn forward_block<const B: usize, const H: usize>(
+    ch: &Chain,
+    cp: &Coupling,
+    f: &ChainFactor,
+    c: f64,
+    k: usize,
+    x: &[f64],
+    z: &mut [f64],
+) {
+    let mut r = block_of::<B>(ch, k, x);
+    if k > 0 {
+        mul_add::<H, B>(&mut r, &cp.lower[k * H * B..], &z[(k - 1) * B..], c);
     }
-    // Backward: x_k = z_k − U'_k x_{k+1}.
-    let mut next = prev;
-    for k in (0..n.saturating_sub(1)).rev() {
-        let mut xk = [0.0; B];
-        xk.copy_from_slice(&x[k * B..(k + 1) * B]);
-        mul_add::<B, H>(&mut xk, &f.upper_solved[k * B * H..], &next, -1.0);
-        x[k * B..(k + 1) * B].copy_from_slice(&xk);
-        next = xk;
+    let mut zk = [0.0; B];
+    mul_add::<B, B>(&mut zk, &f.dinv[k * B * B..], &r, 1.0);
+    z[k * B..(k + 1) * B].copy_from_slice(&zk);
+}
+
+/// Backward sweep, block k: x_k = z_k − U'_k x_{k+1}; z then holds x_k for
+/// block k − 1, and x_k is written into x.
+#[inline(always)]
+fn backward_block<const B: usize, const H: usize>(ch: &Chain, f: &ChainFactor, k: usize, z: &mut [f64], x: &mut [f64]) {
+    let mut xk = [0.0; B];
+    xk.copy_from_slice(&z[k * B..(k + 1) * B]);
+    if k + 1 < ch.n_blocks() {
+        mul_add::<B, H>(&mut xk, &f.upper_solved[k * B * H..], &z[(k + 1) * B..], -1.0);
     }
+    z[k * B..(k + 1) * B].copy_from_slice(&xk);
+    set_block::<B>(ch, k, &xk, x);
 }
 
 #[cfg(test)]
