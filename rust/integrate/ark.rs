@@ -26,6 +26,7 @@
 use super::chains::{ChainOperator, Factorization};
 use super::dopri5::StepperCheckpoint;
 use super::vecops::{error_norm, first_nonfinite, n_chunks, scaled_rms, ErrorPart, CHUNK};
+use super::control::{Controller, Trial};
 use super::{OdeSystem, Stats, StepLimits, Stepper, Tolerances};
 use crate::error::IntegrationError;
 use rayon::prelude::*;
@@ -55,12 +56,10 @@ const B_HAT: [f64; 4] = [
 ];
 const C: [f64; 4] = [0.0, 2.0 * GAMMA, 3.0 / 5.0, 1.0];
 
-const SAFETY: f64 = 0.9;
-const FAC_MIN: f64 = 0.2;
-const FAC_MAX: f64 = 5.0;
-const BETA: f64 = 0.04;
-/// 1/(p̂+1) for the embedded order p̂ = 2, less the PI share.
-const EXPO1: f64 = 1.0 / 3.0 - BETA * 0.75;
+/// The DOPRI5 controller with 1/(p̂+1) for the embedded order p̂ = 2 (less
+/// the PI share) and growth limited to 5× (each rung is a factorisation).
+const CONTROL: Controller =
+    Controller { safety: 0.9, fac_min: 0.2, fac_max: 5.0, beta: 0.04, expo1: 1.0 / 3.0 - 0.04 * 0.75 };
 const NONFINITE_SHRINK: f64 = 0.25;
 /// Rungs per octave of the step-size ladder.
 const LADDER: f64 = 8.0;
@@ -270,15 +269,8 @@ impl Stepper for ArkImex {
         assert!(self.op.set_tail(&tail[..n_tail]), "stiff diagonal entries must lie at the end of a chain");
         loop {
             let proposal = Self::on_ladder(self.h.min(self.limits.h_max)).max(self.limits.h_min);
-            let mut h = proposal;
-            let remaining = t_stop - self.t;
-            if h >= remaining {
-                h = remaining;
-            } else if h > 0.9 * remaining {
-                h = 0.5 * remaining;
-            }
-            let truncated = h < proposal;
-            let t = self.t;
+            let trial = Trial::towards(proposal, self.t, t_stop);
+            let (t, h) = (self.t, trial.h);
             let slot = match self.factorization(h * GAMMA) {
                 Ok(s) if self.op.refresh_tail(&mut self.cache[s]).is_ok() => s,
                 _ => {
@@ -366,16 +358,9 @@ impl Stepper for ArkImex {
                 continue;
             }
 
-            let fac11 = err.powf(EXPO1);
             if err <= 1.0 {
-                let mut fac = fac11 / self.err_old.powf(BETA);
-                fac = (fac / SAFETY).clamp(1.0 / FAC_MAX, 1.0 / FAC_MIN);
-                let mut h_new = h / fac;
-                if rejected_last {
-                    h_new = h_new.min(h);
-                } else if truncated {
-                    h_new = h_new.max(proposal);
-                } else if h_new > h && h_new < GROW_MIN * h {
+                let mut h_new = CONTROL.accepted(&trial, err, self.err_old, rejected_last);
+                if !rejected_last && !trial.truncated() && h_new > h && h_new < GROW_MIN * h {
                     h_new = h;
                 }
                 self.err_old = err.max(1e-4);
@@ -383,7 +368,7 @@ impl Stepper for ArkImex {
                 // f(y_{n+1}): the next step's first stage and the dense output's end slope.
                 std::mem::swap(&mut self.f_prev, &mut self.k[0]);
                 self.t_prev = t;
-                self.t = if h == remaining { t_stop } else { t + h };
+                self.t = trial.end(t, t_stop);
                 sys.rhs(self.t, &self.y, &mut self.k[0]);
                 self.stats.rhs_evals += 1;
                 self.h_prev = h;
@@ -393,7 +378,7 @@ impl Stepper for ArkImex {
                 return Ok(());
             }
             self.stats.rejected += 1;
-            self.h = h / (1.0 / FAC_MIN).min(fac11 / SAFETY);
+            self.h = CONTROL.rejected(h, err);
             rejected_last = true;
             if self.h < self.limits.h_min {
                 self.h_prev = 0.0;

@@ -3,6 +3,7 @@
 //! their DOPRI5 code (error norm, PI controller with β = 0.04, `hinit`).
 
 use super::vecops::{error_norm, first_nonfinite, n_chunks, scaled_rms, stage, ErrorPart};
+use super::control::{Controller, Trial};
 use super::{OdeSystem, Stats, StepLimits, Stepper, Tolerances};
 use crate::error::IntegrationError;
 
@@ -45,11 +46,8 @@ const D5: f64 = 701980252875.0 / 199316789632.0;
 const D6: f64 = -1453857185.0 / 822651844.0;
 const D7: f64 = 69997945.0 / 29380423.0;
 
-const SAFETY: f64 = 0.9;
-const FAC_MIN: f64 = 0.2; // largest decrease per step is 1/0.2 = 5×
-const FAC_MAX: f64 = 10.0;
-const BETA: f64 = 0.04;
-const EXPO1: f64 = 0.2 - BETA * 0.75;
+/// Hairer's DOPRI5 controller: largest decrease 5×, increase 10×, 1/(4+1) less the PI share.
+const CONTROL: Controller = Controller { safety: 0.9, fac_min: 0.2, fac_max: 10.0, beta: 0.04, expo1: 0.2 - 0.04 * 0.75 };
 /// Step reduction after a non-finite error estimate.
 const NONFINITE_SHRINK: f64 = 0.25;
 
@@ -192,17 +190,8 @@ impl Stepper for DormandPrince {
     fn step<S: OdeSystem>(&mut self, sys: &mut S, t_stop: f64) -> Result<(), IntegrationError> {
         let mut rejected_last = false;
         loop {
-            let proposal = self.h.min(self.limits.h_max);
-            let mut h = proposal;
-            // Land exactly on t_stop, and avoid a sliver of a last step.
-            let remaining = t_stop - self.t;
-            if h >= remaining {
-                h = remaining;
-            } else if h > 0.9 * remaining {
-                h = 0.5 * remaining;
-            }
-            let truncated = h < proposal;
-            let t = self.t;
+            let trial = Trial::towards(self.h.min(self.limits.h_max), self.t, t_stop);
+            let (t, h) = (self.t, trial.h);
             let (atol, rtol) = (&self.tol.atol, self.tol.rtol);
             let [k1, k2, k3, k4, k5, k6, k7] = &mut self.k;
             let (y, ys) = (&self.y, &mut self.y_stage);
@@ -249,25 +238,15 @@ impl Stepper for DormandPrince {
                 continue;
             }
 
-            let fac11 = err.powf(EXPO1);
             if err <= 1.0 {
-                // Accept. PI controller (Hairer's DOPRI5, Lund stabilisation).
-                let mut fac = fac11 / self.err_old.powf(BETA);
-                fac = (fac / SAFETY).clamp(1.0 / FAC_MAX, 1.0 / FAC_MIN);
-                let mut h_new = h / fac;
-                if rejected_last {
-                    h_new = h_new.min(h);
-                } else if truncated {
-                    // A step cut short to land on t_stop says nothing against the proposal.
-                    h_new = h_new.max(proposal);
-                }
+                let h_new = CONTROL.accepted(&trial, err, self.err_old, rejected_last);
                 self.err_old = err.max(1e-4);
                 // Dense output needs y_old, y_new, k1, k3..k7 of this step: after
                 // the swaps they sit in y_prev, y, k[6] (old k1), k[2..6], k[0].
                 std::mem::swap(&mut self.y, &mut self.y_prev);
                 std::mem::swap(k1, k7); // FSAL
                 self.t_prev = t;
-                self.t = if h == remaining { t_stop } else { t + h };
+                self.t = trial.end(t, t_stop);
                 self.h_prev = h;
                 self.h = h_new;
                 self.stats.accepted += 1;
@@ -276,7 +255,7 @@ impl Stepper for DormandPrince {
             }
             // Reject.
             self.stats.rejected += 1;
-            self.h = h / (1.0 / FAC_MIN).min(fac11 / SAFETY);
+            self.h = CONTROL.rejected(h, err);
             rejected_last = true;
             if self.h < self.limits.h_min {
                 self.h_prev = 0.0;

@@ -7,6 +7,7 @@
 
 mod ark;
 mod chains;
+mod control;
 mod dopri5;
 mod vecops;
 
