@@ -555,6 +555,54 @@ fn backward_block<const B: usize, const H: usize>(ch: &Chain, f: &ChainFactor, k
 mod tests {
     use super::*;
 
+    /// A chain of random blocks (uniform in ±0.5) over `index`, with a
+    /// dominant damped diagonal (−3 added) so that I − cL is well conditioned;
+    /// if `structural_zeros`, only the first b/2 rows of `lower` and columns
+    /// of `upper` are filled, as in the Timoshenko chains.
+    fn random_chain(b: usize, n: usize, index: Vec<usize>, structural_zeros: bool) -> Chain {
+        let mut ch = Chain::zeros(b, index);
+        let mut seed = 1u64 + b as u64;
+        let mut rnd = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64 / (1u64 << 53) as f64) - 0.5
+        };
+        let h = if structural_zeros { b / 2 } else { b };
+        for k in 0..n {
+            for r in 0..b {
+                for c in 0..b {
+                    *ch.entry(1, k, r, c) = rnd() - if r == c { 3.0 } else { 0.0 };
+                    if k > 0 && r < h {
+                        *ch.entry(0, k, r, c) = rnd();
+                    }
+                    if k + 1 < n && c < h {
+                        *ch.entry(2, k, r, c) = rnd();
+                    }
+                }
+            }
+        }
+        ch
+    }
+
+    /// Solves (I − cL) x = x_true − c·L·x_true (`lx` = L·x_true) with a fresh
+    /// factorisation and asserts x = x_true to 1e-12 (round-off of a
+    /// well-conditioned system); returns x, r and the factorisation.
+    fn assert_solve_inverts(
+        op: &mut ChainOperator,
+        c: f64,
+        x_true: &[f64],
+        lx: &[f64],
+    ) -> (Vec<f64>, Vec<f64>, Factorization) {
+        let r: Vec<f64> = x_true.iter().zip(lx).map(|(x, l)| x - c * l).collect();
+        let mut f = op.new_factorization();
+        op.factor_into(c, &mut f).unwrap();
+        let mut x = vec![0.0; x_true.len()];
+        op.solve(&f, &r, &mut x);
+        for i in 0..x.len() {
+            assert!((x[i] - x_true[i]).abs() < 1e-12, "component {i}: {} vs {}", x[i], x_true[i]);
+        }
+        (x, r, f)
+    }
+
     /// A random-ish chain with a dominant damped diagonal: the block solve must
     /// invert I − cL to round-off (residual ≤ 1e-12 relative), and components
     /// outside the chain pass through unchanged.
@@ -562,39 +610,13 @@ mod tests {
     fn factor_and_solve_invert_the_operator() {
         let (b, n) = (3, 7);
         let dim = b * n + 2;
-        let index: Vec<usize> = (0..b * n).map(|s| s + 1).collect();
-        let mut ch = Chain::zeros(b, index);
-        let mut seed = 1u64;
-        let mut rnd = || {
-            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            ((seed >> 11) as f64 / (1u64 << 53) as f64) - 0.5
-        };
-        for k in 0..n {
-            for r in 0..b {
-                for c in 0..b {
-                    *ch.entry(1, k, r, c) = rnd() - if r == c { 3.0 } else { 0.0 };
-                    if k > 0 {
-                        *ch.entry(0, k, r, c) = rnd();
-                    }
-                    if k + 1 < n {
-                        *ch.entry(2, k, r, c) = rnd();
-                    }
-                }
-            }
-        }
+        let ch = random_chain(b, n, (0..b * n).map(|s| s + 1).collect(), false);
         let mut op = ChainOperator::new(dim, vec![ch]);
         let x_true: Vec<f64> = (0..dim).map(|i| (i as f64 * 0.7).sin()).collect();
         let c = 0.8;
         let mut lx = vec![0.0; dim];
         op.apply(&x_true, &mut lx);
-        let r: Vec<f64> = x_true.iter().zip(&lx).map(|(x, l)| x - c * l).collect();
-        let mut f = op.new_factorization();
-        op.factor_into(c, &mut f).unwrap();
-        let mut x = vec![0.0; dim];
-        op.solve(&f, &r, &mut x);
-        for i in 0..dim {
-            assert!((x[i] - x_true[i]).abs() < 1e-12, "component {i}: {} vs {}", x[i], x_true[i]);
-        }
+        let (mut x, r, mut f) = assert_solve_inverts(&mut op, c, &x_true, &lx);
         assert_eq!(x[0], r[0]);
         assert_eq!(x[dim - 1], r[dim - 1]);
 
@@ -620,25 +642,7 @@ mod tests {
     fn compact_couplings_match_the_dense_operator() {
         let (b, n) = (4, 9);
         let dim = b * n;
-        let mut ch = Chain::zeros(b, (0..dim).collect());
-        let mut seed = 7u64;
-        let mut rnd = || {
-            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            ((seed >> 11) as f64 / (1u64 << 53) as f64) - 0.5
-        };
-        for k in 0..n {
-            for r in 0..b {
-                for c in 0..b {
-                    *ch.entry(1, k, r, c) = rnd() - if r == c { 3.0 } else { 0.0 };
-                    if k > 0 && r < 2 {
-                        *ch.entry(0, k, r, c) = rnd();
-                    }
-                    if k + 1 < n && c < 2 {
-                        *ch.entry(2, k, r, c) = rnd();
-                    }
-                }
-            }
-        }
+        let ch = random_chain(b, n, (0..dim).collect(), true);
         let dense = ch.clone();
         let mut op = ChainOperator::new(dim, vec![ch]);
         assert_eq!(op.couplings[0].h, 2, "structural zeros detected");
@@ -660,14 +664,6 @@ mod tests {
                 assert!((lx[k * b + r] - want).abs() < 1e-13, "row {k},{r}: {} vs {want}", lx[k * b + r]);
             }
         }
-        let c = 0.6;
-        let r: Vec<f64> = x_true.iter().zip(&lx).map(|(x, l)| x - c * l).collect();
-        let mut f = op.new_factorization();
-        op.factor_into(c, &mut f).unwrap();
-        let mut x = vec![0.0; dim];
-        op.solve(&f, &r, &mut x);
-        for i in 0..dim {
-            assert!((x[i] - x_true[i]).abs() < 1e-12, "component {i}: {} vs {}", x[i], x_true[i]);
-        }
+        assert_solve_inverts(&mut op, 0.6, &x_true, &lx);
     }
 }
