@@ -9,9 +9,14 @@ Measures, for 1 and 2 threads:
 
 - with ``--compare T``: wall time of both steppers (``dopri5`` and ``imex``)
   over the same T simulated seconds from the whirling state (wall contact,
-  sliding and rolling) at the case's default tolerances, on 2 threads.
+  sliding and rolling) at the case's default tolerances;
+- with ``--compare T --from RESULT.nc``: the same from the last checkpoint
+  of a result file, with that file's case, e.g. the paper run at 90 s where
+  the whole collar lies on the wall and ~60 nodes switch between rolling and
+  sliding (``drillstring run --preset paper-bha --duration 90 --out p90.nc``).
 
-Usage: python benchmarks/bench_solver.py [--sim-time 0.02] [--compare 1.0]
+Usage: python benchmarks/bench_solver.py [--sim-time 0.02]
+       [--compare 1.0 [--from RESULT.nc] [--threads 2]]
 Speed figures belong in BENCHMARKS.md, never in tests.
 """
 
@@ -21,9 +26,12 @@ import argparse
 import time
 from dataclasses import replace
 
+from typing import Callable
+
 import numpy as np
 
 import drillstring as ds
+from drillstring.results import ResultFile
 
 
 def whirling(solver: ds.Solver) -> None:
@@ -43,11 +51,18 @@ def main() -> None:
     parser.add_argument("--sim-time", type=float, default=0.02, help="simulated seconds per run")
     parser.add_argument("--compare", type=float, default=None, metavar="T",
                         help="compare both steppers over T simulated seconds instead")
+    parser.add_argument("--from", dest="source", default=None, metavar="RESULT",
+                        help="with --compare: start from this result file's last checkpoint")
+    parser.add_argument("--threads", type=int, default=2, help="threads for --compare")
     args = parser.parse_args()
     case = ds.presets.paper_bha(rpm=100.0, wob_kN=70.0)
     case = replace(case, numerics=replace(case.numerics, t_ramp=0.0, integrator="dopri5"))
     if args.compare is not None:
-        compare(case, args.compare)
+        if args.source is None:
+            compare(case, args.compare, whirling, args.threads)
+        else:
+            case, start = from_result(args.source)
+            compare(case, start, args.compare, args.threads)
         return
     for threads in (1, 2):
         solver = ds.Solver(case, threads=threads)
@@ -69,21 +84,39 @@ def main() -> None:
               f"{st['rhs_evals'] * n / wall:.3e} node-evals/s")
 
 
-def compare(case: ds.Case, duration: float) -> None:
-    """Both steppers over the same window from the whirling state, 2 threads."""
+def from_result(path: str) -> tuple[ds.Case, Callable[[ds.Solver], None]]:
+    """The case of a result file and a function that puts a solver into the
+    file's last checkpoint (state and time; the stepper starts afresh)."""
+    stored = ResultFile(path, None, (), {}, mode="r")
+    try:
+        attrs, cp = stored.attrs(), stored.read_checkpoint()
+    finally:
+        stored.close()
+    case = ds.loads_case(attrs["case_toml"], source=path)
+
+    def start(solver: ds.Solver) -> None:
+        solver.restore({**cp, "started": False})
+
+    return case, start
+
+
+def compare(case: ds.Case, start: Callable[[ds.Solver], None], duration: float, threads: int) -> None:
+    """Both steppers over the same window from the state `start` sets."""
     walls = {}
     for integrator in ("imex", "dopri5"):
         c = replace(case, numerics=replace(case.numerics, integrator=integrator))
-        solver = ds.Solver(c, threads=2)
-        whirling(solver)
+        solver = ds.Solver(c, threads=threads)
+        start(solver)
+        t_end = solver.t + duration
         t0 = time.perf_counter()
-        solver.advance(duration)
+        solver.advance(t_end)
         walls[integrator] = wall = time.perf_counter() - t0
         st = solver.stats
         print(f"{integrator:>6}: {duration:g} s simulated in {wall:.2f} s wall; {st['accepted']} steps "
               f"(mean h {duration / st['accepted']:.2e} s), {st['rejected']} rejected, "
               f"{st['rhs_evals']} RHS, {st['factorizations']} factorisations, {st['solves']} solves", flush=True)
-    print(f"speed-up of imex over dopri5: {walls['dopri5'] / walls['imex']:.1f}x")
+    print(f"speed-up of imex over dopri5 on {threads} thread(s) from t = {t_end - duration:g} s: "
+          f"{walls['dopri5'] / walls['imex']:.1f}x")
 
 
 if __name__ == "__main__":

@@ -24,9 +24,9 @@
 //! other stages' L·Y_i follow from their stage equations); no allocation.
 
 use super::chains::{ChainOperator, Factorization};
+use super::control::{Controller, Trial};
 use super::dopri5::StepperCheckpoint;
 use super::vecops::{error_norm, first_nonfinite, n_chunks, scaled_rms, ErrorPart, CHUNK};
-use super::control::{Controller, Trial};
 use super::{OdeSystem, Stats, StepLimits, Stepper, Tolerances};
 use crate::error::IntegrationError;
 use rayon::prelude::*;

@@ -103,7 +103,8 @@ impl Coupling {
             && (0..n).all(|k| {
                 (0..b).all(|r| {
                     (0..b).all(|c| {
-                        (r < h || ch.lower[(k * b + r) * b + c] == 0.0) && (c < h || ch.upper[(k * b + r) * b + c] == 0.0)
+                        (r < h || ch.lower[(k * b + r) * b + c] == 0.0)
+                            && (c < h || ch.upper[(k * b + r) * b + c] == 0.0)
                     })
                 })
             });
@@ -286,7 +287,9 @@ impl ChainOperator {
             .enumerate()
             .filter_map(|(k, (cf, ch))| {
                 let (cp, tail) = (&self.couplings[k], &self.tails[k]);
-                by_shape!(ch.b, cp.h, factor_chain(ch, cp, tail, c, cf)).err().map(|block| SingularBlock { chain: k, block })
+                by_shape!(ch.b, cp.h, factor_chain(ch, cp, tail, c, cf))
+                    .err()
+                    .map(|block| SingularBlock { chain: k, block })
             })
             .min_by_key(|s| s.chain);
         match failed {
@@ -313,14 +316,18 @@ impl ChainOperator {
         assert_eq!(x.len(), self.dim, "vector of the operator's dimension");
         let n_max = self.max_blocks();
         for k in 0..n_max {
-            for ((ch, cp), (cf, z)) in self.chains.iter().zip(&self.couplings).zip(f.chains.iter().zip(&mut self.scratch)) {
+            for ((ch, cp), (cf, z)) in
+                self.chains.iter().zip(&self.couplings).zip(f.chains.iter().zip(&mut self.scratch))
+            {
                 if k < ch.n_blocks() {
                     by_shape!(ch.b, cp.h, forward_block(ch, cp, cf, f.c, k, x, z));
                 }
             }
         }
         for k in (0..n_max).rev() {
-            for ((ch, cp), (cf, z)) in self.chains.iter().zip(&self.couplings).zip(f.chains.iter().zip(&mut self.scratch)) {
+            for ((ch, cp), (cf, z)) in
+                self.chains.iter().zip(&self.couplings).zip(f.chains.iter().zip(&mut self.scratch))
+            {
                 if k < ch.n_blocks() {
                     by_shape!(ch.b, cp.h, backward_block(ch, cf, k, z, x));
                 }

@@ -2,8 +2,8 @@
 //! after Hairer, Nørsett & Wanner, *Solving ODEs I* (2nd ed.), §II.4–II.6 and
 //! their DOPRI5 code (error norm, PI controller with β = 0.04, `hinit`).
 
-use super::vecops::{error_norm, first_nonfinite, n_chunks, scaled_rms, stage, ErrorPart};
 use super::control::{Controller, Trial};
+use super::vecops::{error_norm, first_nonfinite, n_chunks, scaled_rms, stage, ErrorPart};
 use super::{OdeSystem, Stats, StepLimits, Stepper, Tolerances};
 use crate::error::IntegrationError;
 
@@ -47,7 +47,8 @@ const D6: f64 = -1453857185.0 / 822651844.0;
 const D7: f64 = 69997945.0 / 29380423.0;
 
 /// Hairer's DOPRI5 controller: largest decrease 5×, increase 10×, 1/(4+1) less the PI share.
-const CONTROL: Controller = Controller { safety: 0.9, fac_min: 0.2, fac_max: 10.0, beta: 0.04, expo1: 0.2 - 0.04 * 0.75 };
+const CONTROL: Controller =
+    Controller { safety: 0.9, fac_min: 0.2, fac_max: 10.0, beta: 0.04, expo1: 0.2 - 0.04 * 0.75 };
 /// Step reduction after a non-finite error estimate.
 const NONFINITE_SHRINK: f64 = 0.25;
 
