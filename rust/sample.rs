@@ -242,10 +242,30 @@ impl Sampler {
     pub fn next_indices(&self) -> (u64, u64) {
         (self.next_probe, self.next_snap)
     }
-    /// Sets the indices of the next sample instants (when resuming).
+    /// Checks indices of the next sample instants for resuming at time t (s):
+    /// for a part that is on, its instant k/rate must lie within one sampling
+    /// interval of t — else the checkpoint was taken with other rates, and
+    /// sampling from it would replay instants long past. Returns the
+    /// offending field and its value.
+    pub fn check_next_indices(&self, probe: u64, snapshot: u64, t: f64) -> Result<(), (&'static str, u64)> {
+        let fits = |k: u64, dt: f64| dt == 0.0 || (k as f64 * dt - t).abs() <= dt * (1.0 + 1e-9) + 1e-12 * t.abs();
+        if !fits(probe, self.probe_dt) {
+            return Err(("next_probe", probe));
+        }
+        if !fits(snapshot, self.snap_dt) {
+            return Err(("next_snapshot", snapshot));
+        }
+        Ok(())
+    }
+    /// Sets the indices of the next sample instants (when resuming; see
+    /// [`Self::check_next_indices`]). A part that is off stays off.
     pub fn set_next_indices(&mut self, probe: u64, snapshot: u64) {
-        self.next_probe = probe;
-        self.next_snap = snapshot;
+        if self.probe_dt > 0.0 {
+            self.next_probe = probe;
+        }
+        if self.snap_dt > 0.0 {
+            self.next_snap = snapshot;
+        }
     }
 
     /// Number of values held in the buffers (probe and snapshot series).

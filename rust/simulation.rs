@@ -284,9 +284,19 @@ impl Simulation {
     /// Continues from a checkpoint: after `configure_sampling` with the run's
     /// probes and rates, the run goes on exactly as if never stopped.
     pub fn restore(&mut self, cp: &Checkpoint) -> Result<(), Error> {
-        self.set_state(cp.t, &cp.y)?;
+        // Everything is checked before anything changes.
+        self.sampler.check_next_indices(cp.next_probe, cp.next_snapshot, cp.t).map_err(|(field, k)| {
+            Error::invalid(
+                format!("checkpoint.{field}"),
+                k,
+                format!("does not match the configured sampling rates at t = {} s: configure sampling as the run was", cp.t),
+            )
+        })?;
         if let Some(sc) = &cp.stepper {
             check("checkpoint.h", sc.h, sc.h > 0.0, "must be positive (s)")?;
+        }
+        self.set_state(cp.t, &cp.y)?;
+        if let Some(sc) = &cp.stepper {
             let Simulation { model, stepper, pool, started, pending, .. } = self;
             pool.install(|| stepper.restore(model, sc, pending));
             *started = true;

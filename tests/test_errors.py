@@ -90,3 +90,35 @@ def test_core_rejects_bad_input_without_panicking():
     grid, params = case.to_core()
     with pytest.raises(ValueError, match="rtol"):
         ds._core.Solver(grid, dict(params, rtol=2.0))
+
+
+def test_checkpoint_with_other_sampling_is_refused(short):
+    """A checkpoint holds the indices of its next sample instants (k/rate on
+    an absolute clock). Restored into a solver sampling at other rates those
+    instants would lie long in the past and be replayed: restore refuses with
+    the field, the value and the rule, and leaves the solver as it was. Into
+    a solver that does not sample (before: t = k·0 = 0 replayed without end
+    until memory ran out) the indices are ignored. With the run's own rates it
+    continues on the same clock."""
+    run = ds.Solver(short)
+    run.configure_sampling([5.0], probe_rate=1000.0, snapshot_rate=50.0)
+    run.advance(0.02)
+    cp = run.checkpoint()
+
+    for rates in [(100.0, 50.0), (1000.0, 20.0)]:
+        other = ds.Solver(short)
+        other.configure_sampling([5.0], probe_rate=rates[0], snapshot_rate=rates[1])
+        with pytest.raises(ValueError, match=r"checkpoint\.next_(probe|snapshot) = \d+.*configure sampling"):
+            other.restore(cp)
+        assert other.t == 0.0, "a refused checkpoint changes nothing"
+
+    silent = ds.Solver(short)
+    silent.restore(cp)
+    silent.advance(0.021)
+    assert silent.take_samples()["probe_time"].size == 0
+
+    same = ds.Solver(short)
+    same.configure_sampling([5.0], probe_rate=1000.0, snapshot_rate=50.0)
+    same.restore(cp)
+    same.advance(0.03)
+    assert same.take_samples()["probe_time"][0] == pytest.approx(0.021, abs=1e-12)
