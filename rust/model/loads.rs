@@ -144,11 +144,14 @@ pub fn friction(
 /// u·f_s = 0 (SPEC §3.4): the penalty force owns the normal direction.
 ///
 /// Rows 1–6 give v̇ = (k_lin + f_s)/ρ_s S and Ω̇ = J⁻¹(k_ang + r_o[u]× f_s)
-/// explicitly, so the system reduces exactly to A f_s = c with
-/// A = I/ρ_s S − r_o²[u]× J⁻¹ [u]× (symmetric positive definite) and
-/// c = (r_o/r_c)(Ω × v) − k_lin/ρ_s S + r_o[u]× J⁻¹ k_ang: a 3×3 solve
-/// (literal), or with f_s = α t1 + β t2 a 2×2 one. `lin`, `ang` in N/m and N;
-/// returns f_s in N/m, None if the system is singular.
+/// explicitly, so the system reduces exactly to A f_s = c with the contact
+/// point's inverse mass A = I/ρ_s S − r_o²[u]× J⁻¹ [u]× (symmetric positive
+/// definite) and c = w − k_lin/ρ_s S + r_o[u]× J⁻¹ k_ang, w = (r_o/r_c)(Ω × v): a
+/// 3×3 solve (literal). In the tangent plane, with t2 = u × t1 (so u × t1 = t2,
+/// u × t2 = −t1) and f_s = α t1 + β t2, it is the 2×2 system
+/// [1/ρ_s S + r_o² t2ᵀJ⁻¹t2, −r_o² t2ᵀJ⁻¹t1; ·, 1/ρ_s S + r_o² t1ᵀJ⁻¹t1] (α, β) = (t1·c, t2·c),
+/// t1·c = t1·(w − k_lin/ρ_s S) − r_o t2·J⁻¹k_ang, t2·c = t2·(w − k_lin/ρ_s S) + r_o t1·J⁻¹k_ang.
+/// `lin`, `ang` in N/m and N; returns f_s in N/m, None if singular.
 pub fn static_friction(
     nc: &NodeConst,
     p: &Params,
@@ -159,13 +162,15 @@ pub fn static_friction(
     ang: &Vector3<f64>,
 ) -> Option<Vector3<f64>> {
     let ro = nc.r_contact;
-    let ux = u.cross_matrix() * ro; // ux · w = r_o u × w
-    let j_inv = Matrix3::from_diagonal(&nc.inertia.map(|j| 1.0 / j));
     let inv_mass = 1.0 / nc.rho_area;
-    let a = Matrix3::identity() * inv_mass - ux * j_inv * ux;
-    let c = (ro / nc.clearance) * omega.cross(v) - lin * inv_mass + ux * (j_inv * ang);
+    let j_inv = nc.inertia.map(|j| 1.0 / j);
+    // Rolling rate minus what the other loads alone would give the contact point.
+    let free = (ro / nc.clearance) * omega.cross(v) - lin * inv_mass;
+    let spin = j_inv.component_mul(ang); // J⁻¹ k_ang
     if p.literal_static_friction {
-        return a.lu().solve(&c);
+        let ux = u.cross_matrix() * ro;
+        let a = Matrix3::identity() * inv_mass - ux * Matrix3::from_diagonal(&j_inv) * ux;
+        return a.lu().solve(&(free + ux * spin));
     }
     let mut t1 = Vector3::z().cross(u);
     if t1.norm_squared() < 1e-12 {
@@ -173,9 +178,16 @@ pub fn static_friction(
     }
     let t1 = t1.normalize();
     let t2 = u.cross(&t1);
-    let (at1, at2) = (a * t1, a * t2);
-    let reduced = Matrix2::new(t1.dot(&at1), t1.dot(&at2), t2.dot(&at1), t2.dot(&at2));
-    let ab = reduced.lu().solve(&Vector2::new(t1.dot(&c), t2.dot(&c)))?;
+    let (jt1, jt2) = (j_inv.component_mul(&t1), j_inv.component_mul(&t2));
+    let ro2 = ro * ro;
+    let reduced = Matrix2::new(
+        inv_mass + ro2 * t2.dot(&jt2),
+        -ro2 * t2.dot(&jt1),
+        -ro2 * t1.dot(&jt2),
+        inv_mass + ro2 * t1.dot(&jt1),
+    );
+    let rhs = Vector2::new(t1.dot(&free) - ro * t2.dot(&spin), t2.dot(&free) + ro * t1.dot(&spin));
+    let ab = reduced.lu().solve(&rhs)?;
     Some(ab.x * t1 + ab.y * t2)
 }
 
