@@ -96,11 +96,17 @@ def test_ctrl_c_stops_between_chunks_and_run_continues():
     of wall time), leaving the solver at an accepted step from which the
     run continues."""
     solver = ds.Solver(ds.presets.short_string())
+    # Python's own handler, even in a suite started in the background (which
+    # inherits an ignored SIGINT).
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     timer = threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT))
     timer.start()
-    with pytest.raises(KeyboardInterrupt):
-        solver.advance(1000.0)
-    timer.join()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            solver.advance(1000.0)
+    finally:
+        timer.join()
+        signal.signal(signal.SIGINT, previous)
     t_stop = solver.t
     assert 0.0 < t_stop < 1000.0
     assert all(np.isfinite(v).all() for v in solver.state().values())

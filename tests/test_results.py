@@ -52,9 +52,15 @@ def test_file_matches_memory_and_opens_in_plain_xarray(tmp_path):
     on_disk.close()
 
 
+def _sigint_default() -> None:
+    # A suite started in the background inherits an ignored SIGINT, which
+    # Python then keeps ignoring: give the child the default disposition.
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def cli(*args: str, **kw) -> subprocess.Popen:
     return subprocess.Popen([sys.executable, "-m", "drillstring", *args], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True, **kw)
+                            stderr=subprocess.PIPE, text=True, preexec_fn=_sigint_default, **kw)
 
 
 def same_results(a: Path, b: Path) -> None:
