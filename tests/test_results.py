@@ -233,3 +233,21 @@ def test_run_refuses_to_overwrite_an_unfinished_result(tmp_path, case_file):
     assert p.wait(timeout=120) == 2 and "drillstring resume" in p.stderr.read()
     p = cli("run", str(case_file), "--out", str(out), "--quiet", "--duration", "0.02", "--force")
     assert p.wait(timeout=120) == 0, p.stderr.read()
+
+
+def test_result_file_survives_many_flushes(tmp_path):
+    """A long run flushes its file and re-sets its statistics about once a
+    second; with HDF5's attribute creation order tracked, every update
+    advanced an index that overflows at 65 535 (a 300 s paper run died after
+    1.5 h). 70 000 updates must go through and read back."""
+    from drillstring.results import ResultFile
+
+    solver = ds.Solver(ds.presets.short_string())
+    solver.configure_sampling([5.0], 100.0, 10.0)
+    path = tmp_path / "long.nc"
+    f = ResultFile(path, solver, (5.0,), {"status": "running"})
+    for k in range(70_000):
+        f.set_attrs(simulated_time=float(k), solver_accepted=k)
+    f.close()
+    with xr.open_dataset(path) as r:
+        assert r.attrs["solver_accepted"] == 69_999

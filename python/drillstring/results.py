@@ -153,7 +153,12 @@ class ResultFile:
         self.path = os.fspath(path)
         self._writable = mode != "r"
         try:
-            self._f = h5netcdf.File(self.path, mode)
+            # No attribute creation order: every flush re-creates
+            # _NCProperties and every chunk re-sets the statistics, and the
+            # tracked creation index overflows after 65 535 such updates
+            # (a 300 s paper run failed there after 1.5 h).
+            kw = {"track_order": False} if mode == "w" else {}
+            self._f = h5netcdf.File(self.path, mode, **kw)
         except OSError as e:
             raise ValueError(f"{self.path}: cannot open as a result file ({e})") from None
         try:
