@@ -289,7 +289,10 @@ impl Simulation {
             Error::invalid(
                 format!("checkpoint.{field}"),
                 k,
-                format!("does not match the configured sampling rates at t = {} s: configure sampling as the run was", cp.t),
+                format!(
+                    "does not match the configured sampling rates at t = {} s: configure sampling as the run was",
+                    cp.t
+                ),
             )
         })?;
         if let Some(sc) = &cp.stepper {
