@@ -11,9 +11,9 @@ Measures, for 1 and 2 threads:
   over the same T simulated seconds from the whirling state (wall contact,
   sliding and rolling) at the case's default tolerances;
 - with ``--compare T --from RESULT.nc``: the same from the last checkpoint
-  of a result file, with that file's case, e.g. the paper run at 90 s where
-  the whole collar lies on the wall and ~60 nodes switch between rolling and
-  sliding (``drillstring run --preset paper-bha --duration 90 --out p90.nc``).
+  of a result file, with that file's case, e.g. late in the paper run, where
+  the whole string lies on the wall and ~1 800 nodes roll or slide
+  (``drillstring run --preset paper-bha --duration 300 --out p300.nc``).
 
 Usage: python benchmarks/bench_solver.py [--sim-time 0.02]
        [--compare 1.0 [--from RESULT.nc] [--threads 2]]
@@ -25,7 +25,6 @@ from __future__ import annotations
 import argparse
 import time
 from dataclasses import replace
-
 from typing import Callable
 
 import numpy as np

@@ -57,19 +57,17 @@ const B_HAT: [f64; 4] = [
 const C: [f64; 4] = [0.0, 2.0 * GAMMA, 3.0 / 5.0, 1.0];
 
 /// The DOPRI5 controller with 1/(p̂+1) for the embedded order p̂ = 2 (less
-/// the PI share) and growth limited to 5× (each rung is a factorisation).
+/// the PI share), growth limited to 5× per step, and no growth below 1.2×
+/// (as in RADAU5): a small rise would land on the next rung, cost a
+/// factorisation and often fall back at the next step.
 const CONTROL: Controller =
-    Controller { safety: 0.9, fac_min: 0.2, fac_max: 5.0, beta: 0.04, expo1: 1.0 / 3.0 - 0.04 * 0.75 };
+    Controller { safety: 0.9, fac_min: 0.2, fac_max: 5.0, beta: 0.04, expo1: 1.0 / 3.0 - 0.04 * 0.75, grow_min: 1.2 };
 const NONFINITE_SHRINK: f64 = 0.25;
 /// Rungs per octave of the step-size ladder.
 const LADDER: f64 = 8.0;
 /// Factorisations kept for reuse: two octaves of the ladder (rejections in
 /// wall contact move the step by several rungs at once).
 const CACHE: usize = 16;
-/// An accepted step grows only if the controller asks for at least this
-/// factor (as in RADAU5): small rises would land on the next rung, cost a
-/// factorisation and often fall back at the next step.
-const GROW_MIN: f64 = 1.2;
 /// Most stiff diagonal entries a system may hand over per step.
 const MAX_TAIL: usize = 8;
 
@@ -359,10 +357,7 @@ impl Stepper for ArkImex {
             }
 
             if err <= 1.0 {
-                let mut h_new = CONTROL.accepted(&trial, err, self.err_old, rejected_last);
-                if !rejected_last && !trial.truncated() && h_new > h && h_new < GROW_MIN * h {
-                    h_new = h;
-                }
+                let h_new = CONTROL.accepted(&trial, err, self.err_old, rejected_last);
                 self.err_old = err.max(1e-4);
                 std::mem::swap(&mut self.y, &mut self.y_prev);
                 // f(y_{n+1}): the next step's first stage and the dense output's end slope.

@@ -239,8 +239,7 @@ impl ChainOperator {
     ///
     /// Like the solves, one pass along the stations that advances every
     /// chain at each block: the chains' components interleave within a
-    /// station, so this reads and writes each cache line of the state once,
-    /// and the chains' independent block products overlap in the core.
+    /// station, so this reads and writes each cache line of the state once.
     pub fn apply(&mut self, y: &[f64], out: &mut [f64]) {
         assert!(y.len() == self.dim && out.len() == self.dim, "vectors of the operator's dimension");
         out.fill(0.0);
@@ -382,15 +381,15 @@ fn apply_block<const B: usize, const H: usize>(
     out: &mut [f64],
 ) {
     let n = ch.n_blocks();
+    let yk = block_of::<B>(ch, k, y);
     let mut acc = [0.0; B];
-    mul_add::<B, B>(&mut acc, &ch.diag[k * B * B..], &block_of::<B>(ch, k, y), 1.0);
+    mul_add::<B, B>(&mut acc, &ch.diag[k * B * B..], &yk, 1.0);
     if k > 0 {
         mul_add::<H, B>(&mut acc, &cp.lower[k * H * B..], &block_of::<B>(ch, k - 1, y), 1.0);
     }
     if k + 1 < n {
         mul_add::<B, H>(&mut acc, &cp.upper[k * B * H..], &block_of::<B>(ch, k + 1, y), 1.0);
     } else {
-        let yk = block_of::<B>(ch, k, y);
         for r in 0..B {
             acc[r] += tail[r] * yk[r];
         }

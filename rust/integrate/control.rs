@@ -13,6 +13,10 @@ pub struct Controller {
     pub fac_max: f64,
     pub beta: f64,
     pub expo1: f64,
+    /// An accepted step grows only if the controller asks for at least this
+    /// factor, else it keeps its size (1 for none; RADAU5 uses 1.2 so that a
+    /// factorisation is not redone for a small rise).
+    pub grow_min: f64,
 }
 
 /// The size of one trial step towards `t_stop`.
@@ -66,6 +70,8 @@ impl Controller {
         } else if trial.truncated() {
             // A step cut short to land on t_stop says nothing against the proposal.
             h_new.max(trial.proposal)
+        } else if h_new > trial.h && h_new < self.grow_min * trial.h {
+            trial.h
         } else {
             h_new
         }

@@ -48,7 +48,7 @@ const D7: f64 = 69997945.0 / 29380423.0;
 
 /// Hairer's DOPRI5 controller: largest decrease 5×, increase 10×, 1/(4+1) less the PI share.
 const CONTROL: Controller =
-    Controller { safety: 0.9, fac_min: 0.2, fac_max: 10.0, beta: 0.04, expo1: 0.2 - 0.04 * 0.75 };
+    Controller { safety: 0.9, fac_min: 0.2, fac_max: 10.0, beta: 0.04, expo1: 0.2 - 0.04 * 0.75, grow_min: 1.0 };
 /// Step reduction after a non-finite error estimate.
 const NONFINITE_SHRINK: f64 = 0.25;
 
