@@ -29,7 +29,7 @@ pub mod testing;
 mod python;
 
 pub use error::{Error, IntegrationError, Location};
-pub use simulation::Simulation;
+pub use simulation::{Simulation, Stop};
 
 #[cfg(test)]
 mod tests;

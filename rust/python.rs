@@ -6,7 +6,7 @@ use crate::error::{Error, IntegrationError};
 use crate::integrate::{Stats, StepperCheckpoint};
 use crate::model::state::{elem_offset, node_offset, state_len, GAMMA, KAPPA, OMEGA, Q, V, X};
 use crate::model::{GridSpec, Params, SectionSpec, StabilizerSpec};
-use crate::simulation::{Checkpoint, Numerics, Scheme, Simulation, MAX_BUFFERED_VALUES};
+use crate::simulation::{Checkpoint, Numerics, Scheme, Simulation, Stop};
 use numpy::{PyArray1, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyKeyError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
@@ -377,20 +377,13 @@ impl PySolver {
         loop {
             let deadline = Instant::now() + CHUNK_WALL;
             let sim = &mut self.sim;
-            match py.detach(|| sim.advance(t_end, Some(deadline))) {
-                Err(e) => return Err(integration_error(py, e)),
-                Ok(done) => {
-                    py.check_signals()?;
-                    if done {
-                        return Ok(true);
-                    }
-                    if let Some(g) = give_back {
-                        let full = self.sim.sampler.buffered_values() >= MAX_BUFFERED_VALUES;
-                        if full || Instant::now() >= g {
-                            return Ok(false);
-                        }
-                    }
-                }
+            let stop = py.detach(|| sim.advance(t_end, Some(deadline))).map_err(|e| integration_error(py, e))?;
+            py.check_signals()?;
+            match stop {
+                Stop::Reached => return Ok(true),
+                Stop::BuffersFull if give_back.is_some() => return Ok(false),
+                _ if give_back.is_some_and(|g| Instant::now() >= g) => return Ok(false),
+                _ => {}
             }
         }
     }

@@ -12,6 +12,17 @@ use std::time::Instant;
 /// Samples (f64 values) `advance` buffers before it returns early, ≈ 16 MB.
 pub const MAX_BUFFERED_VALUES: usize = 2_000_000;
 
+/// Why [`Simulation::advance`] returned.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Stop {
+    /// t_end reached.
+    Reached,
+    /// The wall-clock deadline passed.
+    Deadline,
+    /// The sample buffers hold [`MAX_BUFFERED_VALUES`]: take them before going on.
+    BuffersFull,
+}
+
 /// Which time stepper a run uses.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Scheme {
@@ -222,11 +233,10 @@ impl Simulation {
         Ok(())
     }
 
-    /// Integrates towards `t_end` (s), sampling on the way. Returns `Ok(true)`
-    /// when t_end is reached, `Ok(false)` when `deadline` passed first or the
-    /// sample buffers reached [`MAX_BUFFERED_VALUES`] (the state is then at an
-    /// accepted step and the run can simply continue).
-    pub fn advance(&mut self, t_end: f64, deadline: Option<Instant>) -> Result<bool, IntegrationError> {
+    /// Integrates towards `t_end` (s), sampling on the way, and says why it
+    /// stopped (see [`Stop`]); unless at t_end the state is at an accepted step
+    /// and the run can simply continue.
+    pub fn advance(&mut self, t_end: f64, deadline: Option<Instant>) -> Result<Stop, IntegrationError> {
         let Simulation { model, stepper, sampler, pool, started, pending, t_pending, max_steps } = self;
         pool.install(|| {
             if !*started {
@@ -234,7 +244,7 @@ impl Simulation {
                 *started = true;
             }
             let mut steps = 0u32;
-            let mut timed_out = false;
+            let mut stop = Stop::Reached;
             integrate::advance(stepper, model, t_end, *max_steps, |st, m| {
                 sampler.after_step(st, m);
                 steps += 1;
@@ -242,28 +252,26 @@ impl Simulation {
                 // past the budget (a fast stepper covers much simulated time per
                 // wall-clock chunk).
                 if sampler.buffered_values() >= MAX_BUFFERED_VALUES {
-                    timed_out = true;
+                    stop = Stop::BuffersFull;
                     return false;
                 }
-                if steps.is_multiple_of(16) {
-                    if let Some(d) = deadline {
-                        if Instant::now() >= d {
-                            timed_out = true;
-                            return false;
-                        }
-                    }
+                if steps.is_multiple_of(16) && deadline.is_some_and(|d| Instant::now() >= d) {
+                    stop = Stop::Deadline;
+                    return false;
                 }
                 true
             })?;
-            let done = !timed_out || stepper.t() >= t_end;
-            if done {
+            if stepper.t() >= t_end {
+                stop = Stop::Reached;
+            }
+            if stop == Stop::Reached {
                 // Only at t_end (not at wall-clock chunk ends), so the monitors
                 // do not depend on the machine's speed.
                 let (drift, resid) = model.monitor(stepper.y());
                 sampler.max_quat_drift = sampler.max_quat_drift.max(drift);
                 sampler.max_compat_residual = sampler.max_compat_residual.max(resid);
             }
-            Ok(done)
+            Ok(stop)
         })
     }
 
