@@ -379,11 +379,11 @@ impl PySolver {
             let sim = &mut self.sim;
             let stop = py.detach(|| sim.advance(t_end, Some(deadline))).map_err(|e| integration_error(py, e))?;
             py.check_signals()?;
-            match stop {
-                Stop::Reached => return Ok(true),
-                Stop::BuffersFull if give_back.is_some() => return Ok(false),
-                _ if give_back.is_some_and(|g| Instant::now() >= g) => return Ok(false),
-                _ => {}
+            if stop == Stop::Reached {
+                return Ok(true);
+            }
+            if give_back.is_some_and(|g| stop == Stop::BuffersFull || Instant::now() >= g) {
+                return Ok(false);
             }
         }
     }
