@@ -233,6 +233,44 @@ def test_run_refuses_to_overwrite_an_unfinished_result(tmp_path, case_file):
     assert p.wait(timeout=120) == 2 and "drillstring resume" in p.stderr.read()
     p = cli("run", str(case_file), "--out", str(out), "--quiet", "--duration", "0.02", "--force")
     assert p.wait(timeout=120) == 0, p.stderr.read()
+    assert "overwriting" in p.stderr.read()
+
+
+def test_run_leaves_any_existing_file_byte_identical(tmp_path, case_file):
+    """No silent data loss: a finished result, a foreign NetCDF file and a
+    text file at --out are left byte for byte as they were (exit 2, the
+    message names the file and --force)."""
+    finished = tmp_path / "finished.nc"
+    ds.simulate(small_case(0.03), 0.03, probes=(3.0,), path=finished, progress=False).close()
+    foreign = tmp_path / "foreign.nc"
+    xr.Dataset({"a": ("x", np.arange(3.0))}).to_netcdf(foreign, engine="h5netcdf")
+    text = tmp_path / "notes.txt"
+    text.write_text("field notes\n")
+    for path in (finished, foreign, text):
+        before = path.read_bytes()
+        p = cli("run", str(case_file), "--out", str(path), "--quiet", "--duration", "0.02")
+        assert p.wait(timeout=120) == 2
+        message = p.stderr.read()
+        assert str(path) in message and "--force" in message, message
+        assert path.read_bytes() == before, path
+
+
+def test_sigterm_resume_is_bitwise_identical(tmp_path, case_file, reference):
+    """SIGTERM (kill, batch schedulers) is handled like Ctrl-C: final
+    checkpoint, status 'interrupted', exit 143 (128 + 15); the resumed run
+    equals the uninterrupted one bit for bit."""
+    out = tmp_path / "terminated.nc"
+    p = cli("run", str(case_file), "--out", str(out), "--quiet")
+    wait_for_samples(out)
+    p.send_signal(signal.SIGTERM)
+    assert p.wait(timeout=60) == 143
+    assert "drillstring resume" in p.stderr.read()
+    with xr.open_dataset(out) as r:
+        assert r.attrs["status"] == "interrupted"
+        assert 0.0 < r.attrs["simulated_time"] < 0.5
+    q = cli("resume", str(out), "--quiet")
+    assert q.wait(timeout=300) == 0, q.stderr.read()
+    same_results(out, reference)
 
 
 def test_result_file_survives_many_flushes(tmp_path):

@@ -13,7 +13,8 @@
   ``drillstring study-report DIR`` summarizes a study folder.
 
 Exit codes: 0 success, 1 the simulation failed, 2 bad input or usage,
-130 interrupted (Ctrl-C; the file holds a checkpoint to resume from).
+130 interrupted by Ctrl-C (SIGINT), 143 terminated by SIGTERM (``kill``, a batch
+scheduler); after either the file holds a checkpoint to resume from.
 """
 
 from __future__ import annotations
@@ -33,7 +34,7 @@ from ._core import SimulationError
 from ._version import __version__
 from .case import Case
 from .casefile import load_case
-from .simulate import resume, simulate
+from .simulate import Terminated, resume, simulate
 from .summary import format_summary, summarize
 from .solver import Solver
 
@@ -71,17 +72,7 @@ def _run(args: argparse.Namespace) -> int:
         duration = args.duration
         case = replace(case, run=replace(case.run, duration=duration))  # validates the duration
     out = args.out or f"{name}.nc"
-    if Path(out).exists() and not args.force:
-        from .results import ResultFile
-
-        try:
-            with ResultFile(out, None, (), {}, mode="r") as f:
-                status = f.attrs().get("status")
-        except ValueError:
-            status = None
-        if status in ("running", "interrupted"):
-            raise ValueError(f"{out} holds an unfinished run (status {status}); continue it with "
-                             f"'drillstring resume {out}', or give --force to start afresh")
+    _check_output(out, args.force)
     for warning in case.warnings():
         print(f"drillstring: warning: {warning}", file=sys.stderr)
     _say(args, f"drillstring {__version__}: {name}, {case.rpm:g} rpm, {case.wob_kN:g} kN, "
@@ -91,6 +82,32 @@ def _run(args: argparse.Namespace) -> int:
                       threads=args.threads, checkpoint_every=case.run.checkpoint_every)
     _report(args, result, case)
     return 0
+
+
+def _check_output(out: str, force: bool) -> None:
+    """Refuse to write over any existing file unless ``force`` (then say so)."""
+    path = Path(out)
+    if not path.exists():
+        return
+    if path.is_dir():
+        raise ValueError(f"--out {out}: is a directory, not a result file")
+    if not force:
+        from .results import ResultFile
+
+        try:
+            with ResultFile(out, None, (), {}, mode="r") as f:
+                status = f.attrs().get("status")
+        except (ValueError, OSError):
+            status = None
+        if status in ("running", "interrupted"):
+            what = f"holds an unfinished run (status {status}); continue it with 'drillstring resume {out}'"
+        elif status is not None:
+            what = f"holds a {status} result"
+        else:
+            what = "exists and is not a drillstring result file"
+        raise ValueError(f"--out {out} {what}; it is left untouched: choose another --out, "
+                         f"or give --force to overwrite it")
+    print(f"drillstring: --force: overwriting {out}", file=sys.stderr)
 
 
 def _report(args: argparse.Namespace, result, case: Case) -> None:
@@ -260,7 +277,7 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--out", help="result file (default: NAME.nc in the current directory)")
     run.add_argument("--threads", type=int, help="worker threads (default: all cores)")
     run.add_argument("--quiet", action="store_true", help="no progress bar or summary")
-    run.add_argument("--force", action="store_true", help="overwrite an unfinished result file")
+    run.add_argument("--force", action="store_true", help="overwrite the --out file if it exists (by default an existing file is never touched)")
     run.set_defaults(func=_run)
 
     info = sub.add_parser("info", help="describe a case before running it",
@@ -332,7 +349,8 @@ def main(argv: list[str] | None = None) -> int:
     except SimulationError as e:
         print(f"drillstring: the simulation failed: {e}", file=sys.stderr)
         return 1
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as e:
+        code = 143 if isinstance(e, Terminated) else 130
         if args.command in ("run", "resume"):
             target = args.out if args.command == "run" else args.file
             if target is None:
@@ -342,8 +360,8 @@ def main(argv: list[str] | None = None) -> int:
             hint = "; running cases were checkpointed: run the same 'drillstring study' command again to go on"
         else:
             hint = ""
-        print(f"drillstring: interrupted{hint}", file=sys.stderr)
-        return 130
+        print(f"drillstring: {'terminated (SIGTERM)' if code == 143 else 'interrupted'}{hint}", file=sys.stderr)
+        return code
 
 
 if __name__ == "__main__":

@@ -38,12 +38,20 @@ from .casefile import dumps_case, loads_case
 from .results import MemoryResult, ResultFile, open_result
 from .solver import Solver, check_sampling
 
-__all__ = ["simulate", "resume"]
+__all__ = ["simulate", "resume", "Terminated"]
+
+
+class Terminated(KeyboardInterrupt):
+    """Raised in a run's main thread when the process receives SIGTERM (what
+    ``kill`` and batch schedulers send): the run is checkpointed and marked
+    'interrupted' exactly as on Ctrl-C, so :func:`resume` continues it."""
 
 # Wall time between returns from the core to Python (progress, file writes), s.
 _CHUNK_WALL = 1.0
 # Default wall time between checkpoints of a result file, s.
 CHECKPOINT_EVERY = 60.0
+# Wall time between progress lines when stderr is not a terminal, s.
+_LOG_EVERY = 30.0
 _STATS = ("accepted", "rejected", "rejected_nonfinite", "rhs_evals", "factorizations", "solves",
           "max_quat_drift", "max_compat_residual")
 
@@ -242,32 +250,66 @@ def resume(
     return open_result(path)
 
 
+_HELD_SIGNALS = {signal.SIGINT} | ({signal.SIGTERM} if hasattr(signal, "SIGTERM") else set())
+
+
+def _in_main_thread() -> bool:
+    return threading.current_thread() is threading.main_thread()
+
+
 @contextlib.contextmanager
 def _sigint_held() -> Iterator[None]:
-    """Delays SIGINT until the block is done (main thread on POSIX; elsewhere a no-op)."""
-    if not hasattr(signal, "pthread_sigmask") or threading.current_thread() is not threading.main_thread():
+    """Delays SIGINT and SIGTERM until the block is done (main thread on
+    POSIX; elsewhere a no-op)."""
+    if not hasattr(signal, "pthread_sigmask") or not _in_main_thread():
         yield
         return
-    old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, _HELD_SIGNALS)
     try:
         yield
     finally:
         signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
 
+def _raise_terminated(signum: int, frame: Any) -> None:
+    raise Terminated(f"signal {signum} (SIGTERM)")
+
+
+@contextlib.contextmanager
+def _sigterm_as_interrupt() -> Iterator[None]:
+    """While a run goes, SIGTERM raises :class:`Terminated` (a KeyboardInterrupt)
+    so that it is checkpointed like Ctrl-C; the previous handler comes back
+    afterwards. Only in the main thread (Python delivers signals there); a
+    SIGTERM that the process ignores stays ignored."""
+    if not hasattr(signal, "SIGTERM") or not _in_main_thread():
+        yield
+        return
+    previous = signal.getsignal(signal.SIGTERM)
+    if previous == signal.SIG_IGN:
+        yield
+        return
+    signal.signal(signal.SIGTERM, _raise_terminated)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
 def _drive(solver: Solver, sink: Any, t_final: float, progress: bool,
            checkpoint_every: float, wall_before: float) -> None:
     """Advance `solver` to `t_final`, handing samples to `sink` (a
     ResultFile or MemoryResult) after each wall-clock chunk, with checkpoints,
-    progress, and clean handling of Ctrl-C and failures."""
+    progress, and clean handling of Ctrl-C, SIGTERM and failures."""
     started = time.perf_counter()
-    last_checkpoint = started
+    last_checkpoint = last_log = started
     t0 = solver.t
     start_stats = solver.stats
     bar = _progress_bar(t_final - t0, progress)
+    # Batch jobs and CI logs: no bar, a line every _LOG_EVERY s of wall time.
+    log = progress and bar.disable
 
     def record(status: str, checkpoint: bool) -> None:
-        # Ctrl-C must not land between resizing and filling the series, or
+        # A signal must not land between resizing and filling the series, or
         # between a checkpoint and the sample counts it records: hold it.
         with _sigint_held():
             sink.append(solver.take_samples())
@@ -280,22 +322,28 @@ def _drive(solver: Solver, sink: Any, t_final: float, progress: bool,
             sink.attrs.update(attrs) if isinstance(sink, MemoryResult) else sink.set_attrs(**attrs)
 
     try:
-        while True:
-            done = solver.advance(t_final, wall_seconds=_CHUNK_WALL)
-            now = time.perf_counter()
-            due = now - last_checkpoint >= checkpoint_every
-            record("complete" if done else "running", checkpoint=done or due)
-            if due:
-                last_checkpoint = now
-            stats = solver.stats
-            steps = stats["accepted"] - start_stats["accepted"]
-            tries = steps + stats["rejected"] - start_stats["rejected"]
-            bar.update(solver.t - t0 - bar.n)
-            mean_h = (solver.t - t0) / max(steps, 1)
-            bar.set_postfix_str(f"mean step {mean_h:.2g} s, {100 * (1 - steps / max(tries, 1)):.1f}% rejected")
-            if done:
-                break
-    except KeyboardInterrupt:
+        with _sigterm_as_interrupt():
+            while True:
+                done = solver.advance(t_final, wall_seconds=_CHUNK_WALL)
+                now = time.perf_counter()
+                due = now - last_checkpoint >= checkpoint_every
+                record("complete" if done else "running", checkpoint=done or due)
+                if due:
+                    last_checkpoint = now
+                stats = solver.stats
+                steps = stats["accepted"] - start_stats["accepted"]
+                tries = steps + stats["rejected"] - start_stats["rejected"]
+                mean_h = (solver.t - t0) / max(steps, 1)
+                rejected = 100 * (1 - steps / max(tries, 1))
+                bar.update(solver.t - t0 - bar.n)
+                bar.set_postfix_str(f"mean step {mean_h:.2g} s, {rejected:.1f}% rejected")
+                if log and (done or now - last_log >= _LOG_EVERY):
+                    last_log = now
+                    print(f"drillstring: t = {solver.t:.3f} of {t_final:g} s, wall {now - started:.0f} s, "
+                          f"mean step {mean_h:.2g} s, {rejected:.1f}% rejected", file=sys.stderr, flush=True)
+                if done:
+                    break
+    except KeyboardInterrupt:  # Ctrl-C, or SIGTERM as Terminated
         record("interrupted", checkpoint=True)
         raise
     except SimulationError:
