@@ -5,12 +5,12 @@
 use crate::error::{Error, IntegrationError};
 use crate::integrate::{Stats, StepperCheckpoint};
 use crate::model::state::{elem_offset, node_offset, state_len, GAMMA, KAPPA, OMEGA, Q, V, X};
-use crate::model::{GridSpec, Params, SectionSpec, StabilizerSpec};
+use crate::model::{Disturbances, GridSpec, Kick, KickDirection, KickSpeed, Params, Push, SectionSpec, StabilizerSpec};
 use crate::simulation::{Checkpoint, Numerics, Scheme, Simulation, Stop};
 use numpy::{PyArray1, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyKeyError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyDict, PyList};
 use std::time::{Duration, Instant};
 
 pyo3::create_exception!(
@@ -94,6 +94,15 @@ fn params_of(p: &Bound<'_, PyDict>) -> PyResult<(Params, Numerics)> {
         wob: f("wob")?,
         bit_torque: f("bit_torque")?,
         t_ramp: f("t_ramp")?,
+        bit_torque_constant: match str_of(p, "bit_torque_law")?.as_str() {
+            "regularised" => false,
+            "constant" => true,
+            other => {
+                return Err(PyValueError::new_err(format!(
+                    "bit_torque_law = {other:?} must be \"regularised\" or \"constant\""
+                )))
+            }
+        },
         rho_s: f("rho_s")?,
         youngs_modulus: f("youngs_modulus")?,
         shear_modulus: f("shear_modulus")?,
@@ -134,6 +143,68 @@ fn params_of(p: &Bound<'_, PyDict>) -> PyResult<(Params, Numerics)> {
     Ok((params, numerics))
 }
 
+fn str_of(d: &Bound<'_, PyDict>, key: &str) -> PyResult<String> {
+    item(d, key)?.extract::<String>().map_err(|_| PyValueError::new_err(format!("{key} must be a string")))
+}
+
+/// The `kicks` and `pushes` lists of docs/core-interface.md (SI: s, m, m/s, N/m, rad, rev/s).
+fn disturbances_of(p: &Bound<'_, PyDict>) -> PyResult<Disturbances> {
+    let list = |key: &str| -> PyResult<Vec<Bound<'_, PyDict>>> {
+        match p.get_item(key)? {
+            None => Ok(Vec::new()),
+            Some(v) => v
+                .cast::<PyList>()
+                .map_err(|_| PyValueError::new_err(format!("{key} must be a list of dicts")))?
+                .iter()
+                .map(|e| {
+                    e.cast_into::<PyDict>().map_err(|_| PyValueError::new_err(format!("{key} must be a list of dicts")))
+                })
+                .collect(),
+        }
+    };
+    let mut d = Disturbances::default();
+    for k in list("kicks")? {
+        let direction = match str_of(&k, "direction")?.as_str() {
+            "backward" => KickDirection::Backward,
+            "forward" => KickDirection::Forward,
+            "azimuth" => KickDirection::Azimuth(f64_of(&k, "azimuth")?),
+            other => {
+                return Err(PyValueError::new_err(format!(
+                    "kick direction = {other:?} must be \"backward\", \"forward\" or \"azimuth\""
+                )))
+            }
+        };
+        let speed = match str_of(&k, "speed_kind")?.as_str() {
+            "absolute" => KickSpeed::Absolute(f64_of(&k, "speed")?),
+            "rolling_fraction" => KickSpeed::RollingFraction(f64_of(&k, "speed")?),
+            other => {
+                return Err(PyValueError::new_err(format!(
+                    "kick speed_kind = {other:?} must be \"absolute\" or \"rolling_fraction\""
+                )))
+            }
+        };
+        d.kicks.push(Kick {
+            t: f64_of(&k, "t")?,
+            from_bit: [f64_of(&k, "from_bit_lower")?, f64_of(&k, "from_bit_upper")?],
+            direction,
+            speed,
+            azimuth: f64_of(&k, "azimuth")?,
+            replace: bool_of(&k, "replace")?,
+        });
+    }
+    for q in list("pushes")? {
+        d.pushes.push(Push {
+            t_start: f64_of(&q, "t_start")?,
+            t_end: f64_of(&q, "t_end")?,
+            from_bit: [f64_of(&q, "from_bit_lower")?, f64_of(&q, "from_bit_upper")?],
+            force: f64_of(&q, "force")?,
+            azimuth: f64_of(&q, "azimuth")?,
+            rate: f64_of(&q, "rate")?,
+        });
+    }
+    Ok(d)
+}
+
 /// Rows of `width` values picked from the state at `offset(i) + field`.
 fn gather(y: &[f64], count: usize, width: usize, offset: impl Fn(usize) -> usize) -> Vec<f64> {
     let mut out = Vec::with_capacity(count * width);
@@ -149,7 +220,7 @@ fn array2<'py>(py: Python<'py>, data: Vec<f64>, cols: usize) -> PyResult<Bound<'
     Ok(PyArray1::from_vec(py, data).reshape([rows, cols])?.into_any())
 }
 
-/// The drill-string solver: model, Dormand–Prince stepper and sampler.
+/// The drill-string solver: model, time stepper (IMEX or Dormand–Prince) and sampler.
 #[pyclass(module = "drillstring._core", name = "Solver")]
 struct PySolver {
     sim: Simulation,
@@ -191,7 +262,8 @@ impl PySolver {
     fn new(py: Python<'_>, grid: &Bound<'_, PyDict>, params: &Bound<'_, PyDict>, threads: usize) -> PyResult<Self> {
         let spec = grid_spec(grid, f64_of(params, "hole_diameter")?)?;
         let (p, num) = params_of(params)?;
-        let sim = py.detach(|| Simulation::new(&spec, p, num, threads)).map_err(|e| to_py_err(py, e))?;
+        let dist = disturbances_of(params)?;
+        let sim = py.detach(|| Simulation::new(&spec, p, num, dist, threads)).map_err(|e| to_py_err(py, e))?;
         Ok(PySolver { sim })
     }
 
@@ -449,6 +521,7 @@ impl PySolver {
         d.set_item("next_snapshot", cp.next_snapshot)?;
         d.set_item("max_quat_drift", cp.max_quat_drift)?;
         d.set_item("max_compat_residual", cp.max_compat_residual)?;
+        d.set_item("events_done", cp.events_done)?;
         Ok(d)
     }
 
@@ -485,6 +558,8 @@ impl PySolver {
             next_snapshot: u("next_snapshot")?,
             max_quat_drift: f64_of(cp, "max_quat_drift")?,
             max_compat_residual: f64_of(cp, "max_compat_residual")?,
+            // Absent from checkpoints written before disturbances existed (runs without any).
+            events_done: if cp.contains("events_done")? { u("events_done")? } else { 0 },
         };
         self.sim.restore(&c).map_err(|e| to_py_err(py, e))
     }

@@ -5,7 +5,7 @@ use crate::error::{check, Error, IntegrationError};
 use crate::integrate::{
     self, ArkImex, DormandPrince, Integrator, Stats, StepLimits, Stepper, StepperCheckpoint, Tolerances,
 };
-use crate::model::{Grid, GridSpec, Model, Params};
+use crate::model::{Disturbances, Grid, GridSpec, Model, Params};
 use crate::sample::Sampler;
 use std::time::Instant;
 
@@ -100,6 +100,8 @@ pub struct Checkpoint {
     pub next_snapshot: u64,
     pub max_quat_drift: f64,
     pub max_compat_residual: f64,
+    /// Disturbance events (kicks, push-window edges) already handled.
+    pub events_done: u64,
 }
 
 /// Model + stepper + sampler.
@@ -114,15 +116,27 @@ pub struct Simulation {
     /// State while not started (initial state or one set from outside).
     pending: Vec<f64>,
     t_pending: f64,
+    disturbances: Disturbances,
+    /// Sorted times of disturbance events, s, and how many are handled.
+    events: Vec<f64>,
+    events_done: usize,
 }
 
 impl Simulation {
-    /// Builds grid, model, initial state (SPEC §5) and stepper. `threads = 0`
-    /// uses all cores.
-    pub fn new(spec: &GridSpec, params: Params, numerics: Numerics, threads: usize) -> Result<Simulation, Error> {
+    /// Builds grid, model, initial state (SPEC §5) and stepper, with the
+    /// run's disturbances (none for the quiet start). `threads = 0` uses all cores.
+    pub fn new(
+        spec: &GridSpec,
+        params: Params,
+        numerics: Numerics,
+        disturbances: Disturbances,
+        threads: usize,
+    ) -> Result<Simulation, Error> {
         numerics.validate()?;
         let grid = Grid::build(spec)?;
-        let model = Model::new(grid, params)?;
+        disturbances.validate(grid.length())?;
+        let mut model = Model::new(grid, params)?;
+        model.set_pushes(&disturbances.pushes);
         let y0 = model.initial_state();
         let tol = Tolerances { rtol: numerics.rtol, atol: model.atol_vector(numerics.atol) };
         let limits = StepLimits { h_min: numerics.h_min, h_max: numerics.h_max, max_steps: numerics.max_steps };
@@ -147,7 +161,15 @@ impl Simulation {
             started: false,
             pending: y0,
             t_pending: 0.0,
+            events: disturbances.event_times(),
+            disturbances,
+            events_done: 0,
         })
+    }
+
+    /// The run's disturbances.
+    pub fn disturbances(&self) -> &Disturbances {
+        &self.disturbances
     }
 
     /// Threads in the pool.
@@ -194,6 +216,8 @@ impl Simulation {
         self.pending.copy_from_slice(y);
         self.t_pending = t;
         self.started = false;
+        // Events before t are past; those at t happen when the run goes on.
+        self.events_done = self.events.partition_point(|&te| te < t);
         Ok(())
     }
 
@@ -235,34 +259,64 @@ impl Simulation {
 
     /// Integrates towards `t_end` (s), sampling on the way, and says why it
     /// stopped (see [`Stop`]); unless at t_end the state is at an accepted step
-    /// and the run can simply continue.
+    /// and the run can simply continue. Lands an accepted step on every
+    /// disturbance event, applies the kicks due there and restarts the stepper
+    /// from the new state (a kick and a push's switching are discontinuities
+    /// no step may straddle).
     pub fn advance(&mut self, t_end: f64, deadline: Option<Instant>) -> Result<Stop, IntegrationError> {
-        let Simulation { model, stepper, sampler, pool, started, pending, t_pending, max_steps } = self;
+        let Simulation {
+            model,
+            stepper,
+            sampler,
+            pool,
+            started,
+            pending,
+            t_pending,
+            max_steps,
+            disturbances,
+            events,
+            events_done,
+            ..
+        } = self;
         pool.install(|| {
             if !*started {
+                handle_events(model, disturbances, events, events_done, *t_pending, pending);
                 stepper.reset(model, *t_pending, pending);
                 *started = true;
             }
             let mut steps = 0u32;
             let mut stop = Stop::Reached;
-            integrate::advance(stepper, model, t_end, *max_steps, |st, m| {
-                sampler.after_step(st, m);
-                steps += 1;
-                // Bounded memory: hand the samples over before the buffers grow
-                // past the budget (a fast stepper covers much simulated time per
-                // wall-clock chunk).
-                if sampler.buffered_values() >= MAX_BUFFERED_VALUES {
-                    stop = Stop::BuffersFull;
-                    return false;
+            loop {
+                let target = events.get(*events_done).map_or(t_end, |&te| te.min(t_end));
+                integrate::advance(stepper, model, target, *max_steps, |st, m| {
+                    sampler.after_step(st, m);
+                    steps += 1;
+                    // Bounded memory: hand the samples over before the buffers grow
+                    // past the budget (a fast stepper covers much simulated time per
+                    // wall-clock chunk).
+                    if sampler.buffered_values() >= MAX_BUFFERED_VALUES {
+                        stop = Stop::BuffersFull;
+                        return false;
+                    }
+                    if steps.is_multiple_of(16) && deadline.is_some_and(|d| Instant::now() >= d) {
+                        stop = Stop::Deadline;
+                        return false;
+                    }
+                    true
+                })?;
+                let t = stepper.t();
+                if events.get(*events_done).is_some_and(|&te| te <= t) {
+                    let mut y = stepper.y().to_vec();
+                    handle_events(model, disturbances, events, events_done, t, &mut y);
+                    stepper.reset(model, t, &y);
                 }
-                if steps.is_multiple_of(16) && deadline.is_some_and(|d| Instant::now() >= d) {
-                    stop = Stop::Deadline;
-                    return false;
+                if t >= t_end {
+                    stop = Stop::Reached;
+                    break;
                 }
-                true
-            })?;
-            if stepper.t() >= t_end {
-                stop = Stop::Reached;
+                if stop != Stop::Reached {
+                    break;
+                }
             }
             if stop == Stop::Reached {
                 // Only at t_end (not at wall-clock chunk ends), so the monitors
@@ -286,6 +340,7 @@ impl Simulation {
             next_snapshot,
             max_quat_drift: self.sampler.max_quat_drift,
             max_compat_residual: self.sampler.max_compat_residual,
+            events_done: self.events_done as u64,
         }
     }
 
@@ -306,7 +361,14 @@ impl Simulation {
         if let Some(sc) = &cp.stepper {
             check("checkpoint.h", sc.h, sc.h > 0.0, "must be positive (s)")?;
         }
+        check(
+            "checkpoint.events_done",
+            cp.events_done as f64,
+            cp.events_done as usize <= self.events.len(),
+            &format!("must not exceed the {} disturbance events of this run", self.events.len()),
+        )?;
         self.set_state(cp.t, &cp.y)?;
+        self.events_done = cp.events_done as usize;
         if let Some(sc) = &cp.stepper {
             let Simulation { model, stepper, pool, started, pending, .. } = self;
             pool.install(|| stepper.restore(model, sc, pending));
@@ -322,4 +384,21 @@ impl Simulation {
     pub fn stats(&self) -> Stats {
         self.stepper.stats()
     }
+}
+
+/// Handles the events due at time `t` (s): applies the kicks whose time has
+/// come to the state `y` and counts every event up to `t` as done.
+fn handle_events(
+    model: &Model,
+    disturbances: &Disturbances,
+    events: &[f64],
+    events_done: &mut usize,
+    t: f64,
+    y: &mut [f64],
+) {
+    let before = events.get(*events_done).copied().unwrap_or(f64::INFINITY);
+    for kick in disturbances.kicks.iter().filter(|k| k.t >= before && k.t <= t) {
+        model.apply_kick(kick, y);
+    }
+    *events_done = events.partition_point(|&te| te <= t);
 }

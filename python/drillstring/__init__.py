@@ -2,7 +2,7 @@
 
 A Cosserat-rod model of a vertical drill string with wall contact, friction,
 mass eccentricity, buoyancy and drilling-fluid torque (Yu et al., Petroleum
-Science 2026, as settled by the project's SPEC), integrated by a Rust core.
+Science 2026, with the corrections of docs/model.md), integrated by a Rust core.
 
 Quick start::
 
@@ -17,7 +17,10 @@ user sets the operating point.
 from . import presets
 from ._core import SimulationError
 from ._version import __version__
-from .case import Case, Contact, Fluid, Material, Numerics, Physics, Run, Section, Stabilizer
+import importlib
+from typing import Any
+
+from .case import Case, Contact, Fluid, Kick, Material, Numerics, Physics, Push, Run, Section, Stabilizer
 from .casefile import CaseFileError, dumps_case, load_case, loads_case, save_case
 from . import formulas, studies
 from .results import open_result
@@ -34,6 +37,8 @@ __all__ = [
     "Numerics",
     "Physics",
     "Run",
+    "Kick",
+    "Push",
     "load_case",
     "loads_case",
     "save_case",
@@ -47,5 +52,22 @@ __all__ = [
     "studies",
     "SimulationError",
     "presets",
+    "whirl_probe",
     "__version__",
 ]
+
+# Submodules reached as attributes (ds.metrics.grms, ds.plots...), imported
+# on first use so that `import drillstring` stays fast (matplotlib, scipy).
+_LAZY = ("metrics", "plots", "report", "study_report", "whirl", "summary", "study_summary", "fielddata")
+
+
+def __getattr__(name: str) -> Any:
+    if name in _LAZY:
+        return importlib.import_module(f".{name}", __name__)
+    if name == "whirl_probe":
+        return importlib.import_module(".whirl", __name__).whirl_probe
+    raise AttributeError(f"module 'drillstring' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted([*globals(), *_LAZY, "whirl_probe"])

@@ -41,6 +41,8 @@ __all__ = [
     "Numerics",
     "Physics",
     "Run",
+    "Kick",
+    "Push",
     "Case",
 ]
 
@@ -49,6 +51,11 @@ def _num(unit: str, default: Any = MISSING, integer: bool = False) -> Any:
     """A numeric dataclass field; its unit is used in validation messages."""
     kind = "integer" if integer else "number"
     return field(default=default, metadata={"kind": kind, "unit": unit})
+
+
+def _choice(default: str, *choices: str) -> Any:
+    """A text field with a fixed set of values."""
+    return field(default=default, metadata={"kind": "text", "choices": choices})
 
 
 def _switch(default: bool) -> Any:
@@ -188,6 +195,10 @@ class Numerics:
         max_steps: most steps one ``advance`` call may take.
         t_ramp: duration of the start-up ramp of rotary speed and bit
             torque, s (0 gives the paper's step).
+        bit_torque_law: ``"regularised"`` (default: −T_b tanh(Ω_bit/ε),
+            ramped with the speed) or ``"constant"`` (the printed Eq. 28: −T_b
+            from t = 0 whatever the bit does; with ``t_ramp = 0`` this is the
+            paper's start).
         sign_eps: width ε of the smooth sign tanh(x/ε), rad/s.
         stabilizer_element_length: largest element across a stabilizer, m
             (at most 0.5).
@@ -208,6 +219,7 @@ class Numerics:
     h_max: float = _num("s", 1e-2)
     max_steps: int = _num("", 2**62, integer=True)
     t_ramp: float = _num("s", 5.0)
+    bit_torque_law: str = _choice("regularised", "regularised", "constant")
     sign_eps: float = _num("rad/s", 0.5)
     stabilizer_element_length: float = _num("m", 0.5)
     grading: float = _num("", 2.0)
@@ -264,6 +276,131 @@ class Run:
 
 
 # --------------------------------------------------------------------------
+# Disturbances (docs/whirl.md)
+
+KICK_DIRECTIONS = ("backward", "forward", "azimuth")
+PUSH_DIRECTIONS = ("azimuth", "backward", "forward")
+SPEED_UNITS = ("rolling", "m/s")
+
+
+@dataclass(frozen=True)
+class Kick:
+    """At time ``t``, give the nodes of a span an inertial lateral velocity.
+
+    Backward whirl is counter-clockwise seen from above, against the string's
+    clockwise spin; forward whirl is clockwise. Only velocities change, so the
+    state stays consistent (positions, attitudes and strains are untouched);
+    the run lands an accepted step on ``t``, applies the kick and restarts its
+    stepper there. The driven surface node and the bit (held on the axis) are
+    never kicked, nor are nodes without clearance.
+
+    Attributes:
+        t: time of the kick, s (≥ 0).
+        from_bit: lower end of the span, m above the bit.
+        to_bit: upper end of the span, m above the bit (> from_bit).
+        direction: ``"backward"`` or ``"forward"`` (tangential about the hole
+            axis at each node's azimuth), or ``"azimuth"`` (along the fixed
+            horizontal direction ``azimuth``).
+        speed: size of the velocity, in ``speed_unit``.
+        speed_unit: ``"rolling"`` (multiples of the pure-rolling contact
+            speed Ω r_o, Ω the case's rotary speed and r_o each node's contact
+            radius: the centroid speed of pure-rolling whirl) or ``"m/s"``.
+        azimuth: degrees from X towards Y; the direction of an ``"azimuth"``
+            kick, and for whirl kicks the radial direction assumed at nodes
+            still on the hole axis (offset below 10⁻³ of their clearance).
+        replace: replace the nodes' inertial lateral velocity instead of
+            adding to it.
+    """
+
+    t: float = _num("s")
+    from_bit: float = _num("m", 0.0)
+    to_bit: float = _num("m", 60.0)
+    direction: str = _choice("backward", *KICK_DIRECTIONS)
+    speed: float = _num("", 1.0)
+    speed_unit: str = _choice("rolling", *SPEED_UNITS)
+    azimuth: float = _num("deg", 0.0)
+    replace: bool = _switch(False)
+
+    kind = "kick"
+
+
+@dataclass(frozen=True)
+class Push:
+    """A lateral force per length on a span during [t, t + duration), fixed
+    in azimuth or revolving, added to the loads like the buoyed weight.
+
+    Attributes:
+        t: start of the window, s (≥ 0).
+        force: force per unit length, N/m (≥ 0).
+        duration: length of the window, s (> 0; ``inf`` for the rest of the run).
+        from_bit: lower end of the span, m above the bit.
+        to_bit: upper end of the span, m above the bit (> from_bit).
+        direction: ``"azimuth"`` (fixed along ``azimuth``), ``"backward"``
+            (revolving counter-clockwise seen from above at ``rate``) or
+            ``"forward"`` (clockwise).
+        azimuth: direction of the force at the start of the window, degrees
+            from X towards Y.
+        rate: revolution rate of a revolving push, Hz (> 0 when revolving,
+            0 when fixed).
+    """
+
+    t: float = _num("s")
+    force: float = _num("N/m")
+    duration: float = field(default=math.inf, metadata={"kind": "number", "unit": "s", "infinite": True})
+    from_bit: float = _num("m", 0.0)
+    to_bit: float = _num("m", 60.0)
+    direction: str = _choice("azimuth", *PUSH_DIRECTIONS)
+    azimuth: float = _num("deg", 0.0)
+    rate: float = _num("Hz", 0.0)
+
+    kind = "push"
+
+
+def _validate_disturbance(item: Any, k: int, length: float | None, problems: list[str]) -> None:
+    """Rules of one Kick or Push, ``disturbances[k]``; ``length`` (m) None when invalid."""
+    if not isinstance(item, (Kick, Push)):
+        problems.append(f"disturbances[{k}] = {item!r} must be a Kick or a Push")
+        return
+    f = _Fields(item, f"disturbances[{k}].", problems)
+    f.non_negative("t", "from_bit")
+    lower, upper = f.get("from_bit"), f.get("to_bit")
+    if lower is not None and upper is not None and lower >= 0:
+        if not upper > lower:
+            f.fail("to_bit", f"must exceed from_bit = {_fmt(lower, 'm')}")
+        elif length is not None and not lower < length:
+            f.fail("from_bit", f"must lie inside the string of {_fmt(length, 'm')}")
+    if isinstance(item, Kick):
+        f.non_negative("speed")
+    else:
+        f.non_negative("force", "rate")
+        f.positive("duration")
+        rate = f.get("rate")
+        if rate is not None and rate >= 0:
+            if item.direction in ("backward", "forward") and not rate > 0:
+                f.fail("rate", f"must be positive for a {item.direction} revolving push (Hz)")
+            elif item.direction == "azimuth" and rate != 0:
+                f.fail("rate", "must be 0 for a push fixed in azimuth (use direction "
+                               "\"backward\" or \"forward\" to revolve)")
+
+
+def _disturbances_to_core(items: tuple[Kick | Push, ...]) -> dict[str, list[dict[str, Any]]]:
+    """The ``kicks`` and ``pushes`` lists of docs/core-interface.md (SI, rad, rev/s)."""
+    kicks, pushes = [], []
+    for d in items:
+        span = {"from_bit_lower": float(d.from_bit), "from_bit_upper": float(d.to_bit),
+                "azimuth": math.radians(d.azimuth)}
+        if isinstance(d, Kick):
+            kicks.append({"t": float(d.t), "direction": d.direction, "speed": float(d.speed),
+                          "speed_kind": "rolling_fraction" if d.speed_unit == "rolling" else "absolute",
+                          "replace": bool(d.replace), **span})
+        else:
+            sense = {"azimuth": 0.0, "backward": 1.0, "forward": -1.0}[d.direction]
+            pushes.append({"t_start": float(d.t), "t_end": float(d.t) + float(d.duration),
+                           "force": float(d.force), "rate": sense * float(d.rate), **span})
+    return {"kicks": kicks, "pushes": pushes}
+
+
+# --------------------------------------------------------------------------
 # The case
 
 
@@ -281,8 +418,11 @@ class Case:
         bit_torque: magnitude of the bit reactive torque, N·m.
         material, fluid, contact, numerics, physics: parameter groups.
         run: duration and sampling of a simulation (:class:`Run`).
+        disturbances: :class:`Kick` and :class:`Push` items applied during
+            the run (none: the quiet start); see docs/whirl.md.
 
-    Lists given for ``sections`` and ``stabilizers`` are stored as tuples.
+    Lists given for ``sections``, ``stabilizers`` and ``disturbances`` are
+    stored as tuples.
     Construction raises :class:`ValueError` listing every problem found, one
     per line, each naming the field path, its value and the rule broken.
     """
@@ -299,9 +439,10 @@ class Case:
     numerics: Numerics = field(default_factory=Numerics)
     physics: Physics = field(default_factory=Physics)
     run: Run = field(default_factory=Run)
+    disturbances: tuple[Kick | Push, ...] = ()
 
     def __post_init__(self) -> None:
-        for name in ("sections", "stabilizers"):
+        for name in ("sections", "stabilizers", "disturbances"):
             value = getattr(self, name)
             if isinstance(value, (list, tuple)):
                 object.__setattr__(self, name, tuple(value))
@@ -437,6 +578,8 @@ class Case:
             "h_max": float(n.h_max),
             "max_steps": int(n.max_steps),
             "quaternion_stabilization": float(n.quaternion_stabilization),
+            "bit_torque_law": str(n.bit_torque_law),
+            **_disturbances_to_core(self.disturbances),
         }
         return grid, params
 
@@ -482,14 +625,17 @@ class _Fields:
             if kind == "bool":
                 if not isinstance(value, (bool, np.bool_)):
                     self.fail(f.name, "must be True or False")
+            elif kind == "text" and "choices" in f.metadata:
+                if value not in f.metadata["choices"]:
+                    self.fail(f.name, f"must be one of {', '.join(map(repr, f.metadata['choices']))}")
             elif kind in ("number", "integer"):
                 self.units[f.name] = f.metadata["unit"]
                 if isinstance(value, bool) or not isinstance(value, numbers.Real):
                     self.fail(f.name, "must be a number")
                 elif kind == "integer" and not isinstance(value, numbers.Integral):
                     self.fail(f.name, "must be an integer")
-                elif not math.isfinite(value):
-                    self.fail(f.name, "must be finite")
+                elif not math.isfinite(value) and not (f.metadata.get("infinite") and value == math.inf):
+                    self.fail(f.name, "must be finite" + (" or inf" if f.metadata.get("infinite") else ""))
                 else:
                     self.values[f.name] = float(value)
 
@@ -574,6 +720,12 @@ def _validate_case(case: Case) -> list[str]:
         t_ramp = numerics.get("t_ramp") if numerics is not None else None
         length = float(sum(s.length for s in sections)) if sections is not None else None
         _validate_run(run, t_ramp, length)
+    if not isinstance(case.disturbances, tuple):
+        problems.append(f"disturbances = {case.disturbances!r} must be a list of Kick and Push")
+    else:
+        length = float(sum(s.length for s in sections)) if sections is not None else None
+        for k, item in enumerate(case.disturbances):
+            _validate_disturbance(item, k, length, problems)
     return problems
 
 

@@ -9,6 +9,7 @@ unit, default and meaning)::
     [operating]       rpm, wob_kN, bit_torque
     [material]  [fluid]  [contact]  [numerics]  [physics]  [run]
                       the fields of the parameter groups of the same name
+    [[disturbances]]  kind = "kick" or "push", then the fields of Kick or Push
 
 Units are those of the Case: SI (m, s, N, Pa, kg), except ``operating.rpm``
 (rev/min) and ``operating.wob_kN`` (kN). Every table and key may be left out
@@ -41,9 +42,11 @@ from .case import (
     Case,
     Contact,
     Fluid,
+    Kick,
     Material,
     Numerics,
     Physics,
+    Push,
     Run,
     Section,
     Stabilizer,
@@ -91,6 +94,10 @@ _TABLES: dict[str, tuple[type, dict[str, str]]] = {
 """Tables in the order they are written."""
 
 _ARRAYS = ("sections", "stabilizers")  # arrays of tables, [[name]]
+
+# [[disturbances]]: an array of tables of two kinds, told apart by `kind`,
+# written after the other tables.
+DISTURBANCE_KINDS: dict[str, type] = {"kick": Kick, "push": Push}
 
 # Case fields that live under another name in the file.
 _CASE_TO_FILE = {
@@ -160,6 +167,24 @@ HELP: dict[str, str] = {
     "run.probe_rate": "sampling rate of probes and surface",
     "run.snapshot_rate": "sampling rate of whole-string snapshots",
     "run.checkpoint_every": "wall-clock time between checkpoints",
+    "numerics.bit_torque_law": "\"regularised\" (-T_b tanh(spin/eps), ramped) or \"constant\" (printed Eq. 28)",
+    "disturbances.kind": "\"kick\" (a velocity at one instant) or \"push\" (a force over a window)",
+    "kick.t": "time of the kick",
+    "kick.from_bit": "lower end of the kicked span, above the bit",
+    "kick.to_bit": "upper end of the kicked span, above the bit",
+    "kick.direction": "\"backward\" or \"forward\" whirl about the hole axis, or \"azimuth\"",
+    "kick.speed": "size of the velocity, in speed_unit",
+    "kick.speed_unit": "\"rolling\" (multiples of the rolling contact speed Omega*r_o) or \"m/s\"",
+    "kick.azimuth": "fixed direction (azimuth kicks) or fallback radial direction, from X to Y",
+    "kick.replace": "replace the lateral velocity instead of adding to it",
+    "push.t": "start of the push",
+    "push.force": "lateral force per length",
+    "push.duration": "length of the window (inf: to the end of the run)",
+    "push.from_bit": "lower end of the pushed span, above the bit",
+    "push.to_bit": "upper end of the pushed span, above the bit",
+    "push.direction": "\"azimuth\" (fixed), or revolving \"backward\" or \"forward\" at rate",
+    "push.azimuth": "direction of the force at the start, from X to Y",
+    "push.rate": "revolution rate of a revolving push (0 when fixed)",
 }
 
 _PREAMBLE = """\
@@ -276,8 +301,10 @@ def _case_arguments(data: dict[str, Any], problems: list[tuple[str, str]]) -> di
     """Keyword arguments of Case from the parsed file; problems are appended."""
     arguments: dict[str, Any] = {"sections": ()}
     for name, value in data.items():
-        if name not in _TABLES:
-            problems.append((name, _unknown(name, value, list(_TABLES))))
+        if name not in _TABLES and name != "disturbances":
+            problems.append((name, _unknown(name, value, [*_TABLES, "disturbances"])))
+    if "disturbances" in data:
+        arguments["disturbances"] = _read_disturbances(data["disturbances"], problems)
 
     for name, (cls, keys) in _TABLES.items():
         if name not in data:
@@ -310,9 +337,32 @@ def _case_arguments(data: dict[str, Any], problems: list[tuple[str, str]]) -> di
     return arguments
 
 
+def _read_disturbances(value: Any, problems: list[tuple[str, str]]) -> tuple[Any, ...]:
+    """The Kick and Push items of ``[[disturbances]]``; problems are appended."""
+    if not isinstance(value, list):
+        problems.append(("disturbances", "[disturbances] must be an array of tables, written "
+                                         "[[disturbances]] (one per kick or push)"))
+        return ()
+    items = []
+    for i, item in enumerate(value):
+        path = f"disturbances[{i}]"
+        if not isinstance(item, dict):
+            problems.append((path, f"{path} = {_fmt(item)} must be a table"))
+            continue
+        kind = item.get("kind")
+        if kind not in DISTURBANCE_KINDS:
+            message = (f"{path}.kind: required key missing" if kind is None else f"{path}.kind = {_fmt(kind)}")
+            problems.append((f"{path}.kind", f"{message}: must be \"kick\" or \"push\""))
+            continue
+        cls = DISTURBANCE_KINDS[kind]
+        rest = {k: v for k, v in item.items() if k != "kind"}
+        items.append(cls(**_read_table(rest, path, cls, _same_names(cls), problems, help_table=kind)))
+    return tuple(items)
+
+
 def _read_table(
     table: dict[str, Any], path: str, cls: type, keys: dict[str, str],
-    problems: list[tuple[str, str]],
+    problems: list[tuple[str, str]], help_table: str | None = None,
 ) -> dict[str, Any]:
     """Field values of one TOML table as {field name: value}.
 
@@ -335,7 +385,8 @@ def _read_table(
     for key, name in keys.items():
         if key not in table and _required(cls, name):
             where = f"{path}.{key}"
-            meaning = f"{_unit(cls, name)} {HELP[_help_key(path, key)]}"
+            help_key = f"{help_table}.{key}" if help_table else _help_key(path, key)
+            meaning = f"{_unit(cls, name)} {HELP[help_key]}"
             problems.append((where, f"{where}: required key missing: {meaning}"))
             values[name] = None
     return values
@@ -386,6 +437,9 @@ def _elsewhere() -> dict[str, str]:
                 places.setdefault(key, f"'{key}' in [[{table}]]")
             else:
                 places.setdefault(key, f"'{table}.{key}'")
+    for kind, cls in DISTURBANCE_KINDS.items():
+        for key in _same_names(cls):
+            places.setdefault(key, f"'{key}' in a [[disturbances]] {kind}")
     for name, path in _CASE_TO_FILE.items():
         places[name] = f"'{path}'"
     return places
@@ -450,6 +504,11 @@ def dumps_case(case: Case, header: str = "") -> str:
         else:
             obj = case if cls is Case else getattr(case, name)
             out += ["", f"[{name}]"] + _key_lines(name, obj, cls, keys)
+    for item in case.disturbances:
+        lines = _key_lines(item.kind, item, type(item), _same_names(type(item)))
+        kind_line = f'kind = "{item.kind}"'
+        width = lines[0].index("  # ")
+        out += ["", "[[disturbances]]", f"{kind_line:<{width}}  # [text] {HELP['disturbances.kind']}"] + lines
     return "\n".join(out) + "\n"
 
 
@@ -463,6 +522,8 @@ def _key_lines(table: str, obj: Any, cls: type, keys: dict[str, str]) -> list[st
         f"{key} = {_toml_value(getattr(obj, name), _kind(cls, name))}" for key, name in keys.items()
     ]
     width = max(len(a) for a in assignments)
+    if table in DISTURBANCE_KINDS:
+        width = max(width, len('kind = "kick"'))
     return [
         f"{a:<{width}}  # {_unit(cls, name)} {HELP[f'{table}.{key}']}"
         for a, (key, name) in zip(assignments, keys.items())

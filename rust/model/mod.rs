@@ -2,6 +2,7 @@
 //! distributed loads, boundary conditions and the right-hand side.
 
 pub mod boundary;
+pub mod disturbance;
 pub mod grid;
 pub mod kinematics;
 pub mod linear;
@@ -10,6 +11,7 @@ pub mod params;
 pub mod rhs;
 pub mod state;
 
+pub use disturbance::{Disturbances, Kick, KickDirection, KickSpeed, Push};
 pub use grid::{Grid, GridSpec, SectionSpec, StabilizerSpec};
 pub use params::Params;
 pub use rhs::{FrictionState, Model, NodeDiagnostics};

@@ -13,6 +13,10 @@ pub struct Params {
     pub bit_torque: f64,
     /// Start-up ramp of rotary speed and bit torque, s (0 = the paper's step).
     pub t_ramp: f64,
+    /// The printed Eq. 28: the bit torque is the constant −T_b from t = 0
+    /// (no ramp, no dependence on the bit's spin) instead of the regularised
+    /// law −T_b tanh(Ω_z,N/ε) r(t) (SPEC §4).
+    pub bit_torque_constant: bool,
     /// Steel density ρ_s kg/m³, Young's modulus E Pa, shear modulus G Pa.
     pub rho_s: f64,
     pub youngs_modulus: f64,
@@ -56,6 +60,7 @@ impl Default for Params {
             wob: 70e3,
             bit_torque: 3000.0,
             t_ramp: 5.0,
+            bit_torque_constant: false,
             rho_s: 7850.0,
             youngs_modulus: 2.10e11,
             shear_modulus: 7.84e10,

@@ -11,6 +11,7 @@
 //! No allocation happens per call: the element results live in a workspace.
 
 use super::boundary::{ramp, smooth_sign};
+use super::disturbance::{kick_velocity, kicked_body_velocity, Kick, Push};
 use super::grid::Grid;
 use super::kinematics::{quaternion_rate, rotation, Q_STRAIGHT};
 pub use super::loads::FrictionState;
@@ -73,6 +74,11 @@ pub struct Model {
     diag: Vec<NodeDiagnostics>,
     /// Top-drive reactions of the last evaluation: (torque N·m, hook load N).
     surface: (f64, f64),
+    /// Pushes with the node range [first, last] they act on.
+    pushes: Vec<(Push, usize, usize)>,
+    /// Workspace: the pushes active at the evaluated time, (first, last,
+    /// inertial force per length N/m); capacity reserved once.
+    push_now: Vec<(usize, usize, Vector3<f64>)>,
 }
 
 impl Model {
@@ -124,6 +130,8 @@ impl Model {
             work: vec![ElemWork::default(); n],
             diag: vec![NodeDiagnostics::default(); n + 1],
             surface: (0.0, 0.0),
+            pushes: Vec::new(),
+            push_now: Vec::new(),
             grid,
             params,
             elem,
@@ -168,6 +176,49 @@ impl Model {
         }
         y[node_offset(0) + OMEGA + 2] = self.rotary_speed(0.0).0;
         y
+    }
+
+    /// Nodes from `first` to `last` (inclusive) whose undeformed distance
+    /// above the bit lies in `span` (m); None if no node does.
+    pub fn nodes_in_span(&self, span: [f64; 2]) -> Option<(usize, usize)> {
+        let length = self.grid.length();
+        let inside = |i: &usize| {
+            let d = length - self.grid.s_nodes[*i];
+            d >= span[0] - 1e-9 && d <= span[1] + 1e-9
+        };
+        let first = (0..self.n_nodes()).find(inside)?;
+        let last = (0..self.n_nodes()).rev().find(inside)?;
+        Some((first, last))
+    }
+
+    /// Sets the lateral pushes added to the node loads (SPEC §3 loads plus
+    /// the user's disturbances); replaces any set before.
+    pub fn set_pushes(&mut self, pushes: &[Push]) {
+        self.pushes = pushes.iter().filter_map(|p| self.nodes_in_span(p.from_bit).map(|(a, b)| (*p, a, b))).collect();
+        self.push_now = Vec::with_capacity(self.pushes.len());
+    }
+
+    /// Applies a kick to the state `y` at the nodes of its span that can touch
+    /// the wall (the driven surface node and the bit held on the axis are left
+    /// alone). Returns how many nodes it changed.
+    pub fn apply_kick(&self, kick: &Kick, y: &mut [f64]) -> usize {
+        let Some((first, last)) = self.nodes_in_span(kick.from_bit) else {
+            return 0;
+        };
+        let mut count = 0;
+        for i in first..=last {
+            let nc = &self.node[i];
+            if !nc.touches_wall {
+                continue;
+            }
+            let o = node_offset(i);
+            let rot = rotation(&vec4(y, o + Q));
+            let dv = kick_velocity(kick, &vec3(y, o + X), nc.r_contact, nc.clearance, self.params.rotary_speed);
+            let v = kicked_body_velocity(&vec3(y, o + V), &rot, &dv, kick.replace);
+            put3(y, o + V, &v);
+            count += 1;
+        }
+        count
     }
 
     /// Per-field absolute tolerances (v, Ω, q, X, κ, Γ in their SI units)
@@ -266,6 +317,14 @@ impl Model {
 
         // Pass 2: nodes (and copy κ̇, Γ̇ into dy).
         let (r, _) = ramp(t, p.t_ramp);
+        self.push_now.clear();
+        for (push, a, b) in &self.pushes {
+            let f = push.force_at(t);
+            if f != Vector3::zeros() {
+                self.push_now.push((*a, *b, f));
+            }
+        }
+        let pushes = &self.push_now;
         let work = &self.work;
         dy.par_chunks_mut(CHUNK * STATION).zip(self.diag.par_chunks_mut(CHUNK)).enumerate().for_each(
             |(c, (out, diag))| {
@@ -279,7 +338,7 @@ impl Model {
                     } else {
                         let left = &work[i - 1];
                         let right = if i < n { work[i] } else { bit_end(y, left, p, r, n) };
-                        *d = node_pass(&node[i], p, y, i, left, &right, i == n, out_node);
+                        *d = node_pass(&node[i], p, y, i, left, &right, i == n, pushes, out_node);
                     }
                     if i < n {
                         put3(out, o + NODE_DOF + KAPPA, &work[i].dkappa);
@@ -332,13 +391,16 @@ fn element_pass(ec: &ElemConst, p: &Params, y: &[f64], j: usize, omega0: f64) ->
 
 /// The bit end as a fictitious element below node N (SPEC §4): end traction
 /// F(L) = (·, ·, −W_b) (lateral part irrelevant, v_x = v_y = 0 is imposed) and
-/// end moment M(L) = (0, 0, −T_b sgn(Ω_z,N) r(t)); no couple terms.
+/// end moment M(L) = (0, 0, −T_b sgn(Ω_z,N) r(t)), or (0, 0, −T_b) with the
+/// printed constant law; no couple terms.
 #[inline(always)]
 fn bit_end(y: &[f64], last: &ElemWork, p: &Params, ramp_value: f64, n: usize) -> ElemWork {
     let spin = y[node_offset(n) + OMEGA + 2];
+    let torque =
+        if p.bit_torque_constant { p.bit_torque } else { p.bit_torque * smooth_sign(spin, p.sign_eps) * ramp_value };
     ElemWork {
         force: Vector3::new(last.force.x, last.force.y, -p.wob),
-        moment: Vector3::new(0.0, 0.0, -p.bit_torque * smooth_sign(spin, p.sign_eps) * ramp_value),
+        moment: Vector3::new(0.0, 0.0, -torque),
         ..ElemWork::default()
     }
 }
@@ -377,6 +439,7 @@ fn node_pass(
     left: &ElemWork,
     right: &ElemWork,
     is_bit: bool,
+    pushes: &[(usize, usize, Vector3<f64>)],
     out: &mut [f64],
 ) -> NodeDiagnostics {
     let o = node_offset(i);
@@ -395,6 +458,11 @@ fn node_pass(
         + (left.couple_m + right.couple_m) * half_inv
         + nc.inertia.component_mul(&omega).cross(&omega);
     lin += buoyed_weight(nc, &rot);
+    for (a, b, f) in pushes {
+        if (*a..=*b).contains(&i) {
+            lin += rot.transpose() * f;
+        }
+    }
     if p.eccentric_on {
         lin += eccentric_load(nc, omega.z);
     }
@@ -443,7 +511,7 @@ impl OdeSystem for Model {
     /// derivative on the bit's Ω_z, for implicit treatment.
     fn stiff_diagonal(&self, t: f64, y: &[f64], out: &mut [(usize, f64)]) -> usize {
         let p = &self.params;
-        if p.bit_torque == 0.0 || out.is_empty() {
+        if p.bit_torque == 0.0 || p.bit_torque_constant || out.is_empty() {
             return 0;
         }
         let n = self.n_elements();
