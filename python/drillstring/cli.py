@@ -5,6 +5,9 @@
   built-in default: the paper's Table 2 string at 100 rpm and 70 kN with a
   5 s start-up ramp for 60 s of simulated time (about a minute here).
 - ``drillstring info CASE.toml`` prints what the case is before running it.
+- ``drillstring probe [CASE.toml | --preset NAME]`` runs an operating point
+  from the quiet start and from kicked starts and says which whirl states it
+  can settle in (docs/whirl.md).
 - ``drillstring resume FILE`` continues an interrupted or finished run.
 - ``drillstring report RESULT [--out DIR]`` writes the standard figures,
   ``report.md`` and ``report.html`` of a result file.
@@ -53,16 +56,58 @@ def _torsional_travel_time(case: Case) -> float:
     return case.length / math.sqrt(case.material.shear_modulus / case.material.rho)
 
 
+def _operating_point(args: argparse.Namespace, case: Case) -> Case:
+    """The case with the --rpm and --wob overrides (rpm, kN), validated."""
+    changes = {}
+    if getattr(args, "rpm", None) is not None:
+        changes["rpm"] = args.rpm
+    if getattr(args, "wob", None) is not None:
+        changes["wob_kN"] = args.wob
+    return replace(case, **changes) if changes else case
+
+
+def _case_of(args: argparse.Namespace) -> tuple[Case, str]:
+    """The case named by CASE.toml or --preset (default: the default preset), with its name."""
+    if args.case is not None and args.preset is not None:
+        raise ValueError("give either CASE.toml or --preset, not both")
+    if args.case is not None:
+        return _operating_point(args, load_case(args.case)), Path(args.case).stem
+    name = args.preset or DEFAULT_PRESET
+    return _operating_point(args, presets.PRESETS[name]()), name
+
+
+def _probe(args: argparse.Namespace) -> int:
+    from . import whirl
+
+    case, name = _case_of(args)
+    starts = [s.strip() for s in args.starts.split(",") if s.strip()]
+    duration = case.run.duration if args.duration is None else args.duration
+    out = args.out or f"{name}-probe"
+    _say(args, f"drillstring {__version__}: whirl probe of {name}, {case.rpm:g} rpm, {case.wob_kN:g} kN, "
+               f"starts {', '.join(starts)}, {duration:g} s each -> {out}/")
+    result = whirl.whirl_probe(case, duration=duration, starts=starts, settle=args.settle,
+                               kick_time=args.kick_time, workers=args.workers, threads=args.threads,
+                               out=out, progress=not args.quiet)
+    result.to_netcdf(Path(out) / "probe.nc", engine="h5netcdf")
+    print(whirl.format_probe(result))
+    if args.figure:
+        from .plots import probe_orbits
+
+        probe_orbits(result, path=args.figure)
+        _say(args, f"orbits in {args.figure}")
+    return 0
+
+
 def _run(args: argparse.Namespace) -> int:
     if args.case is not None and args.preset is not None:
         raise ValueError("give either CASE.toml or --preset, not both")
     if args.case is not None:
-        case = load_case(args.case)
+        case = _operating_point(args, load_case(args.case))
         name = Path(args.case).stem
         duration = case.run.duration
     else:
         name = args.preset or DEFAULT_PRESET
-        case = presets.PRESETS[name]()
+        case = _operating_point(args, presets.PRESETS[name]())
         duration = case.run.duration
         if args.preset is None:  # the built-in default run: a short ramp suits short runs
             duration = DEFAULT_DURATION if args.duration is None else args.duration
@@ -274,6 +319,8 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("case", nargs="?", help="case file (TOML)")
     run.add_argument("--preset", choices=sorted(presets.PRESETS), help="built-in case instead of a file")
     run.add_argument("--duration", type=float, help="simulated time, s (default: the case's run.duration)")
+    run.add_argument("--rpm", type=float, help="rotary speed, rev/min (overrides the case's operating.rpm)")
+    run.add_argument("--wob", type=float, help="weight on bit, kN (overrides the case's operating.wob_kN)")
     run.add_argument("--out", help="result file (default: NAME.nc in the current directory)")
     run.add_argument("--threads", type=int, help="worker threads (default: all cores)")
     run.add_argument("--quiet", action="store_true", help="no progress bar or summary")
@@ -286,6 +333,30 @@ def _parser() -> argparse.ArgumentParser:
     info.add_argument("case", help="case file (TOML)")
     info.add_argument("--threads", type=int, help="worker threads for the cost estimate")
     info.set_defaults(func=_info)
+
+    pr = sub.add_parser("probe", help="which whirl states can this BHA settle in here?",
+                        description="Run an operating point from the quiet start and from kicked starts (the BHA "
+                        "kicked into backward rolling, and into forward whirl, after the start-up), classify the "
+                        "settled motion of each and print a table: mode, GRMS, dominant and pure-rolling "
+                        "frequencies, contact share and the range of the BHA speed per start and probe "
+                        "(docs/whirl.md). The starts run in parallel; their result files stay in --out.")
+    pr.add_argument("case", nargs="?", help="case file (TOML)")
+    pr.add_argument("--preset", choices=sorted(presets.PRESETS), help=f"built-in case (default {DEFAULT_PRESET})")
+    pr.add_argument("--rpm", type=float, help="rotary speed, rev/min")
+    pr.add_argument("--wob", type=float, help="weight on bit, kN")
+    pr.add_argument("--starts", default="quiet,backward,forward",
+                    help="comma-separated starts: quiet, backward, forward (default all three)")
+    pr.add_argument("--duration", type=float, help="simulated time of each start, s (default: run.duration)")
+    pr.add_argument("--kick-time", type=float, help="time of the kicks, s (default: ramp + twice the torsional "
+                    "travel time to the bit)")
+    pr.add_argument("--settle", type=float, help="start of the analysed interval, s (default: the kick time plus "
+                    "a third of the rest)")
+    pr.add_argument("--workers", type=int, help="starts at once (default: one per start, at most the cores)")
+    pr.add_argument("--threads", type=int, help="solver threads per start")
+    pr.add_argument("--out", help="folder for the result files (default: NAME-probe)")
+    pr.add_argument("--figure", help="write the orbits per start to this image (PNG, SVG, PDF)")
+    pr.add_argument("--quiet", action="store_true", help="no progress bar")
+    pr.set_defaults(func=_probe)
 
     res = sub.add_parser("resume", help="continue an interrupted or finished run",
                          description="Continue the run in FILE from its last checkpoint, bit for bit as if "
@@ -356,8 +427,9 @@ def main(argv: list[str] | None = None) -> int:
             if target is None:
                 target = f"{Path(args.case).stem if args.case else (args.preset or DEFAULT_PRESET)}.nc"
             hint = f", checkpoint written; continue with: drillstring resume {target}"
-        elif args.command == "study":
-            hint = "; running cases were checkpointed: run the same 'drillstring study' command again to go on"
+        elif args.command in ("study", "probe"):
+            hint = (f"; running cases were checkpointed: run the same 'drillstring {args.command}' command "
+                    "again to go on")
         else:
             hint = ""
         print(f"drillstring: {'terminated (SIGTERM)' if code == 143 else 'interrupted'}{hint}", file=sys.stderr)

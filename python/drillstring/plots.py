@@ -811,3 +811,46 @@ def grms_table(table: Any, *, rows: Sequence[Any] | None = None, columns: Sequen
     bar = fig.colorbar(image, ax=ax)
     bar.set_label("GRMS (g)")
     return _finish(fig, path)
+
+
+def probe_orbits(probe: xr.Dataset, at: float | None = None, *,
+                 path: str | os.PathLike[str] | None = None) -> Figure:
+    """Orbits of a :func:`drillstring.whirl_probe` result, one panel per
+    start, at the probe ``at`` m above the bit (default: the probe with the
+    largest GRMS over all starts), seen from above (X right, Y up; backward
+    whirl runs anticlockwise), in mm, in the clearance circle of that probe.
+
+    Args:
+        probe: the Dataset returned by ``whirl_probe``.
+        at: a probe distance above the bit, m.
+        path: save the figure here.
+    """
+    starts = [str(s) for s in probe.start.values]
+    if at is None:
+        k = int(np.nanargmax(np.nanmax(probe.grms.values, axis=0)))
+    else:
+        k = _probe_index(probe, at)
+    from .casefile import loads_case
+
+    case = loads_case(str(probe.attrs["case_toml"]))
+    section = _section_at(case, float(probe.probe.values[k]))
+    clearance_mm = (case.hole_diameter - section.od) / 2 * 1e3
+    fig = _figure((3.2 * len(starts) + 0.6, 3.8))
+    axes = fig.subplots(1, len(starts), squeeze=False)[0]
+    for s, (ax, name) in enumerate(zip(axes, starts)):
+        x = probe.orbit_x.values[s, :, k] * 1e3
+        y = probe.orbit_y.values[s, :, k] * 1e3
+        ax.add_patch(Circle((0.0, 0.0), clearance_mm, fill=False, color="k", lw=1.0))
+        ax.plot(x, y, lw=0.6, color=f"C{s % 10}")
+        lim = 1.1 * max(clearance_mm, float(np.nanmax(np.hypot(x, y))) if x.size else clearance_mm)
+        ax.set_xlim(-lim, lim)
+        ax.set_ylim(-lim, lim)
+        ax.set_aspect("equal")
+        ax.set_xlabel("X, mm")
+        if s == 0:
+            ax.set_ylabel("Y, mm")
+        mode = str(probe["mode"].values[s, k])
+        ax.set_title(f"{name}: {mode}\nGRMS {float(probe.grms.values[s, k]):.2f} g", fontsize=9)
+    fig.suptitle(f"whirl probe, {float(probe.probe.values[k]):g} m above the bit (last samples of each start)",
+                 fontsize=10)
+    return _finish(fig, path, tight=True)

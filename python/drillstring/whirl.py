@@ -1,0 +1,356 @@
+"""Whirl probes: can this BHA whirl here?
+
+A drill string can have more than one settled motion at one operating point:
+a quiet, buckled collar and a violent backward whirl on the wall are both
+attractors of this model (docs/whirl.md), and which one a run shows depends on
+how it was started. :func:`whirl_probe` runs the operating point from the
+quiet start and from kicked starts — by default the BHA kicked into backward
+rolling after the start-up, and once into forward whirl — classifies the
+settled motion of each with :func:`drillstring.metrics.classify_whirl`, and
+reports per start and probe the mode, GRMS, dominant frequency, the
+pure-rolling frequency at the local rotary speed and the contact share, with
+the distinct attractors found and the worst GRMS.
+
+The starts run in parallel on any ``concurrent.futures.Executor`` (a local
+process pool by default, as studies do).
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import math
+import os
+import tempfile
+from collections.abc import Iterable, Sequence
+from dataclasses import replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import xarray as xr
+
+from . import metrics
+from .case import Case, Kick, Push
+from .casefile import dumps_case
+
+__all__ = ["START_KINDS", "default_kick_time", "default_kick_span", "start_cases", "whirl_probe",
+           "analyse_start", "format_probe"]
+
+START_KINDS = ("quiet", "backward", "forward")
+"""Built-in starts: no disturbance, the BHA kicked into backward rolling, and
+into forward whirl (both at the pure-rolling speed Ω r_o)."""
+
+# The kicked span starts this far above the bit (the bit itself is held).
+_KICK_FROM_BIT = 0.5  # m
+# Orbit samples kept per start and probe for the figure.
+_ORBIT_SAMPLES = 2000
+
+
+def _torsional_travel_time(case: Case) -> float:
+    """L/√(G/ρ): time for the rotation to reach the bit, s."""
+    return case.length / math.sqrt(case.material.shear_modulus / case.material.rho)
+
+
+def default_kick_time(case: Case) -> float:
+    """When the default kicks come, s: after the start-up ramp and twice the
+    time a torsional wave takes to reach the bit (the BHA then turns at the
+    operating speed and its start-up transient has passed), i.e.
+    ``t_ramp + 2 L/√(G/ρ)``: 11.4 s for the paper's 10 km string."""
+    return float(case.numerics.t_ramp + 2.0 * _torsional_travel_time(case))
+
+
+def default_kick_span(case: Case) -> tuple[float, float]:
+    """The span the default kicks act on, m above the bit: from 0.5 m to the
+    top of the BHA, i.e. of the deepest section at least 10 m long (the
+    collar of the Table 2 string, 220.25 m) and everything below it."""
+    above = 0.0
+    for section in reversed(case.sections):
+        above += section.length
+        if section.length >= 10.0:
+            break
+    return (_KICK_FROM_BIT, float(above))
+
+
+def _start_disturbances(kind: str, t: float, span: tuple[float, float]) -> tuple[Kick, ...]:
+    if kind == "quiet":
+        return ()
+    return (Kick(t=t, from_bit=span[0], to_bit=span[1], direction=kind, speed=1.0, speed_unit="rolling"),)
+
+
+def start_cases(
+    case: Case,
+    starts: Iterable[Any] = START_KINDS,
+    kick_time: float | None = None,
+    kick_span: tuple[float, float] | None = None,
+) -> list[tuple[str, Case]]:
+    """(name, case) of every start: the case with its start's disturbances
+    added to those it already has.
+
+    Args:
+        case: the operating point.
+        starts: names from :data:`START_KINDS`, or ``(name, disturbances)``
+            pairs with a sequence of :class:`Kick` and :class:`Push` of your own.
+        kick_time: time of the built-in kicks, s (default :func:`default_kick_time`).
+        kick_span: (lower, upper) m above the bit of the built-in kicks
+            (default :func:`default_kick_span`).
+
+    Raises:
+        ValueError: naming an unknown start or a repeated name; a bad
+            disturbance gives the Case's own collected errors.
+    """
+    t = default_kick_time(case) if kick_time is None else float(kick_time)
+    span = default_kick_span(case) if kick_span is None else (float(kick_span[0]), float(kick_span[1]))
+    out: list[tuple[str, Case]] = []
+    for k, start in enumerate(starts):
+        if isinstance(start, str):
+            if start not in START_KINDS:
+                raise ValueError(f"starts[{k}] = {start!r} must be one of {', '.join(START_KINDS)} "
+                                 "or a (name, disturbances) pair")
+            name, extra = start, _start_disturbances(start, t, span)
+        else:
+            try:
+                name, extra = start
+                extra = tuple(extra)
+            except (TypeError, ValueError):
+                raise ValueError(f"starts[{k}] = {start!r} must be a start name or a (name, disturbances) pair") \
+                    from None
+            if not all(isinstance(d, (Kick, Push)) for d in extra):
+                raise ValueError(f"starts[{k}]: the disturbances of {name!r} must be Kick or Push items")
+        if any(name == other for other, _ in out):
+            raise ValueError(f"starts[{k}]: the name {name!r} is used twice")
+        out.append((str(name), replace(case, disturbances=tuple(case.disturbances) + tuple(extra))))
+    if not out:
+        raise ValueError("starts = () must name at least one start")
+    return out
+
+
+def _moving_mean(x: np.ndarray, n: int) -> np.ndarray:
+    if n <= 1 or x.size < n:
+        return x
+    c = np.cumsum(np.insert(x, 0, 0.0))
+    return (c[n:] - c[:-n]) / n
+
+
+def analyse_start(result: xr.Dataset, settle: float, window: float = 10.0,
+                  swing_window: float = 1.0) -> dict[str, np.ndarray]:
+    """The settled motion of one run, per probe, over [settle, end].
+
+    Args:
+        result: a result Dataset (:func:`drillstring.simulate`).
+        settle: start of the analysed interval, s.
+        window: GRMS window, s (shortened to half the interval if longer).
+        swing_window: window of the BHA-speed and whirl-frequency ranges, s.
+
+    Returns:
+        Arrays over the probes: ``mode`` (str, :func:`metrics.classify_whirl`),
+        ``grms`` (g, largest window), ``dominant_frequency`` (Hz, of X),
+        ``revolution_frequency`` (Hz, > 0 backward), ``rolling_frequency``
+        (Hz, |f_rot| r_o/r_c at the probe's mean speed), ``contact_share``,
+        ``slip_ratio``, ``rpm_min``/``rpm_max`` (range of the probe's
+        ``swing_window`` mean speed, rpm), ``whirl_frequency_min``/``max``
+        (range of the revolution rate over ``swing_window`` windows, Hz).
+    """
+    t = result.time_probe.values
+    dt = float(np.median(np.diff(t)))
+    end = float(t[-1])
+    if not settle < end - 4 * dt:
+        raise ValueError(f"settle = {settle!r} s leaves no samples before the end at {end:g} s")
+    inside = t >= settle
+    span = end - settle
+    window = min(float(window), span / 2)
+    geometry = metrics.probe_geometry(result)
+    n_probe = result.sizes["probe"]
+    names = ("grms", "dominant_frequency", "revolution_frequency", "rolling_frequency", "contact_share",
+             "slip_ratio", "rpm_min", "rpm_max", "whirl_frequency_min", "whirl_frequency_max")
+    out: dict[str, np.ndarray] = {k: np.full(n_probe, np.nan) for k in names}
+    out["mode"] = np.empty(n_probe, dtype=object)
+    per_swing = max(2, int(round(swing_window / dt)))
+    for k in range(n_probe):
+        x, y = result.probe_x.values[inside, k], result.probe_y.values[inside, k]
+        rpm = result.probe_rpm.values[inside, k]
+        ro, rc = float(geometry["contact_radius"][k]), float(geometry["clearance"][k])
+        state = metrics.classify_whirl(x, y, result.probe_vt.values[inside, k], result.probe_slip.values[inside, k],
+                                       rpm, rc, dt, contact_radius=ro if ro > 0 else 1.0)
+        out["mode"][k] = state.mode
+        out["revolution_frequency"][k] = state.revolution_hz
+        out["rolling_frequency"][k] = state.rolling_hz
+        out["contact_share"][k] = state.contact_share
+        out["slip_ratio"][k] = state.slip_ratio
+        out["grms"][k] = metrics.max_grms(result.probe_ar.values[:, k], dt, window=window, settle=settle)
+        out["dominant_frequency"][k] = metrics.dominant_frequency(x - x.mean(), dt)
+        speed = _moving_mean(rpm, per_swing)
+        out["rpm_min"][k], out["rpm_max"][k] = float(speed.min()), float(speed.max())
+        rates = [metrics.revolution_rate(x[a:a + per_swing], y[a:a + per_swing], dt)
+                 for a in range(0, x.size - per_swing + 1, per_swing)]
+        if rates:
+            out["whirl_frequency_min"][k], out["whirl_frequency_max"][k] = min(rates), max(rates)
+    return out
+
+
+def _run_start(case_toml: str, path: str, threads: int) -> str:
+    """Runs one start into `path` (the unit of work sent to an executor)."""
+    from .studies import run_case
+
+    run_case(case_toml, path, threads)
+    return path
+
+
+def whirl_probe(
+    case: Case,
+    duration: float | None = None,
+    starts: Iterable[Any] = START_KINDS,
+    settle: float | None = None,
+    kick_time: float | None = None,
+    kick_span: tuple[float, float] | None = None,
+    probes: Sequence[float] | None = None,
+    window: float = 10.0,
+    executor: cf.Executor | None = None,
+    workers: int | None = None,
+    threads: int | None = None,
+    out: str | os.PathLike[str] | None = None,
+    progress: bool = True,
+) -> xr.Dataset:
+    """Runs an operating point from several starts and reports the settled
+    motion of each: can this BHA whirl here?
+
+    Args:
+        case: the operating point (its own disturbances, if any, stay in every start).
+        duration: simulated time of each start, s (default ``case.run.duration``).
+        starts: names from :data:`START_KINDS` and/or ``(name, disturbances)``
+            pairs (see :func:`start_cases`).
+        settle: start of the analysed interval, s (default: the kick time
+            plus a third of the time left after it).
+        kick_time: time of the built-in kicks, s (default :func:`default_kick_time`).
+        kick_span: (lower, upper) m above the bit of the built-in kicks.
+        probes: distances above the bit, m (default ``case.run.probes``).
+        window: GRMS window, s (shortened to half the analysed interval).
+        executor: any ``concurrent.futures.Executor`` (e.g. a Dask client's);
+            default a local process pool of ``workers``.
+        workers: starts at once for the default pool (default: one per
+            start, at most the number of cores).
+        threads: solver threads per start (default: cores / workers, ≥ 1).
+        out: folder for the result files, one ``<start>.nc`` each (a
+            finished file of the same case is reused, an interrupted one
+            resumed); default a temporary folder, removed afterwards.
+        progress: a progress bar over the starts.
+
+    Returns:
+        A Dataset on dims ``start`` and ``probe`` with ``mode``, ``grms``
+        (g), ``dominant_frequency``, ``revolution_frequency``,
+        ``rolling_frequency``, ``whirl_frequency_min``/``max`` (Hz),
+        ``contact_share``, ``slip_ratio``, ``rpm_min``/``rpm_max`` (rpm) as in
+        :func:`analyse_start`; per start ``bha_mode`` (the mode at the probe
+        of largest GRMS) and ``grms_max`` (g); ``orbit_x``, ``orbit_y`` (m)
+        of the last samples for :func:`drillstring.plots.probe_orbits`;
+        attributes ``attractors`` (the distinct ``bha_mode`` values),
+        ``multiple_attractors`` (0/1), ``worst_grms`` (g), ``worst_start``,
+        ``kick_time``, ``kick_span``, ``settle``, ``duration`` (s, m) and the
+        case as TOML.
+    """
+    duration = float(case.run.duration if duration is None else duration)
+    t_kick = default_kick_time(case) if kick_time is None else float(kick_time)
+    span = default_kick_span(case) if kick_span is None else (float(kick_span[0]), float(kick_span[1]))
+    if not duration > t_kick:
+        raise ValueError(f"duration = {duration!r} s must be longer than the kick time {t_kick:g} s")
+    if settle is None:
+        settle = t_kick + (duration - t_kick) / 3
+    settle = float(settle)
+    if not 0 <= settle < duration:
+        raise ValueError(f"settle = {settle!r} s must lie in [0, duration = {duration:g} s)")
+    run = dict(duration=duration) if probes is None else dict(duration=duration, probes=tuple(probes))
+    runs = [(name, replace(c, run=replace(c.run, **run))) for name, c in start_cases(case, starts, t_kick, span)]
+
+    cores = os.cpu_count() or 1
+    workers = min(len(runs), cores) if workers is None else int(workers)
+    if workers < 1:
+        raise ValueError(f"workers = {workers} must be at least 1")
+    threads = max(1, cores // workers) if threads is None else int(threads)
+    temporary = tempfile.TemporaryDirectory(prefix="drillstring-probe-") if out is None else None
+    folder = Path(temporary.name if temporary else out)
+    folder.mkdir(parents=True, exist_ok=True)
+    # One worker and no executor given: run in this process (no pool to start).
+    own = executor is None and workers > 1
+    if own:
+        from .studies import _executor
+
+        executor, _ = _executor(workers, None)
+    from tqdm import tqdm
+
+    bar = tqdm(total=len(runs), desc="whirl probe", unit="start", disable=not progress)
+    try:
+        jobs = [(dumps_case(c), str(folder / f"{name}.nc"), threads) for name, c in runs]
+        if executor is None:
+            for job in jobs:
+                _run_start(*job)
+                bar.update(1)
+        else:
+            futures = [executor.submit(_run_start, *job) for job in jobs]
+            for future in cf.as_completed(futures):
+                future.result()
+                bar.update(1)
+        return _collect(case, runs, folder, settle, window, t_kick, span, duration)
+    finally:
+        bar.close()
+        if own:
+            executor.shutdown(wait=True)
+        if temporary is not None:
+            temporary.cleanup()
+
+
+def _collect(case: Case, runs: list[tuple[str, Case]], folder: Path, settle: float, window: float,
+             t_kick: float, span: tuple[float, float], duration: float) -> xr.Dataset:
+    """Reads every start's result file into the probe's Dataset."""
+    from .results import open_result
+
+    rows, orbits, probe_coord = [], [], None
+    for name, _ in runs:
+        with open_result(folder / f"{name}.nc") as r:
+            rows.append(analyse_start(r, settle, window))
+            probe_coord = r.probe.values
+            n = min(_ORBIT_SAMPLES, int((r.time_probe.values >= settle).sum()))
+            orbits.append((r.probe_x.values[-n:], r.probe_y.values[-n:]))
+    n = min(o[0].shape[0] for o in orbits)
+    names = [name for name, _ in runs]
+    data = {k: (("start", "probe"), np.array([row[k] for row in rows], dtype=float))
+            for k in rows[0] if k != "mode"}
+    data["mode"] = (("start", "probe"), np.array([[str(m) for m in row["mode"]] for row in rows]))
+    data["orbit_x"] = (("start", "orbit_sample", "probe"), np.array([o[0][-n:] for o in orbits]))
+    data["orbit_y"] = (("start", "orbit_sample", "probe"), np.array([o[1][-n:] for o in orbits]))
+    result = xr.Dataset(data, coords={"start": names, "probe": probe_coord})
+    worst = np.nanargmax(result.grms.values, axis=1)
+    result["bha_mode"] = ("start", [str(result["mode"].values[s, k]) for s, k in enumerate(worst)])
+    result["grms_max"] = ("start", np.nanmax(result.grms.values, axis=1))
+    units = {"grms": "g", "dominant_frequency": "Hz", "revolution_frequency": "Hz", "rolling_frequency": "Hz",
+             "whirl_frequency_min": "Hz", "whirl_frequency_max": "Hz", "rpm_min": "rpm", "rpm_max": "rpm",
+             "contact_share": "1", "slip_ratio": "1", "orbit_x": "m", "orbit_y": "m", "grms_max": "g"}
+    for k, u in units.items():
+        result[k].attrs["units"] = u
+    result.probe.attrs["units"] = "m"
+    result.probe.attrs["long_name"] = "distance above the bit"
+    attractors = sorted(set(result["bha_mode"].values.tolist()))
+    w = int(np.nanargmax(result["grms_max"].values))
+    result.attrs.update(attractors=", ".join(attractors), multiple_attractors=int(len(attractors) > 1),
+                        worst_grms=float(result["grms_max"].values[w]), worst_start=names[w],
+                        kick_time=t_kick, kick_span=list(span), settle=settle, duration=duration,
+                        case_toml=dumps_case(case))
+    return result
+
+
+def format_probe(probe: xr.Dataset) -> str:
+    """A short table of a :func:`whirl_probe` result, one line per start and probe."""
+    lines = [f"whirl probe: {probe.attrs['duration']:g} s per start, kicks at {probe.attrs['kick_time']:g} s on "
+             f"{probe.attrs['kick_span'][0]:g}–{probe.attrs['kick_span'][1]:g} m above the bit, "
+             f"analysed from {probe.attrs['settle']:g} s",
+             f"{'start':<10}{'probe m':>8}  {'mode':<28}{'GRMS g':>8}{'f_dom Hz':>9}{'f_rev Hz':>9}"
+             f"{'f_roll Hz':>10}{'contact':>8}{'rpm range':>12}"]
+    for s, start in enumerate(probe.start.values):
+        for k, p in enumerate(probe.probe.values):
+            v = {name: probe[name].values[s, k] for name in probe.data_vars if probe[name].dims == ("start", "probe")}
+            lines.append(f"{start:<10}{p:>8g}  {v['mode']:<28}{v['grms']:>8.3f}{v['dominant_frequency']:>9.2f}"
+                         f"{v['revolution_frequency']:>9.2f}{v['rolling_frequency']:>10.2f}"
+                         f"{v['contact_share']:>8.2f}{v['rpm_min']:>6.0f}–{v['rpm_max']:<5.0f}")
+    lines.append(f"attractors: {probe.attrs['attractors']}"
+                 + (" (more than one: the answer depends on how the string is started)"
+                    if probe.attrs["multiple_attractors"] else ""))
+    lines.append(f"worst GRMS {probe.attrs['worst_grms']:.3f} g (start '{probe.attrs['worst_start']}')")
+    return "\n".join(lines)
