@@ -327,6 +327,7 @@ PARAM_KEYS = {
     "gravity_on", "contact_on", "friction_on", "eccentric_on", "fluid_torque_on",
     "literal_static_friction", "integrator", "rtol", "atol_v", "atol_omega", "atol_q", "atol_x",
     "atol_kappa", "atol_gamma", "h_min", "h_max", "max_steps", "quaternion_stabilization",
+    "bit_torque_law", "kicks", "pushes",
 }
 
 
@@ -343,7 +344,8 @@ def test_to_core_has_exactly_the_documented_keys_and_types():
     assert type(grid["grading"]) is float
     for key, value in params.items():
         expected = bool if key.endswith("_on") or key == "literal_static_friction" else (
-            int if key == "max_steps" else str if key == "integrator" else float)
+            int if key == "max_steps" else str if key in ("integrator", "bit_torque_law")
+            else list if key in ("kicks", "pushes") else float)
         assert type(value) is expected, key
 
 

@@ -12,6 +12,8 @@ from dataclasses import fields, replace
 from pathlib import Path
 
 import pytest
+
+import drillstring as ds
 from drillstring import (
     Case,
     CaseFileError,
@@ -201,8 +203,20 @@ def test_every_key_is_documented():
                 homes.add(name)
         if cls is not Case:
             homes.add(table)
+    # [[disturbances]]: tables of two kinds, told apart by `kind`.
+    assert "[[disturbances]]" in docs and "| `kind` |" in docs
+    with_disturbances = dumps_case(replace(PRESET_CASES["paper-bha-stabilized"],
+                                           disturbances=(ds.Kick(t=1.0), ds.Push(t=1.0, force=1.0))))
+    disturbance_keys = {"disturbances.kind"}
+    for kind, cls in casefile.DISTURBANCE_KINDS.items():
+        for f in fields(cls):
+            disturbance_keys.add(f"{kind}.{f.name}")
+            assert casefile.HELP[f"{kind}.{f.name}"] and f"| `{f.name}` |" in docs, (kind, f.name)
+            assert re.search(rf"^{f.name} = .*  # \[", with_disturbances, re.MULTILINE), (kind, f.name)
+    homes.add("disturbances")
     assert homes == {f.name for f in fields(Case)}
-    assert set(casefile.HELP) == {f"{t}.{k}" for t, (_, keys) in casefile._TABLES.items() for k in keys}
+    assert set(casefile.HELP) == {f"{t}.{k}" for t, (_, keys) in casefile._TABLES.items() for k in keys} \
+        | disturbance_keys
 
 
 # --------------------------------------------------------------------------
@@ -218,7 +232,7 @@ def test_run_defaults_and_tuples():
         60.0, (3.0, 10.0), 1000.0, 20.0, 60.0)
     assert Run(probes=[1.0, 2.0]).probes == (1.0, 2.0)
     case = Case(presets.paper_bha().sections, (), 0.2413, 100.0, 70.0)
-    assert case.run == Run() and fields(Case)[-1].name == "run"
+    assert case.run == Run() and [f.name for f in fields(Case)][-2:] == ["run", "disturbances"]
 
 
 def test_run_rule_in_python():
