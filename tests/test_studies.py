@@ -219,3 +219,30 @@ def test_study_file_with_stabilizer_variants(tmp_path):
     (tmp_path / "bad.toml").write_text('study = 3\n')
     with pytest.raises(ValueError, match="must be tables"):
         studies.load_study(tmp_path / "bad.toml")
+
+
+def test_study_from_several_starts_marks_points_with_more_than_one_attractor(tmp_path):
+    """A study run from the quiet start and a backward kick (30 m of collar
+    at 100 rpm, as in test_whirl_probe): two cases per point, ids and index
+    rows naming the start; the GRMS matrix shows the worst start and marks
+    the point, whose starts settle in different modes (rolling whirl against
+    an off-the-wall collar)."""
+    from drillstring.study_report import grms_matrix, study_report
+
+    collar = ds.Section("drill collar", 30.0, 0.1778, 0.0714, 0.013, 0.5)
+    base = ds.Case(sections=(collar, ds.presets.BIT), numerics=ds.Numerics(t_ramp=0.5, threads=1),
+                   run=ds.Run(duration=2.5, probes=(10.0, 15.0), probe_rate=1000.0, snapshot_rate=10.0))
+    point = {"rpm": 100.0, "wob_kN": 0.0, "stabilizer": ds.Stabilizer(20.0, 1.0, 0.239)}
+    study = studies.Study("starts", base, variants=(point,)).with_starts(["quiet", "backward"], 1.0)
+    cases = study.cases()
+    assert [cid for cid, _, _ in cases] == ["rpm100_wob_kN0_stabilizer20m-239mm_startquiet",
+                                            "rpm100_wob_kN0_stabilizer20m-239mm_startbackward"]
+    assert cases[1][2].disturbances[0].t == 1.0
+    rows = studies.run_study(study, tmp_path / "s", workers=2, threads=1, progress=False)
+    assert [r["status"] for r in rows] == ["complete", "complete"]
+    assert [r["start"] for r in rows] == ["quiet", "backward"]
+    table = grms_matrix(rows)[0.239]
+    assert table["values"][0, 1] == pytest.approx(max(r["grms_max"] for r in rows))
+    assert table["multiple"][0, 1]
+    report = study_report(tmp_path / "s", case_reports=False).read_text()
+    assert "more than one" in report and "*" in report

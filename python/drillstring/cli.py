@@ -278,6 +278,8 @@ def _study(args: argparse.Namespace) -> int:
 
     source = Path(args.study)
     study = studies.load_study(source) if source.suffix == ".toml" else studies.preset(args.study)
+    if args.starts:
+        study = study.with_starts([x.strip() for x in args.starts.split(",") if x.strip()], args.kick_time)
     if args.smoke:
         study = study.smoke()
     if args.duration is not None:
@@ -384,6 +386,10 @@ def _parser() -> argparse.ArgumentParser:
     st.add_argument("study", help="preset id (S1 … S7) or a study file (TOML)")
     st.add_argument("--duration", type=float, help="simulated time of every case, s")
     st.add_argument("--smoke", action="store_true", help="two cases per axis, 0.02 s each: a quick end-to-end check")
+    st.add_argument("--starts", help="run every point from each of these starts, e.g. quiet,backward "
+                    "(docs/whirl.md); matrices and maps then show the worst start and mark points with more "
+                    "than one attractor")
+    st.add_argument("--kick-time", type=float, help="time of the kicked starts' kicks, s")
     st.add_argument("--workers", type=int, help="cases at once (default: half the cores)")
     st.add_argument("--threads", type=int, help="solver threads per case (default: cores / workers)")
     st.add_argument("--dask", metavar="ADDRESS|local", help="run on a Dask scheduler, or 'local' for a LocalCluster "

@@ -763,7 +763,7 @@ def _label(value: Any) -> str:
 def grms_table(table: Any, *, rows: Sequence[Any] | None = None, columns: Sequence[Any] | None = None,
                row_label: str | None = None, column_label: str | None = None, title: str = "GRMS",
                fmt: str = "{:.3g}", cmap: str = "YlOrRd", vmax: float | None = None,
-               figsize: tuple[float, float] | None = None,
+               figsize: tuple[float, float] | None = None, marks: Any = None,
                path: str | os.PathLike[str] | None = None) -> Figure:
     """Heat map of a table of GRMS values (g), every cell annotated.
 
@@ -777,9 +777,12 @@ def grms_table(table: Any, *, rows: Sequence[Any] | None = None, columns: Sequen
             "stabilizer").
         fmt: format of the annotations.
         vmax: top of the colour scale, g (default: the largest value).
+        marks: optional boolean array of the table's shape; marked cells get
+            a "*" (e.g. points with more than one attractor).
         path: save the figure here.
     """
     values, row_names, col_names, row_title, col_title = _table_arrays(table, rows, columns)
+    marked = np.zeros(values.shape, bool) if marks is None else np.asarray(marks, bool)
     n_rows, n_cols = values.shape
     if figsize is None:
         figsize = (max(4.0, 1.1 * n_cols + 2.5), max(2.5, 0.45 * n_rows + 1.5))
@@ -798,8 +801,8 @@ def grms_table(table: Any, *, rows: Sequence[Any] | None = None, columns: Sequen
             if math.isfinite(v):
                 r, g, b, _ = colours[i, j]
                 dark = 0.299 * r + 0.587 * g + 0.114 * b < 0.5
-                ax.text(j, i, fmt.format(v), ha="center", va="center", fontsize=8,
-                        color="white" if dark else "black")
+                ax.text(j, i, fmt.format(v) + ("*" if marked[i, j] else ""), ha="center", va="center",
+                        fontsize=8, color="white" if dark else "black")
             else:
                 ax.text(j, i, "–", ha="center", va="center", fontsize=8, color="0.3")
     ax.set_xticks(range(n_cols), col_names, rotation=30 if n_cols > 4 else 0,

@@ -17,6 +17,11 @@ Changes name Case fields by path: ``rpm``, ``wob_kN``, ``contact.mu_d``,
 ``stabilizers[0].distance_from_bit``, ``run.duration``; the key
 ``stabilizer`` sets the single stabilizer (a :class:`Stabilizer`, a dict of
 its fields, or None for none).
+
+A study can run every point from several starts (``starts``: the quiet start
+and kicked ones, :mod:`drillstring.whirl`), so that its GRMS matrices and
+regime maps show the worst attractor of each point and mark the points with
+more than one (docs/whirl.md, docs/studies.md).
 """
 
 from __future__ import annotations
@@ -131,6 +136,10 @@ class Study:
         duration: simulated time of every case, s (None: ``base.run.duration``).
         description: what the study is for.
         outputs: what to look at (from the paper's study).
+        starts: run every point from each of these starts (names of
+            :data:`drillstring.whirl.START_KINDS`); empty: the case as it is.
+        kick_time: time of the kicked starts' kicks, s (None: the default of
+            :func:`drillstring.whirl.default_kick_time`).
     """
 
     name: str
@@ -140,6 +149,8 @@ class Study:
     duration: float | None = None
     description: str = ""
     outputs: str = ""
+    starts: tuple[str, ...] = ()
+    kick_time: float | None = None
 
     def changes(self) -> list[dict[str, Any]]:
         """The change set of every case, in order (a ``stabilizer`` given as
@@ -161,17 +172,29 @@ class Study:
 
     def cases(self) -> list[tuple[str, dict[str, Any], Case]]:
         """(case id, changes, case) of every case; ids are unique file names."""
+        from .whirl import start_cases
+
         out, seen = [], set()
-        for changes in self.changes():
-            case = apply_changes(self.base, changes)
+        for point in self.changes():
+            case = apply_changes(self.base, point)
             if self.duration is not None:
                 case = dataclasses.replace(case, run=dataclasses.replace(case.run, duration=self.duration))
-            case_id = _slug(changes)
-            if case_id in seen:
-                raise ValueError(f"study {self.name}: two cases share the id {case_id}")
-            seen.add(case_id)
-            out.append((case_id, changes, case))
+            if self.starts:
+                variants = [({**point, "start": name}, c)
+                            for name, c in start_cases(case, self.starts, self.kick_time)]
+            else:
+                variants = [(point, case)]
+            for changes, variant in variants:
+                case_id = _slug(changes)
+                if case_id in seen:
+                    raise ValueError(f"study {self.name}: two cases share the id {case_id}")
+                seen.add(case_id)
+                out.append((case_id, changes, variant))
         return out
+
+    def with_starts(self, starts: Sequence[str], kick_time: float | None = None) -> "Study":
+        """The same study with every point run from each of `starts`."""
+        return dataclasses.replace(self, starts=tuple(starts), kick_time=kick_time)
 
     def with_duration(self, duration: float) -> "Study":
         """The same study with every case running `duration` s."""
@@ -195,7 +218,8 @@ class Study:
         base = dataclasses.replace(
             self.base, numerics=dataclasses.replace(self.base.numerics, t_ramp=duration / 4),
             run=dataclasses.replace(self.base.run, duration=duration, probe_rate=1000.0, snapshot_rate=100.0))
-        return dataclasses.replace(self.coarsened(2), base=base, duration=duration)
+        kick_time = duration / 2 if self.starts else self.kick_time
+        return dataclasses.replace(self.coarsened(2), base=base, duration=duration, kick_time=kick_time)
 
 
 # ----------------------------------------------------------------------------
@@ -277,6 +301,8 @@ def load_study(path: str | os.PathLike[str]) -> Study:
         name = "rpm-wob"
         base = "paper_bha.toml"     # case file, relative to this file
         duration = 30.0             # s, optional
+        starts = ["quiet", "backward"]  # optional: every point from each start
+        kick_time = 12.0            # s, optional: time of the kicked starts' kicks
         [axes]                      # Cartesian product ...
         rpm = [60.0, 100.0]
         wob_kN = [50.0, 70.0]
@@ -300,8 +326,16 @@ def load_study(path: str | os.PathLike[str]) -> Study:
         raise ValueError(f"{path}: study.base must name the base case file")
     base = load_case(path.parent / head["base"])
     axes = tuple((k, tuple(v if isinstance(v, list) else [v])) for k, v in data.get("axes", {}).items())
+    unknown = set(head) - {"name", "base", "duration", "description", "starts", "kick_time"}
+    if unknown:
+        raise ValueError(f"{path}: unknown key(s) in [study]: {', '.join(sorted(unknown))} "
+                         "(keys: name, base, duration, description, starts, kick_time)")
+    starts = head.get("starts", [])
+    if not isinstance(starts, list) or not all(isinstance(x, str) for x in starts):
+        raise ValueError(f"{path}: study.starts = {starts!r} must be a list of start names")
     study = Study(head.get("name", path.stem), base, axes=axes, variants=tuple(variants),
-                  duration=head.get("duration"), description=head.get("description", ""))
+                  duration=head.get("duration"), description=head.get("description", ""),
+                  starts=tuple(starts), kick_time=head.get("kick_time"))
     study.cases()  # validates every change now, before anything runs
     return study
 
@@ -464,7 +498,7 @@ def _write_meta(out: Path, study: Study, cases: list[tuple[str, dict[str, Any], 
     import json
 
     meta = {"name": study.name, "description": study.description, "outputs": study.outputs,
-            "duration": study.duration,
+            "duration": study.duration, "starts": list(study.starts), "kick_time": study.kick_time,
             "cases": [{"case_id": cid, "changes": {k: _jsonable(v) for k, v in ch.items()}} for cid, ch, _ in cases]}
     (out / "study.json").write_text(json.dumps(meta, indent=1), encoding="utf-8")
 

@@ -36,15 +36,29 @@ def _label(row: dict[str, Any]) -> str:
     return f"{od:g} m @ {row['stabilizer_distance_from_bit']:g} m"
 
 
+def _attractor(row: dict[str, Any]) -> str:
+    """What a finished case settled in: its whirl mode at the probe nearest
+    10 m above the bit (where the paper reads whirl)."""
+    probes = [k[len("whirl_"):-1] for k in row if k.startswith("whirl_") and k.endswith("m")
+              and not k.startswith("whirl_share")]
+    if not probes:
+        return "?"
+    near = min(probes, key=lambda p: abs(float(p) - 10.0))
+    return str(row.get(f"whirl_{near}m", "?"))
+
+
 def grms_matrix(rows: list[dict[str, Any]], value: str = "grms_max") -> dict[float, dict[str, Any]]:
     """The paper's Tables 3 and 4 layout: for each stabilizer OD, a table of
     `value` (GRMS in g) with one row per operating point (rpm, WOB kN) and
     one column per stabilizer position, the stabilizer-free case first as the
-    baseline.
+    baseline. A study run from several starts (a ``start`` column) gives
+    each cell the worst start's value, and ``multiple`` marks the cells whose
+    starts settled in more than one whirl mode (more than one attractor).
 
     Returns:
         OD (m) → {"rows": [(rpm, wob_kN), ...], "columns": ["none", 10.0, ...],
-        "values": 2-D array (NaN where a case is missing or failed)}.
+        "values": 2-D array (NaN where a case is missing or failed),
+        "multiple": 2-D bool array}.
     """
     points = sorted({(r["rpm"], r["wob_kN"]) for r in rows if "rpm" in r and "wob_kN" in r})
     ods = sorted({r["stabilizer_od"] for r in rows if _label(r) != "none"})
@@ -54,15 +68,23 @@ def grms_matrix(rows: list[dict[str, Any]], value: str = "grms_max") -> dict[flo
                             if _label(r) != "none" and r["stabilizer_od"] == od})
         columns: list[Any] = ["none", *positions]
         values = np.full((len(points), len(columns)), np.nan)
+        modes: dict[tuple[int, int], set[str]] = {}
         for r in rows:
             if r.get("status") != "complete" or (r["rpm"], r["wob_kN"]) not in points:
                 continue
             i = points.index((r["rpm"], r["wob_kN"]))
             if _label(r) == "none":
-                values[i, 0] = r[value]
+                j = 0
             elif r["stabilizer_od"] == od:
-                values[i, columns.index(r["stabilizer_distance_from_bit"])] = r[value]
-        tables[od] = {"rows": points, "columns": columns, "values": values}
+                j = columns.index(r["stabilizer_distance_from_bit"])
+            else:
+                continue
+            values[i, j] = np.fmax(values[i, j], r[value])  # the worst start
+            modes.setdefault((i, j), set()).add(_attractor(r))
+        multiple = np.zeros(values.shape, bool)
+        for (i, j), found in modes.items():
+            multiple[i, j] = len(found) > 1
+        tables[od] = {"rows": points, "columns": columns, "values": values, "multiple": multiple}
     return tables
 
 
@@ -104,6 +126,7 @@ def study_report(folder: str | os.PathLike[str], out: str | os.PathLike[str] | N
         raise ValueError(f"{folder}: no index.csv, or an empty one (run the study first)")
     meta = _meta(folder)
     done = [r for r in rows if r.get("status") == "complete"]
+    starts = meta.get("starts") or sorted({str(r["start"]) for r in rows if r.get("start") not in (None, "")})
     lines = [f"# Study {meta.get('name', folder.name)}", "", meta.get("description", ""), "",
              f"{len(done)} of {len(rows)} cases complete"
              + (f"; failed: {', '.join(r['case_id'] for r in rows if r.get('status') == 'failed')}"
@@ -131,19 +154,24 @@ def study_report(folder: str | os.PathLike[str], out: str | os.PathLike[str] | N
         lines += ["## GRMS by operating point and stabilizer", ""]
         for od, table in grms_matrix(rows).items():
             head = ["rpm / WOB kN", *[c if c == "none" else f"{c:g} m" for c in table["columns"]]]
-            body = [[f"{p[0]:g} / {p[1]:g}", *vals] for p, vals in zip(table["rows"], table["values"])]
-            lines += [f"Stabilizer OD {od:g} m (GRMS, g; 'none' is the stabilizer-free baseline):", "",
+            body = [[f"{p[0]:g} / {p[1]:g}", *[f"{v:.4g}*" if m else v for v, m in zip(vals, marks)]]
+                    for p, vals, marks in zip(table["rows"], table["values"], table["multiple"])]
+            note = (" Each cell is the worst of the starts; * marks points whose starts settled in more than one "
+                    "whirl mode." if starts else "")
+            lines += [f"Stabilizer OD {od:g} m (GRMS, g; 'none' is the stabilizer-free baseline).{note}", "",
                       _markdown_table(head, body), ""]
             name = f"grms_matrix_{od * 1e3:.0f}mm.png"
             grms_table(table["values"], rows=[f"{r:g} rpm / {w:g} kN" for r, w in table["rows"]],
                        columns=[c if c == "none" else f"{c:g} m" for c in table["columns"]],
                        row_label="operating point", column_label="stabilizer centre above the bit",
-                       title=f"GRMS (g), stabilizer OD {od:g} m", path=out / name)
+                       title=f"GRMS (g), stabilizer OD {od:g} m" + (" (worst start; * more than one attractor)"
+                                                                      if starts else ""),
+                       marks=table["multiple"], path=out / name)
             lines += [f"![GRMS matrix]({name})", ""]
     if _varied(rows, "rpm") and _varied(rows, "wob_kN"):
         # The paper reads whirl 10 m above the bit: use the probe nearest that.
         near_10 = min(probes, key=lambda p: abs(float(p) - 10.0)) if probes else None
-        _regime_map(done, near_10).savefig(out / "regime_map.png", dpi=110)
+        _regime_map(done, near_10, bool(starts)).savefig(out / "regime_map.png", dpi=110)
         lines += ["## Regime map", "", "![rpm–WOB regime map](regime_map.png)", ""]
     for key, label, unit in (("stabilizers[0].distance_from_bit", "stabilizer centre above the bit", "m"),
                              ("stabilizers[0].od", "stabilizer OD", "m")):
@@ -164,20 +192,39 @@ def study_report(folder: str | os.PathLike[str], out: str | os.PathLike[str] | N
     return report
 
 
-def _regime_map(rows: list[dict[str, Any]], probe: str | None):
+def _worst_per_point(rows: list[dict[str, Any]], key: str | None) -> list[tuple[dict[str, Any], bool]]:
+    """Per operating point (and stabilizer) the row of the start with the
+    largest GRMS, and whether its starts settled in more than one mode."""
+    groups: dict[tuple[Any, ...], list[dict[str, Any]]] = {}
+    for r in rows:
+        groups.setdefault((r["rpm"], r["wob_kN"], _label(r)), []).append(r)
+    out = []
+    for group in groups.values():
+        worst = max(group, key=lambda r: r.get("grms_max", -math.inf))
+        out.append((worst, len({str(r.get(key, "?")) for r in group}) > 1))
+    return out
+
+
+def _regime_map(rows: list[dict[str, Any]], probe: str | None, starts: bool = False):
     fig = Figure(figsize=(6, 4.5))
     ax = fig.add_subplot()
     key = f"whirl_{probe}m" if probe else None
-    modes = sorted({str(r.get(key, "?")) for r in rows}) if key else ["?"]
+    points = _worst_per_point(rows, key)
+    modes = sorted({str(r.get(key, "?")) for r, _ in points}) if key else ["?"]
     from matplotlib import colormaps
 
     colours = colormaps["tab10"]
     for m, mode in enumerate(modes):
-        pts = [(r["rpm"], r["wob_kN"]) for r in rows if str(r.get(key, "?")) == mode]
+        pts = [(r["rpm"], r["wob_kN"]) for r, _ in points if str(r.get(key, "?")) == mode]
         ax.scatter(*zip(*pts), s=120, color=colours(m % 10), label=mode, edgecolor="k")
+    several = [(r["rpm"], r["wob_kN"]) for r, many in points if many]
+    if several:
+        ax.scatter(*zip(*several), s=320, facecolor="none", edgecolor="k", linewidth=1.5,
+                   label="more than one attractor")
     ax.set_xlabel("rotary speed (rpm)")
     ax.set_ylabel("WOB (kN)")
-    ax.set_title(f"dominant whirl mode{f' {probe} m above the bit' if probe else ''}")
+    ax.set_title(f"{'worst start: ' if starts else ''}dominant whirl mode"
+                 f"{f' {probe} m above the bit' if probe else ''}")
     ax.legend(fontsize=8, loc="best")
     fig.tight_layout()
     return fig
