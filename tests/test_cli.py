@@ -20,7 +20,7 @@ def drillstring(*args: str, timeout: float = 300) -> subprocess.CompletedProcess
                           timeout=timeout)
 
 
-@pytest.mark.parametrize("command", [[], ["run"], ["info"], ["resume"]])
+@pytest.mark.parametrize("command", [[], ["run"], ["info"], ["resume"], ["probe"], ["presets"], ["case"]])
 def test_help(command):
     """--help everywhere, exit 0, and it names the subcommand's arguments."""
     out = drillstring(*command, "--help")
@@ -96,3 +96,38 @@ def test_study_and_study_report(tmp_path):
     assert "| rpm60 | 60 | complete" in (tmp_path / "s" / "study-report.md").read_text()
     out = drillstring("study", "S9")
     assert out.returncode == 2 and "S9" in out.stderr
+
+
+def test_overrides_on_the_command_line(tmp_path):
+    """--set takes case-file keys (validated like the file, errors naming the
+    key), --rpm/--wob the operating point; a --duration shorter than twice
+    the ramp shortens the ramp to half of it (and says so); `case` prints
+    the result as a case file that reads back to the same case."""
+    out = drillstring("case", "--preset", "short-string", "--rpm", "60", "--wob", "110", "--duration", "2",
+                      "--set", "contact.mu_d=0.3", "--set", "sections[1].length=80", "--set",
+                      "numerics.integrator=dopri5")
+    assert out.returncode == 0, out.stderr
+    case = ds.loads_case(out.stdout)
+    assert (case.rpm, case.wob_kN, case.contact.mu_d, case.sections[1].length) == (60.0, 110.0, 0.3, 80.0)
+    assert case.numerics.integrator == "dopri5"
+    assert case.run.duration == 2.0 and case.numerics.t_ramp == 1.0 and "ramp shortened" in out.stderr
+    bad = drillstring("run", "--preset", "short-string", "--set", "operating.rmp=60", "--set",
+                      "contact.mu_d=-1", "--set", "nonsense", "--out", str(tmp_path / "x.nc"))
+    assert bad.returncode == 2 and "nonsense" in bad.stderr
+    bad = drillstring("run", "--preset", "short-string", "--set", "operating.rmp=60", "--set",
+                      "contact.mu_d=-1", "--out", str(tmp_path / "x.nc"))
+    assert bad.returncode == 2
+    assert "operating.rmp = 60: unknown key; did you mean 'rpm'?" in bad.stderr
+    assert "contact.mu_d = -1.0 must not be negative" in bad.stderr
+    assert not (tmp_path / "x.nc").exists()
+
+
+def test_presets_and_info_of_a_preset():
+    """`presets` lists every built-in case and study; `info --preset` works."""
+    out = drillstring("presets")
+    assert out.returncode == 0
+    for name in (*ds.presets.PRESETS, "S1", "S7"):
+        assert name in out.stdout, name
+    out = drillstring("info", "--preset", "short-string", "--duration", "2")
+    assert out.returncode == 0, out.stderr
+    assert "grid: " in out.stdout and "short-string" in out.stdout

@@ -53,7 +53,8 @@ from .case import (
     _fmt,
 )
 
-__all__ = ["CaseFileError", "loads_case", "load_case", "dumps_case", "save_case"]
+__all__ = ["CaseFileError", "loads_case", "load_case", "dumps_case", "save_case", "case_from_tables",
+           "with_settings"]
 
 
 class CaseFileError(ValueError):
@@ -264,7 +265,16 @@ def loads_case(text: str, source: str = "<string>") -> Case:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:
         raise CaseFileError(source, [_syntax_message(error, text, source)]) from None
+    return case_from_tables(data, source)
 
+
+def case_from_tables(data: dict[str, Any], source: str = "<tables>") -> Case:
+    """Build a Case from parsed case-file tables (what ``tomllib`` gives for a
+    case file), with the same collected, path-naming errors as a file.
+
+    Raises:
+        CaseFileError: listing every problem, one a line.
+    """
     problems: list[tuple[str, str]] = []  # (path in the file, message)
     arguments = _case_arguments(data, problems)
     case = None
@@ -564,3 +574,59 @@ def _toml_string(text: str) -> str:
         else:
             escaped.append(ch)
     return '"' + "".join(escaped) + '"'
+
+
+# --------------------------------------------------------------------------
+# Settings from the command line
+
+
+def _parse_setting(setting: str) -> tuple[list[str | int], str, Any]:
+    """``operating.rpm=60`` → (["operating", "rpm"], "operating.rpm", 60.0)."""
+    key, sep, text = setting.partition("=")
+    key = key.strip()
+    if not sep or not key:
+        raise ValueError(f"--set {setting!r} must be KEY=VALUE with a case-file path, e.g. operating.rpm=60")
+    path: list[str | int] = []
+    for token in key.split("."):
+        m = re.fullmatch(r"([A-Za-z_]\w*)((?:\[\d+\])*)", token)
+        if not m:
+            raise ValueError(f"--set {setting!r}: '{key}' is not a case-file path (e.g. contact.mu_d, "
+                             "sections[2].length)")
+        path.append(m.group(1))
+        path += [int(i) for i in re.findall(r"\[(\d+)\]", m.group(2))]
+    try:
+        value = tomllib.loads(f"v = {text.strip()}")["v"]
+    except tomllib.TOMLDecodeError:
+        value = text.strip()  # a bare word: a string (e.g. numerics.integrator=dopri5)
+    return path, key, value
+
+
+def with_settings(case: Case, settings: list[str], source: str = "--set") -> Case:
+    """The case with each ``KEY=VALUE`` setting applied, keys as in a case
+    file (``operating.rpm=60``, ``contact.mu_d=0.3``, ``sections[2].length=200``,
+    ``numerics.integrator=dopri5``), values in TOML syntax (a bare word is a
+    string). Validated like a file.
+
+    Raises:
+        ValueError: naming a malformed setting; CaseFileError (a ValueError)
+            naming every unknown key and bad value, as for a file.
+    """
+    data = tomllib.loads(dumps_case(case))
+    for setting in settings:
+        path, key, value = _parse_setting(setting)
+        node: Any = data
+        for k, part in enumerate(path[:-1]):
+            nxt = path[k + 1]
+            if isinstance(part, int):
+                if not isinstance(node, list) or not 0 <= part < len(node):
+                    raise ValueError(f"--set {setting!r}: index [{part}] is out of range")
+                node = node[part]
+            else:
+                if not isinstance(node, dict):
+                    raise ValueError(f"--set {setting!r}: '{key}' is not a case-file path")
+                node = node.setdefault(part, [] if isinstance(nxt, int) else {})
+        last = path[-1]
+        if isinstance(last, int) or not isinstance(node, dict):
+            raise ValueError(f"--set {setting!r}: '{key}' must name a key, not a table")
+        node[last] = value
+    return case_from_tables(data, source)

@@ -36,7 +36,7 @@ from . import formulas, presets
 from ._core import SimulationError
 from ._version import __version__
 from .case import Case
-from .casefile import load_case
+from .casefile import dumps_case, load_case, with_settings
 from .simulate import Terminated, resume, simulate
 from .summary import format_summary, summarize
 from .solver import Solver
@@ -56,24 +56,43 @@ def _torsional_travel_time(case: Case) -> float:
     return case.length / math.sqrt(case.material.shear_modulus / case.material.rho)
 
 
-def _operating_point(args: argparse.Namespace, case: Case) -> Case:
-    """The case with the --rpm and --wob overrides (rpm, kN), validated."""
+def _case_of(args: argparse.Namespace) -> tuple[Case, str]:
+    """The case named by CASE.toml or --preset (default: the built-in default
+    run), with --set, --rpm, --wob, --duration and --ramp applied, and its name.
+
+    A --duration shorter than twice the case's start-up ramp shortens the ramp
+    to half the duration (unless --ramp says otherwise), so that any preset
+    fits a short run; the built-in default run has a 5 s ramp and 60 s.
+    """
+    if args.case is not None and getattr(args, "preset", None) is not None:
+        raise ValueError("give either CASE.toml or --preset, not both")
+    if args.case is not None:
+        case, name = load_case(args.case), Path(args.case).stem
+    else:
+        name = getattr(args, "preset", None) or DEFAULT_PRESET
+        case = presets.PRESETS[name]()
+        if getattr(args, "preset", None) is None:  # the built-in default run
+            case = replace(case, run=replace(case.run, duration=DEFAULT_DURATION))
+    if getattr(args, "set", None):
+        case = with_settings(case, args.set)
     changes = {}
     if getattr(args, "rpm", None) is not None:
         changes["rpm"] = args.rpm
     if getattr(args, "wob", None) is not None:
         changes["wob_kN"] = args.wob
-    return replace(case, **changes) if changes else case
-
-
-def _case_of(args: argparse.Namespace) -> tuple[Case, str]:
-    """The case named by CASE.toml or --preset (default: the default preset), with its name."""
-    if args.case is not None and args.preset is not None:
-        raise ValueError("give either CASE.toml or --preset, not both")
-    if args.case is not None:
-        return _operating_point(args, load_case(args.case)), Path(args.case).stem
-    name = args.preset or DEFAULT_PRESET
-    return _operating_point(args, presets.PRESETS[name]()), name
+    duration = getattr(args, "duration", None)
+    ramp = getattr(args, "ramp", None)
+    numerics, run = case.numerics, case.run
+    if duration is not None:
+        run = replace(run, duration=duration)
+        if ramp is None and numerics.t_ramp >= duration / 2:
+            ramp = duration / 2
+            print(f"drillstring: note: start-up ramp shortened to {ramp:g} s (half of --duration {duration:g} s; "
+                  "--ramp sets it)", file=sys.stderr)
+    if ramp is not None:
+        numerics = replace(numerics, t_ramp=ramp)
+    # One replace, so that the new duration and ramp are validated together.
+    return replace(case, numerics=numerics, run=run, **changes), name
 
 
 def _probe(args: argparse.Namespace) -> int:
@@ -81,7 +100,7 @@ def _probe(args: argparse.Namespace) -> int:
 
     case, name = _case_of(args)
     starts = [s.strip() for s in args.starts.split(",") if s.strip()]
-    duration = case.run.duration if args.duration is None else args.duration
+    duration = case.run.duration
     out = args.out or f"{name}-probe"
     _say(args, f"drillstring {__version__}: whirl probe of {name}, {case.rpm:g} rpm, {case.wob_kN:g} kN, "
                f"starts {', '.join(starts)}, {duration:g} s each -> {out}/")
@@ -99,23 +118,8 @@ def _probe(args: argparse.Namespace) -> int:
 
 
 def _run(args: argparse.Namespace) -> int:
-    if args.case is not None and args.preset is not None:
-        raise ValueError("give either CASE.toml or --preset, not both")
-    if args.case is not None:
-        case = _operating_point(args, load_case(args.case))
-        name = Path(args.case).stem
-        duration = case.run.duration
-    else:
-        name = args.preset or DEFAULT_PRESET
-        case = _operating_point(args, presets.PRESETS[name]())
-        duration = case.run.duration
-        if args.preset is None:  # the built-in default run: a short ramp suits short runs
-            duration = DEFAULT_DURATION if args.duration is None else args.duration
-            case = replace(case, numerics=replace(case.numerics, t_ramp=min(DEFAULT_RAMP, duration / 2)),
-                           run=replace(case.run, duration=duration))
-    if args.duration is not None:
-        duration = args.duration
-        case = replace(case, run=replace(case.run, duration=duration))  # validates the duration
+    case, name = _case_of(args)
+    duration = case.run.duration
     out = args.out or f"{name}.nc"
     _check_output(out, args.force)
     for warning in case.warnings():
@@ -161,6 +165,35 @@ def _report(args: argparse.Namespace, result, case: Case) -> None:
                f"{result.attrs['solver_rejected']} rejected; result in {result.encoding.get('source', '')}")
 
 
+def _presets(args: argparse.Namespace) -> int:
+    lines = ["Built-in cases (drillstring run --preset NAME; drillstring case NAME prints one as a case file):", ""]
+    for key, factory in sorted(presets.PRESETS.items()):
+        case = factory()
+        doc = (factory.__doc__ or "").strip().splitlines()[0]
+        lines.append(f"{key:<14}{doc}")
+        lines.append(f"{'':<14}{len(case.sections)} sections, {case.length:g} m, {case.rpm:g} rpm, "
+                     f"{case.wob_kN:g} kN, run {case.run.duration:g} s with a {case.numerics.t_ramp:g} s ramp")
+    from . import studies
+
+    lines += ["", "Studies (drillstring study ID):", ""]
+    for key, study in studies.PRESETS.items():
+        lines.append(f"{key:<14}{study.name}: {study.description} ({len(study.cases())} cases)")
+    print("\n".join(lines))
+    return 0
+
+
+def _print_case(args: argparse.Namespace) -> int:
+    case, name = _case_of(args)
+    text = dumps_case(case, header=f"drillstring {__version__}: {name}")
+    if args.out:
+        _check_output(args.out, args.force)
+        Path(args.out).write_text(text, encoding="utf-8")
+        _say(args, f"wrote {args.out}")
+    else:
+        sys.stdout.write(text)
+    return 0
+
+
 def _resume(args: argparse.Namespace) -> int:
     if not Path(args.file).is_file():
         raise ValueError(f"FILE = {args.file!r}: no such result file")
@@ -186,7 +219,7 @@ def _make_report(args: argparse.Namespace) -> int:
 
 
 def _info(args: argparse.Namespace) -> int:
-    case = load_case(args.case)
+    case, name = _case_of(args)
     solver = Solver(case, threads=args.threads)
     node, el = solver.node_properties(), solver.element_properties()
     g = case.physics.g if case.physics.gravity else 0.0
@@ -201,7 +234,7 @@ def _info(args: argparse.Namespace) -> int:
     s_neutral = neutral_point(case)
     hole = case.hole_diameter
     lines = [
-        f"{args.case}: {len(case.sections)} sections, {len(case.stabilizers)} stabilizers, "
+        f"{args.case or name}: {len(case.sections)} sections, {len(case.stabilizers)} stabilizers, "
         f"length {case.length:.2f} m, hole {hole * 1e3:.1f} mm",
         f"grid: {solver.n_nodes} nodes, {solver.n_elements} elements "
         f"({el['length'].min():.3g}–{el['length'].max():.3g} m), "
@@ -308,6 +341,21 @@ def _study_report(args: argparse.Namespace) -> int:
     return 0
 
 
+def _case_options(parser: argparse.ArgumentParser) -> None:
+    """CASE.toml or --preset, and the overrides every case-taking command has."""
+    parser.add_argument("case", nargs="?", help="case file (TOML); default: the built-in default run")
+    parser.add_argument("--preset", choices=sorted(presets.PRESETS),
+                        help="built-in case instead of a file (drillstring presets lists them)")
+    parser.add_argument("--set", action="append", metavar="KEY=VALUE",
+                        help="change one case-file key, e.g. --set contact.mu_d=0.3 --set sections[2].length=200 "
+                        "(repeatable; keys and units as in case files, docs/case-files.md)")
+    parser.add_argument("--rpm", type=float, help="rotary speed, rev/min (operating.rpm)")
+    parser.add_argument("--wob", type=float, help="weight on bit, kN (operating.wob_kN)")
+    parser.add_argument("--duration", type=float, help="simulated time, s (run.duration); a ramp longer than "
+                        "half of it is shortened to half")
+    parser.add_argument("--ramp", type=float, help="start-up ramp of speed and bit torque, s (numerics.t_ramp)")
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="drillstring", description="Drill-string lateral vibration simulator "
                                      "(Cosserat rod, wall contact, friction).")
@@ -318,11 +366,7 @@ def _parser() -> argparse.ArgumentParser:
                          description="Run a case file or preset, streaming the result to a NetCDF file. "
                          f"With no case, runs the built-in default ({DEFAULT_PRESET}, 100 rpm, 70 kN, "
                          f"{DEFAULT_DURATION} s with a {DEFAULT_RAMP} s ramp).")
-    run.add_argument("case", nargs="?", help="case file (TOML)")
-    run.add_argument("--preset", choices=sorted(presets.PRESETS), help="built-in case instead of a file")
-    run.add_argument("--duration", type=float, help="simulated time, s (default: the case's run.duration)")
-    run.add_argument("--rpm", type=float, help="rotary speed, rev/min (overrides the case's operating.rpm)")
-    run.add_argument("--wob", type=float, help="weight on bit, kN (overrides the case's operating.wob_kN)")
+    _case_options(run)
     run.add_argument("--out", help="result file (default: NAME.nc in the current directory)")
     run.add_argument("--threads", type=int, help="worker threads (default: all cores)")
     run.add_argument("--quiet", action="store_true", help="no progress bar or summary")
@@ -332,7 +376,7 @@ def _parser() -> argparse.ArgumentParser:
     info = sub.add_parser("info", help="describe a case before running it",
                           description="Grid, weights, hook load, neutral point, buckling loads, "
                           "backward-whirl frequencies, clearances and an estimate of the run's cost.")
-    info.add_argument("case", help="case file (TOML)")
+    _case_options(info)
     info.add_argument("--threads", type=int, help="worker threads for the cost estimate")
     info.set_defaults(func=_info)
 
@@ -342,13 +386,9 @@ def _parser() -> argparse.ArgumentParser:
                         "settled motion of each and print a table: mode, GRMS, dominant and pure-rolling "
                         "frequencies, contact share and the range of the BHA speed per start and probe "
                         "(docs/whirl.md). The starts run in parallel; their result files stay in --out.")
-    pr.add_argument("case", nargs="?", help="case file (TOML)")
-    pr.add_argument("--preset", choices=sorted(presets.PRESETS), help=f"built-in case (default {DEFAULT_PRESET})")
-    pr.add_argument("--rpm", type=float, help="rotary speed, rev/min")
-    pr.add_argument("--wob", type=float, help="weight on bit, kN")
+    _case_options(pr)
     pr.add_argument("--starts", default="quiet,backward,forward",
                     help="comma-separated starts: quiet, backward, forward (default all three)")
-    pr.add_argument("--duration", type=float, help="simulated time of each start, s (default: run.duration)")
     pr.add_argument("--kick-time", type=float, help="time of the kicks, s (default: ramp + twice the torsional "
                     "travel time to the bit)")
     pr.add_argument("--settle", type=float, help="start of the analysed interval, s (default: the kick time plus "
@@ -359,6 +399,19 @@ def _parser() -> argparse.ArgumentParser:
     pr.add_argument("--figure", help="write the orbits per start to this image (PNG, SVG, PDF)")
     pr.add_argument("--quiet", action="store_true", help="no progress bar")
     pr.set_defaults(func=_probe)
+
+    pl = sub.add_parser("presets", help="list the built-in cases and studies",
+                        description="List the built-in cases (for --preset) and the paper's studies (for study).")
+    pl.set_defaults(func=_presets)
+
+    pc = sub.add_parser("case", help="print a case (a preset, with any overrides) as a case file",
+                        description="Print the case as a commented case file (every key with its unit), e.g. "
+                        "'drillstring case --preset paper-bha --rpm 60 > mine.toml'.")
+    _case_options(pc)
+    pc.add_argument("--out", help="write to this file instead of standard output")
+    pc.add_argument("--force", action="store_true", help="overwrite --out if it exists")
+    pc.add_argument("--quiet", action="store_true", help="print nothing but the case")
+    pc.set_defaults(func=_print_case)
 
     res = sub.add_parser("resume", help="continue an interrupted or finished run",
                          description="Continue the run in FILE from its last checkpoint, bit for bit as if "

@@ -84,13 +84,19 @@ def apply_changes(case: Case, changes: dict[str, Any]) -> Case:
 
     Args:
         case: the base case.
-        changes: field path → value (units of the Case field: SI, rpm, kN).
+        changes: field path → value (units of the Case field: SI, rpm, kN);
+            the case-file names ``operating.rpm``, ``operating.wob_kN``,
+            ``operating.bit_torque`` and ``hole.diameter`` are accepted too.
 
     Raises:
         ValueError: naming the path that does not exist or the rule a value breaks.
     """
+    from .casefile import _CASE_TO_FILE
+
+    from_file = {file_path: name for name, file_path in _CASE_TO_FILE.items()}
     for path, value in changes.items():
         try:
+            path = from_file.get(path, path)  # case-file paths: operating.rpm → rpm
             if path == "stabilizer":
                 if isinstance(value, dict):
                     value = Stabilizer(**value)
