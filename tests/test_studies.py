@@ -221,6 +221,27 @@ def test_study_file_with_stabilizer_variants(tmp_path):
         studies.load_study(tmp_path / "bad.toml")
 
 
+def test_study_file_with_case_file_paths_and_starts(tmp_path):
+    """The format of docs/studies.md: axes named by case-file paths
+    (operating.rpm, contact.mu_d) and starts; unknown [study] keys and a bad
+    path are errors naming them."""
+    ds.save_case(tiny_base(), tmp_path / "base.toml")
+    (tmp_path / "s.toml").write_text(
+        '[study]\nbase = "base.toml"\nstarts = ["quiet", "backward"]\nkick_time = 0.005\n'
+        '[axes]\n"operating.rpm" = [60.0, 100.0]\n"contact.mu_d" = [0.3]\n')
+    cases = studies.load_study(tmp_path / "s.toml").cases()
+    assert len(cases) == 4
+    assert [(c.rpm, c.contact.mu_d, len(c.disturbances)) for _, _, c in cases] == [
+        (60.0, 0.3, 0), (60.0, 0.3, 1), (100.0, 0.3, 0), (100.0, 0.3, 1)]
+    assert cases[1][0].endswith("_startbackward") and cases[1][2].disturbances[0].t == 0.005
+    (tmp_path / "bad.toml").write_text('[study]\nbase = "base.toml"\nstart = ["quiet"]\n')
+    with pytest.raises(ValueError, match="unknown key\\(s\\) in \\[study\\]: start"):
+        studies.load_study(tmp_path / "bad.toml")
+    (tmp_path / "bad2.toml").write_text('[study]\nbase = "base.toml"\n[axes]\n"operating.rmp" = [1.0]\n')
+    with pytest.raises(ValueError, match="operating.rmp"):
+        studies.load_study(tmp_path / "bad2.toml")
+
+
 def test_study_from_several_starts_marks_points_with_more_than_one_attractor(tmp_path):
     """A study run from the quiet start and a backward kick (30 m of collar
     at 100 rpm, as in test_whirl_probe): two cases per point, ids and index
