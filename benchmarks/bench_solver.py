@@ -24,12 +24,11 @@ from __future__ import annotations
 
 import argparse
 import time
+from collections.abc import Callable
 from dataclasses import replace
-from typing import Callable
-
-import numpy as np
 
 import drillstring as ds
+import numpy as np
 from drillstring.results import ResultFile
 
 

@@ -216,7 +216,7 @@ fn gather(y: &[f64], count: usize, width: usize, offset: impl Fn(usize) -> usize
 }
 
 fn array2<'py>(py: Python<'py>, data: Vec<f64>, cols: usize) -> PyResult<Bound<'py, PyAny>> {
-    let rows = if cols == 0 { 0 } else { data.len() / cols };
+    let rows = data.len().checked_div(cols).unwrap_or(0);
     Ok(PyArray1::from_vec(py, data).reshape([rows, cols])?.into_any())
 }
 

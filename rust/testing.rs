@@ -46,10 +46,10 @@ pub fn whirling_state(model: &Model) -> Vec<f64> {
     let n = model.n_elements();
     let s = &model.grid.s_nodes;
     let l = model.grid.length();
-    for i in 0..=n {
+    for (i, s_i) in s.iter().enumerate().take(n + 1) {
         let o = node_offset(i);
         y[o + OMEGA + 2] = 10.47;
-        let above_bit = l - s[i];
+        let above_bit = l - s_i;
         if above_bit > 1.0 && above_bit < 200.0 {
             let shape = (std::f64::consts::PI * above_bit / 200.0).sin();
             y[o + X] = 0.034 * shape;

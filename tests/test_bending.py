@@ -1,11 +1,9 @@
 """Bending: natural frequencies against the beam formula, energy conservation, |q| = 1."""
 
-import numpy as np
-
 import drillstring as ds
+import numpy as np
+from conftest import COLLAR, string_case
 from drillstring.case import Section
-
-from conftest import COLLAR, flat, string_case, unflat
 
 E, RHO = 2.10e11, 7850.0
 LENGTH = 30.0

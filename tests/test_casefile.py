@@ -11,9 +11,8 @@ import re
 from dataclasses import fields, replace
 from pathlib import Path
 
-import pytest
-
 import drillstring as ds
+import pytest
 from drillstring import (
     Case,
     CaseFileError,

@@ -5,17 +5,14 @@ case, and stopping cleanly on Ctrl-C."""
 import os
 import signal
 import threading
-
 from dataclasses import replace
 
+import drillstring as ds
 import numpy as np
 import pytest
-from scipy.integrate import solve_ivp
-
-import drillstring as ds
-from drillstring.case import Section
-
 from conftest import COLLAR, PIPE2, flat, string_case, unflat
+from drillstring.case import Section
+from scipy.integrate import solve_ivp
 
 
 def small_whirling_string():

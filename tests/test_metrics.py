@@ -6,10 +6,9 @@ from __future__ import annotations
 import dataclasses
 import math
 
+import drillstring as ds
 import numpy as np
 import pytest
-
-import drillstring as ds
 from drillstring import metrics as m
 
 G = 9.81
@@ -297,7 +296,8 @@ def test_random_impacts_are_irregular():
     angle = rng.uniform(0, 2 * math.pi)
     while sum(len(p) for p in xs) < T.size:
         dwell = np.full(15, angle)
-        xs.append(ON_WALL * np.cos(dwell)); ys.append(ON_WALL * np.sin(dwell))
+        xs.append(ON_WALL * np.cos(dwell))
+        ys.append(ON_WALL * np.sin(dwell))
         nxt = rng.uniform(0, 2 * math.pi)
         s = np.linspace(0, 1, 41)[1:-1]
         xs.append(ON_WALL * ((1 - s) * np.cos(angle) + s * np.cos(nxt)))

@@ -1,8 +1,7 @@
 """Static equilibrium of the SPEC §5 initial state on the paper's Table 2 string."""
 
-import numpy as np
-
 import drillstring as ds
+import numpy as np
 
 G, RHO_S, RHO_M = 9.81, 7850.0, 1300.0
 

@@ -2,12 +2,10 @@
 
 from dataclasses import replace
 
-import numpy as np
-
 import drillstring as ds
-from drillstring.case import Section
-
+import numpy as np
 from conftest import COLLAR, PIPE2, string_case
+from drillstring.case import Section
 
 G, E, RHO = 7.84e10, 2.10e11, 7850.0
 

@@ -14,15 +14,14 @@ SI units throughout, except ``rpm`` (rev/min) and ``wob_kN`` (kN) where a
 user sets the operating point.
 """
 
-from . import presets
-from ._core import SimulationError
-from ._version import __version__
 import importlib
 from typing import Any
 
+from . import formulas, presets, studies
+from ._core import SimulationError
+from ._version import __version__
 from .case import Case, Contact, Fluid, Kick, Material, Numerics, Physics, Push, Run, Section, Stabilizer
 from .casefile import CaseFileError, dumps_case, load_case, loads_case, save_case
-from . import formulas, studies
 from .results import open_result
 from .simulate import resume, simulate
 from .solver import Solver

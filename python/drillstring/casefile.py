@@ -32,11 +32,10 @@ from __future__ import annotations
 import difflib
 import os
 import re
+import tomllib
 from dataclasses import MISSING, fields
 from pathlib import Path
 from typing import Any
-
-import tomllib
 
 from .case import (
     Case,

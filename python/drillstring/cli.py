@@ -38,8 +38,8 @@ from ._version import __version__
 from .case import Case
 from .casefile import dumps_case, load_case, with_settings
 from .simulate import Terminated, resume, simulate
-from .summary import format_summary, summarize
 from .solver import Solver
+from .summary import format_summary, summarize
 
 DEFAULT_PRESET = "paper-bha"
 DEFAULT_DURATION = 60.0  # s: the BHA buckles, whirls and reaches the wall after ~10 s
@@ -370,7 +370,8 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--out", help="result file (default: NAME.nc in the current directory)")
     run.add_argument("--threads", type=int, help="worker threads (default: all cores)")
     run.add_argument("--quiet", action="store_true", help="no progress bar or summary")
-    run.add_argument("--force", action="store_true", help="overwrite the --out file if it exists (by default an existing file is never touched)")
+    run.add_argument("--force", action="store_true", help="overwrite the --out file if it exists "
+                     "(by default an existing file is never touched)")
     run.set_defaults(func=_run)
 
     info = sub.add_parser("info", help="describe a case before running it",

@@ -22,8 +22,9 @@ The element lengths are the project's choice (the paper gives none).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import fields
-from typing import Any, Callable
+from typing import Any
 
 from .case import Case, Section, Stabilizer
 

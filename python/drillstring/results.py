@@ -271,7 +271,7 @@ class ResultFile:
                 self._f.resize_dimension(dim, int(count))
         self.flush()
 
-    def __enter__(self) -> "ResultFile":
+    def __enter__(self) -> ResultFile:
         return self
 
     def __exit__(self, *exc: Any) -> None:

@@ -27,7 +27,6 @@ import time
 from collections.abc import Iterator, Sequence
 from typing import Any
 
-import numpy as np
 import xarray as xr
 from tqdm import tqdm
 

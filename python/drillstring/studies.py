@@ -198,15 +198,15 @@ class Study:
                 out.append((case_id, changes, variant))
         return out
 
-    def with_starts(self, starts: Sequence[str], kick_time: float | None = None) -> "Study":
+    def with_starts(self, starts: Sequence[str], kick_time: float | None = None) -> Study:
         """The same study with every point run from each of `starts`."""
         return dataclasses.replace(self, starts=tuple(starts), kick_time=kick_time)
 
-    def with_duration(self, duration: float) -> "Study":
+    def with_duration(self, duration: float) -> Study:
         """The same study with every case running `duration` s."""
         return dataclasses.replace(self, duration=float(duration))
 
-    def coarsened(self, keep: int = 2) -> "Study":
+    def coarsened(self, keep: int = 2) -> Study:
         """The study on a coarser parameter grid: at most `keep` values per
         axis (first and last, then evenly spread) or `keep` variants."""
         def thin(values: Sequence[Any]) -> tuple[Any, ...]:
@@ -218,7 +218,7 @@ class Study:
         return dataclasses.replace(self, axes=tuple((p, thin(v)) for p, v in self.axes),
                                    variants=thin(self.variants) if self.variants else ())
 
-    def smoke(self, duration: float = 0.02) -> "Study":
+    def smoke(self, duration: float = 0.02) -> Study:
         """A version that runs end to end in minutes: two cases per axis,
         `duration` s each with a start-up ramp of a quarter of it."""
         base = dataclasses.replace(

@@ -37,6 +37,7 @@ pub fn n_chunks(n: usize) -> usize {
 /// (Hairer's error measure), and the index of the largest scaled entry (a
 /// NaN counts as largest). Partial sums per fixed chunk go to `parts`
 /// (length [`n_chunks`]) and are summed in order: deterministic, no allocation.
+#[allow(clippy::too_many_arguments)]
 pub fn error_norm<const M: usize>(
     h: f64,
     e: [f64; M],

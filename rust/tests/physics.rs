@@ -256,7 +256,7 @@ fn reduced_static_friction_equals_the_9x9_system() {
         ((seed >> 11) as f64 / (1u64 << 53) as f64) - 0.5
     };
     for case in 0..20 {
-        let phi = 6.283 * rnd();
+        let phi = std::f64::consts::TAU * rnd();
         // Contact directions near the body's x–y plane, tilted as a bent collar's are.
         let u = Vector3::new(phi.cos(), phi.sin(), 0.2 * rnd()).normalize();
         let v = Vector3::new(rnd(), rnd(), 0.1 * rnd());
