@@ -176,17 +176,22 @@ MEMORY_SCRIPT = textwrap.dedent("""
 
 
 def test_memory_does_not_grow_with_duration(tmp_path):
-    """Samples stream to disk: a run twice as long (writing ≈ 35 MB more of
-    snapshots) peaks at about the same resident memory. 10 MB allows for
-    allocator noise; keeping the samples would add ≥ 35 MB."""
+    """Samples stream to disk: a run twice as long (≈ 18 MB more of float32
+    snapshots, before compression) peaks at about the same resident memory.
+    10 MB allows for allocator noise and the chunk-sized write buffers;
+    keeping the samples would add ≥ 18 MB."""
     rss = []
     for k, duration in enumerate((0.15, 0.3)):
         out = subprocess.run([sys.executable, "-c", MEMORY_SCRIPT, str(duration), str(tmp_path / f"m{k}.nc")],
                              capture_output=True, text=True, timeout=600, check=True)
         rss.append(int(out.stdout.split()[-1]) / 1024)  # MB (ru_maxrss is in kB on Linux)
-    grown = os.path.getsize(tmp_path / "m1.nc") - os.path.getsize(tmp_path / "m0.nc")
-    print(f"peak RSS {rss[0]:.1f} MB and {rss[1]:.1f} MB; file grew by {grown / 1e6:.1f} MB")
-    assert grown > 25e6, grown
+    sizes = []
+    for k in range(2):
+        with xr.open_dataset(tmp_path / f"m{k}.nc") as r:
+            sizes.append(r.nbytes)  # the data's size in memory, uncompressed
+    grown = sizes[1] - sizes[0]
+    print(f"peak RSS {rss[0]:.1f} MB and {rss[1]:.1f} MB; data grew by {grown / 1e6:.1f} MB")
+    assert grown > 15e6, grown
     assert rss[1] - rss[0] < 10, rss
 
 

@@ -656,9 +656,10 @@ def classify_whirl(
 def probe_geometry(result: ResultLike, hole_diameter: float | None = None) -> dict[str, np.ndarray]:
     """Contact radius and radial clearance of each probe node, m.
 
-    Without ``hole_diameter``: from the case stored in the result
-    (``attrs['case_toml']``), via ``Solver(case).node_properties()`` at
-    ``probe_node`` — exact, stabilizers included. With ``hole_diameter``
+    Without ``hole_diameter``: the node geometry the result file stores
+    (``node_clearance``, ``node_contact_radius`` at ``probe_node``), or for
+    older files from the stored case (``attrs['case_toml']``) via
+    ``Solver(case).node_properties()`` — exact, stabilizers included. With ``hole_diameter``
     (m): the clearance from the stored series, r_c = d/R (median over the
     samples with R > 0; NaN if none, e.g. the full-gauge bit), and the
     contact radius hole_diameter/2 − r_c; for results without a stored case.
@@ -667,6 +668,10 @@ def probe_geometry(result: ResultLike, hole_diameter: float | None = None) -> di
         ``{"contact_radius": (n_probe,), "clearance": (n_probe,)}``, m.
     """
     ds = _dataset(result)
+    if hole_diameter is None and "node_clearance" in ds.variables:  # stored by the run
+        nodes = np.asarray(ds["probe_node"].values, dtype=np.int64)
+        return {"contact_radius": np.asarray(ds["node_contact_radius"].values, dtype=np.float64)[nodes],
+                "clearance": np.asarray(ds["node_clearance"].values, dtype=np.float64)[nodes]}
     if hole_diameter is None:
         if "case_toml" not in ds.attrs:
             raise ValueError("the result stores no case (attrs['case_toml']); pass hole_diameter in m")

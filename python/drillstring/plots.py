@@ -133,6 +133,16 @@ def _static_axial(text: str) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.nda
             np.asarray(props["clearance"]), np.asarray(props["contact_radius"]))
 
 
+def _static_of(case_or_result: Case | xr.Dataset) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """As :func:`_static_axial`, read from a result file's coordinates where
+    it stores them (no solver rebuilt), else computed from the case."""
+    if isinstance(case_or_result, xr.Dataset) and "static_axial_force" in case_or_result.variables:
+        ds = case_or_result
+        return tuple(np.asarray(ds[k].values, dtype=float) for k in  # type: ignore[return-value]
+                     ("s_element", "static_axial_force", "node_clearance", "node_contact_radius"))
+    return _static_axial(_case_text(case_or_result))
+
+
 def _case_text(case_or_result: Case | xr.Dataset) -> str:
     if isinstance(case_or_result, Case):
         from .casefile import dumps_case
@@ -151,7 +161,7 @@ def neutral_point(case_or_result: Case | xr.Dataset) -> float | None:
     positive in tension; the crossing nearest the bit is interpolated
     linearly between element centres.
     """
-    s, fz, _, _ = _static_axial(_case_text(case_or_result))
+    s, fz, _, _ = _static_of(case_or_result)
     crossings = np.nonzero((fz[:-1] >= 0) & (fz[1:] < 0))[0]
     if crossings.size == 0:
         return None
@@ -162,7 +172,7 @@ def neutral_point(case_or_result: Case | xr.Dataset) -> float | None:
 
 def _clearance(result: xr.Dataset) -> np.ndarray:
     """Radial clearance r_c of every node, m."""
-    return _static_axial(_case_text(result))[2]
+    return _static_of(result)[2]
 
 
 def _finish(fig: Figure, path: str | os.PathLike[str] | None, tight: bool = False) -> Figure:

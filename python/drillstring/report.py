@@ -335,9 +335,9 @@ def _write(doc: _Doc, ds: xr.Dataset, path: Path, out: Path, settle_arg: float |
 
     # -- operating point -------------------------------------------------
     doc.h(2, "Operating point")
-    solver = Solver(case, threads=1)
-    hook_rest = solver.hook_load()
-    s_np = plots.neutral_point(case)
+    hook_rest = (float(ds.attrs["static_hook_load"]) if "static_hook_load" in ds.attrs
+                 else Solver(case, threads=1).hook_load())  # files written before it was stored
+    s_np = plots.neutral_point(ds)
     np_text = ("none (the static axial force does not change sign)" if s_np is None
                else f"{length - s_np:.1f} m above the bit (s = {s_np:.1f} m)")
     bit_rpm_late = float(np.mean(ds["bit_rpm"].values[late]))

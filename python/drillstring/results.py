@@ -7,7 +7,14 @@ Layout of a result file (readable with plain ``xarray.open_dataset``):
   ``s`` (nodes) and ``probe``;
 - probe series on (``time_probe``, ``probe``), surface series on
   ``time_probe``, whole-string snapshots on (``time``, ``s``), every variable
-  with ``units`` and ``long_name``;
+  with ``units`` and ``long_name``; every variable compressed (shuffle +
+  zlib), snapshot fields in float32 (7 significant digits: 2·10⁻⁹ m on a
+  3 cm orbit, far below anything plotted or analysed), probe and surface
+  series in float64 (the GRMS and spectra are computed from them);
+- what analysis needs without rebuilding a solver: per node (``s``) the
+  clearance, contact radius and control length; per element (``element``)
+  its centre, length and the static axial force of the initial state; the
+  static hook load as an attribute;
 - global attributes: package version and git hash, the case as TOML text
   (``case_toml``), operating point, target and reached simulated time,
   ``status`` (running, interrupted, complete, failed), solver statistics, wall
@@ -17,8 +24,17 @@ Layout of a result file (readable with plain ``xarray.open_dataset``):
   was taken. Written every ``run.checkpoint_every`` seconds of wall time and
   at the end, and on Ctrl-C.
 
-The file is flushed after every chunk, so a killed run keeps everything up to
-its last flush; ``resume`` truncates the series to the checkpoint and goes on.
+Crash safety with compression: a compressed HDF5 chunk that is rewritten
+moves, and HDF5 would reuse the space it left — so a kill between rewriting
+one chunk and flushing the index could leave an older, flushed chunk pointing
+at another's bytes. So the series are written in whole chunks only (the
+partial last chunk of each series waits in memory), the tail is written only
+with a checkpoint, and the file is created with HDF5's free-space strategy
+"none" (space a moved chunk leaves is never reused). The file is flushed after
+every write: a killed run keeps its whole chunks and everything up to its last
+checkpoint, and ``resume`` truncates the series to the checkpoint and goes
+on. A file read while its run goes on lags by up to a chunk (2048 probe
+samples, about 2.6 MB of snapshots).
 """
 
 from __future__ import annotations
@@ -78,13 +94,45 @@ def _dims(name: str) -> tuple[str, ...]:
 
 
 def _dtype(name: str) -> type:
-    return np.int8 if name == "friction_state" else np.float64
+    if name == "friction_state":
+        return np.int8
+    # Snapshots are for maps and shapes: float32 resolves them (module docstring).
+    return np.float32 if name in SNAPSHOT_VARS else np.float64
+
+
+# zlib level: 4 gives nearly all of level 9's ratio on these series at a
+# fraction of its time; shuffle groups the bytes of each float first.
+_COMPRESSION = {"compression": "gzip", "compression_opts": 4, "shuffle": True}
+# Rows per chunk along time: probe and surface series (2 s at 1 kHz) ...
+_SERIES_CHUNK = 2048
+
+
+def _snapshot_chunk(n_nodes: int) -> int:
+    """... and whole-string snapshots: ≈ 1 MB of float32 per chunk, whole
+    snapshots, at most 128 of them (6.4 s at 20 Hz)."""
+    return max(1, min(128, 2**18 // n_nodes))
 
 
 def _coords(solver: Any, probes: tuple[float, ...]) -> dict[str, tuple[str, np.ndarray, dict[str, str]]]:
-    """Fixed coordinates: node positions and probes."""
+    """Fixed coordinates: nodes, elements and probes, with the geometry and the
+    static axial force that analysis needs (taken at the solver's current
+    state, the static initial state when a run begins)."""
+    node = solver.node_properties()
+    element = solver.element_properties()
+    axial = np.asarray(solver.forces()["F"][:, 2], dtype=np.float64)
     return {
         "s": ("s", solver.s_nodes, {"units": "m", "long_name": "arc length of the node from the surface"}),
+        "node_clearance": ("s", np.asarray(node["clearance"], dtype=np.float64),
+                           {"units": "m", "long_name": "radial clearance r_c of the node (hole radius - contact radius)"}),
+        "node_contact_radius": ("s", np.asarray(node["contact_radius"], dtype=np.float64),
+                                {"units": "m", "long_name": "contact radius r_o of the node"}),
+        "node_control_length": ("s", np.asarray(node["control_length"], dtype=np.float64),
+                                {"units": "m", "long_name": "control length of the node (half of each adjacent element)"}),
+        "s_element": ("element", solver.s_elements, {"units": "m", "long_name": "arc length of the element centre"}),
+        "element_length": ("element", np.asarray(element["length"], dtype=np.float64),
+                           {"units": "m", "long_name": "element length"}),
+        "static_axial_force": ("element", axial,
+                               {"units": "N", "long_name": "axial force F_z at the initial static state, tension positive"}),
         "probe": ("probe", np.asarray(probes, dtype=np.float64),
                   {"units": "m", "long_name": "requested probe distance above the bit"}),
         "probe_s": ("probe", solver.probe_s, {"units": "m", "long_name": "arc length of the probe node from the surface"}),
@@ -152,12 +200,14 @@ class ResultFile:
                  attrs: dict[str, Any], mode: str = "w") -> None:
         self.path = os.fspath(path)
         self._writable = mode != "r"
+        # Samples not yet written (the partial last chunk), per time dimension.
+        self._pending: dict[str, dict[str, np.ndarray]] = {}
         try:
             # No attribute creation order: every flush re-creates
             # _NCProperties and every chunk re-sets the statistics, and the
             # tracked creation index overflows after 65 535 such updates
             # (a 300 s paper run failed there after 1.5 h).
-            kw = {"track_order": False} if mode == "w" else {}
+            kw = {"track_order": False, "fs_strategy": "none"} if mode == "w" else {}
             self._f = h5netcdf.File(self.path, mode, **kw)
         except OSError as e:
             raise ValueError(f"{self.path}: cannot open as a result file ({e})") from None
@@ -176,27 +226,26 @@ class ResultFile:
         f.dimensions["time_probe"] = None
         f.dimensions["time"] = None
         f.dimensions["s"] = solver.n_nodes
+        f.dimensions["element"] = solver.n_elements
         f.dimensions["probe"] = len(probes)
         for name, (dim, values, attrs) in _coords(solver, probes).items():
             v = f.create_variable(name, (dim,), data=values)
             v.attrs.update(attrs)
         for dim in _TIME_KEYS:
-            v = f.create_variable(dim, (dim,), np.float64, chunks=(4096,))
+            chunk = _SERIES_CHUNK if dim == "time_probe" else _snapshot_chunk(solver.n_nodes)
+            v = f.create_variable(dim, (dim,), np.float64, chunks=(chunk,), **_COMPRESSION)
             v.attrs.update(_TIME_ATTRS[dim])
         n_nodes = solver.n_nodes
         for table in (PROBE_VARS, SURFACE_VARS, SNAPSHOT_VARS):
             for name, (unit, long_name) in table.items():
                 dims = _dims(name)
                 if dims == ("time", "s"):
-                    chunks: tuple[int, ...] = (max(1, min(64, 2**20 // (8 * n_nodes))), n_nodes)
+                    chunks: tuple[int, ...] = (_snapshot_chunk(n_nodes), n_nodes)
                 elif len(dims) == 2:
-                    chunks = (4096, len(probes))
+                    chunks = (_SERIES_CHUNK, len(probes))
                 else:
-                    chunks = (4096,)
-                kw: dict[str, Any] = {"chunks": chunks}
-                if name == "friction_state":
-                    kw.update(compression="gzip", compression_opts=1)
-                v = f.create_variable(name, dims, _dtype(name), **kw)
+                    chunks = (_SERIES_CHUNK,)
+                v = f.create_variable(name, dims, _dtype(name), chunks=chunks, **_COMPRESSION)
                 v.attrs.update({"units": unit, "long_name": long_name})
                 if name == "friction_state":
                     v.attrs.update(_FLAGS)
@@ -210,23 +259,49 @@ class ResultFile:
             self._f._h5file.flush()
 
     def sizes(self) -> tuple[int, int]:
-        """Number of probe samples and snapshots written."""
+        """Number of probe samples and snapshots on file."""
         return self._f.dimensions["time_probe"].size, self._f.dimensions["time"].size
 
+    def _names(self, dim: str) -> list[str]:
+        return [dim] + [n for t in (PROBE_VARS, SURFACE_VARS, SNAPSHOT_VARS) for n in t if _dims(n)[0] == dim]
+
     def append(self, samples: dict[str, np.ndarray]) -> None:
-        """Appends one chunk of `Solver.take_samples()` and flushes to disk."""
-        f = self._f
+        """Takes one chunk of `Solver.take_samples()`; writes the whole file
+        chunks it completes and flushes to disk (see the module docstring)."""
         for dim, key in _TIME_KEYS.items():
             new = np.asarray(samples[key])
             if new.size == 0:
                 continue
-            start = f.dimensions[dim].size
-            f.resize_dimension(dim, start + new.size)
-            f.variables[dim][start:] = new
-            names = [n for t in (PROBE_VARS, SURFACE_VARS, SNAPSHOT_VARS) for n in t if _dims(n)[0] == dim]
-            for name in names:
-                f.variables[name][start:] = np.asarray(samples[name]).astype(_dtype(name), copy=False)
+            rows = {dim: new, **{n: np.asarray(samples[n]).astype(_dtype(n), copy=False) for n in self._names(dim)[1:]}}
+            pending = self._pending.get(dim)
+            self._pending[dim] = rows if pending is None else {
+                n: np.concatenate([pending[n], rows[n]]) for n in rows}
+            self._write(dim, whole_chunks=True)
         self.flush()
+
+    def _write(self, dim: str, whole_chunks: bool) -> None:
+        """Writes the pending rows of `dim`: those that end on a chunk
+        boundary, or all of them."""
+        pending = self._pending.get(dim)
+        if pending is None:
+            return
+        f = self._f
+        start = f.dimensions[dim].size
+        count = pending[dim].size
+        if whole_chunks:
+            chunk = f.variables[dim].chunks[0]
+            count = (start + count) // chunk * chunk - start
+        if count <= 0:
+            return
+        f.resize_dimension(dim, start + count)
+        for name in self._names(dim):
+            f.variables[name][start:] = pending[name][:count]
+        rest = {n: a[count:] for n, a in pending.items()}
+        self._pending[dim] = rest if rest[dim].size else None  # type: ignore[assignment]
+
+    def _write_all(self) -> None:
+        for dim in _TIME_KEYS:
+            self._write(dim, whole_chunks=False)
 
     def set_attrs(self, **attrs: Any) -> None:
         for key, value in attrs.items():
@@ -234,7 +309,9 @@ class ResultFile:
         self.flush()
 
     def checkpoint(self, cp: dict[str, Any]) -> None:
-        """Stores a `Solver.checkpoint()` and the sample counts it belongs to."""
+        """Writes every pending sample, then stores a `Solver.checkpoint()`
+        and the sample counts it belongs to."""
+        self._write_all()
         f = self._f
         group = f.groups["checkpoint"] if "checkpoint" in f.groups else f.create_group("checkpoint")
         y = np.asarray(cp["y"], dtype=np.float64)
@@ -285,9 +362,15 @@ class ResultFile:
         return {k: _scalar(v) for k, v in self._f.attrs.items()}
 
     def close(self) -> None:
+        """Writes the pending samples and closes the file."""
         if self._f is not None:
-            self._f.close()
-            self._f = None
+            try:
+                if self._writable:
+                    self._write_all()
+                    self.flush()
+            finally:
+                self._f.close()
+                self._f = None
 
 
 def _scalar(value: Any) -> Any:

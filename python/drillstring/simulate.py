@@ -173,6 +173,9 @@ def simulate(
     solver.configure_sampling(probes, probe_rate, snapshot_rate)
     attrs = {
         "title": "drillstring lateral-vibration simulation",
+        "Conventions": "CF-1.8",
+        "static_hook_load": float(solver.hook_load()),
+        "static_hook_load_units": "N",
         "drillstring_version": __version__,
         "git_hash": GIT_HASH,
         "rpm": float(case.rpm),
