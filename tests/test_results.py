@@ -3,7 +3,6 @@ bit-for-bit resume after Ctrl-C or a kill, bounded memory."""
 
 from __future__ import annotations
 
-import os
 import signal
 import subprocess
 import sys

@@ -14,7 +14,7 @@ import xarray as xr
 from drillstring import formulas
 from drillstring.case import Contact, Kick, Numerics, Section
 from drillstring.casefile import save_case
-from drillstring.whirl import default_kick_span, default_kick_time, format_probe, start_cases
+from drillstring.whirl import default_kick_span, default_kick_time, default_probes, format_probe, start_cases
 
 COLLAR = Section("drill collar", 30.0, 0.1778, 0.0714, 0.013, 0.5)
 
@@ -36,6 +36,7 @@ def test_default_kick_comes_after_the_start_up_on_the_whole_bha():
     travel = paper.length / np.sqrt(paper.material.shear_modulus / paper.material.rho)
     assert default_kick_time(paper) == pytest.approx(5.0 + 2 * travel)
     assert default_kick_span(paper) == (0.5, 220.25)
+    assert default_probes(paper) == (3.0, 10.0, 20.0, 50.0, 100.0, 200.0)
     names = [name for name, _ in start_cases(paper)]
     assert names == ["quiet", "backward", "forward"]
     cases = dict(start_cases(paper))
@@ -54,7 +55,7 @@ def test_probe_finds_both_attractors_of_a_collar():
     test_disturbances) — two attractors at one operating point, reported as
     such, with the backward start's GRMS the worst."""
     probe = ds.whirl_probe(collar_case(3.0), starts=("quiet", "backward"), kick_time=1.0, settle=2.0,
-                           workers=1, threads=1, progress=False)
+                           probes=(15.0, 7.5), workers=1, threads=1, progress=False)
     assert list(probe.start.values) == ["quiet", "backward"]
     assert probe.sizes["probe"] == 2
     back = probe.sel(start="backward")

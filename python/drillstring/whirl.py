@@ -33,7 +33,7 @@ from . import metrics
 from .case import Case, Kick, Push
 from .casefile import dumps_case
 
-__all__ = ["START_KINDS", "default_kick_time", "default_kick_span", "start_cases", "whirl_probe",
+__all__ = ["START_KINDS", "default_kick_time", "default_kick_span", "default_probes", "start_cases", "whirl_probe",
            "analyse_start", "format_probe"]
 
 START_KINDS = ("quiet", "backward", "forward")
@@ -69,6 +69,19 @@ def default_kick_span(case: Case) -> tuple[float, float]:
         if section.length >= 10.0:
             break
     return (_KICK_FROM_BIT, float(above))
+
+
+# Probes the whirl probe adds over the BHA, m above the bit (those inside the kicked span).
+_BHA_PROBES = (10.0, 20.0, 50.0, 100.0, 200.0)
+
+
+def default_probes(case: Case, span: tuple[float, float] | None = None) -> tuple[float, ...]:
+    """The case's probes and 10, 20, 50, 100, 200 m above the bit where they
+    lie inside the kicked span (default :func:`default_kick_span`): a whirl
+    of the BHA is seen along it, not only at the two default probes."""
+    top = (default_kick_span(case) if span is None else span)[1]
+    extra = {d for d in _BHA_PROBES if d < min(top, case.length)}
+    return tuple(sorted(set(case.run.probes) | extra))
 
 
 def _start_disturbances(kind: str, t: float, span: tuple[float, float]) -> tuple[Kick, ...]:
@@ -222,7 +235,8 @@ def whirl_probe(
             plus a third of the time left after it).
         kick_time: time of the built-in kicks, s (default :func:`default_kick_time`).
         kick_span: (lower, upper) m above the bit of the built-in kicks.
-        probes: distances above the bit, m (default ``case.run.probes``).
+        probes: distances above the bit, m (default :func:`default_probes`:
+            the case's and 10–200 m along the BHA).
         window: GRMS window, s (shortened to half the analysed interval).
         executor: any ``concurrent.futures.Executor`` (e.g. a Dask client's);
             default a local process pool of ``workers``.
@@ -257,7 +271,8 @@ def whirl_probe(
     settle = float(settle)
     if not 0 <= settle < duration:
         raise ValueError(f"settle = {settle!r} s must lie in [0, duration = {duration:g} s)")
-    run = dict(duration=duration) if probes is None else dict(duration=duration, probes=tuple(probes))
+    probes = default_probes(case, span) if probes is None else tuple(float(d) for d in probes)
+    run = dict(duration=duration, probes=probes)
     runs = [(name, replace(c, run=replace(c.run, **run))) for name, c in start_cases(case, starts, t_kick, span)]
 
     cores = os.cpu_count() or 1
