@@ -2,16 +2,18 @@
 //!
 //! A Cosserat (geometrically exact) rod model of a drill string in a vertical
 //! borehole, after Yu et al., *Petroleum Science* (2026), Section 2, as settled
-//! by the project's model contract (`SPEC.md`): 19 unknowns per station on a
+//! by the project's model contract (docs/model.md): 19 unknowns per station on a
 //! staggered grid, Kelvin–Voigt material law, penalty wall contact, kinetic and
 //! static (rolling) friction, mass eccentricity, buoyed weight, drilling-fluid
-//! torque, top-drive and bit boundary conditions.
+//! torque, top-drive and bit boundary conditions, and the user's disturbances
+//! (kicks and pushes).
 //!
 //! Layout:
 //! - [`model`]: the physics (grid, state layout, loads, boundary conditions,
 //!   right-hand side). Knows nothing of time integration.
-//! - [`integrate`]: the ODE-system and stepper traits, and the adaptive
-//!   Dormand–Prince 5(4) stepper. Knows nothing of the model.
+//! - [`integrate`]: the ODE-system and stepper traits, the adaptive
+//!   implicit–explicit ARK3(2)4L[2]SA (default) with its block-tridiagonal
+//!   solver, and Dormand–Prince 5(4). Knows nothing of the model.
 //! - [`sample`]: probes and whole-string snapshots through dense output.
 //! - [`simulation`]: model + stepper + sampler, driven in wall-clock chunks.
 //! - `python` (feature `python`): the pyo3 bindings, and nothing else.

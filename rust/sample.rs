@@ -1,5 +1,5 @@
 //! Sampling through dense output: probes (chosen nodes) at a high rate and
-//! whole-string snapshots at a lower rate, with the quantities of SPEC §7.
+//! whole-string snapshots at a lower rate, with the quantities of model.md §7.
 //!
 //! Sample instants are k/rate on an absolute clock, so a run continued in
 //! chunks samples exactly as an uninterrupted one.
@@ -36,7 +36,7 @@ pub struct NodeSample {
     pub torque: f64,
 }
 
-/// Computes the SPEC §7 quantities of node i from a state and its derivative
+/// Computes the model.md §7 quantities of node i from a state and its derivative
 /// (`model` must just have been evaluated at this state, for the resultants).
 pub fn node_sample(model: &Model, y: &[f64], dy: &[f64], i: usize) -> NodeSample {
     use crate::model::kinematics::rotation;
@@ -83,7 +83,7 @@ pub fn node_sample(model: &Model, y: &[f64], dy: &[f64], i: usize) -> NodeSample
     }
 }
 
-/// The SPEC §7 quantities of a set of nodes over time, row-major (time, node).
+/// The model.md §7 quantities of a set of nodes over time, row-major (time, node).
 #[derive(Debug, Clone, Default)]
 pub struct Series {
     pub x: Vec<f64>,

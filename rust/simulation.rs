@@ -123,7 +123,7 @@ pub struct Simulation {
 }
 
 impl Simulation {
-    /// Builds grid, model, initial state (SPEC §5) and stepper, with the
+    /// Builds grid, model, initial state (model.md §5) and stepper, with the
     /// run's disturbances (none for the quiet start). `threads = 0` uses all cores.
     pub fn new(
         spec: &GridSpec,

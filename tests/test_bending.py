@@ -87,7 +87,7 @@ def test_undamped_motion_conserves_energy_and_unit_quaternions():
     cancel exactly by summation by parts), gravity included. Started bent and
     moving, the total energy stays constant to the time-integration error:
     at rtol 1e-9 the drift is ~1e-8 of the kinetic energy; 1e-6 leaves margin.
-    |q| stays 1 to 1e-10 (drift-corrected kinematics, SPEC §2). Dormand–Prince:
+    |q| stays 1 to 1e-10 (drift-corrected kinematics, model.md §2). Dormand–Prince:
     the L-stable implicit part of the IMEX stepper damps unresolved modes, so
     it does not conserve energy to this accuracy (docs/integrators.md)."""
     case = collar_beam(rtol=1e-9, atol_v=1e-12, atol_omega=1e-12, atol_x=1e-12,

@@ -1,4 +1,4 @@
-"""Static equilibrium of the SPEC §5 initial state on the paper's Table 2 string."""
+"""Static equilibrium of the model.md §5 initial state on the paper's Table 2 string."""
 
 import drillstring as ds
 import numpy as np
@@ -12,7 +12,7 @@ def buoyed_weight_per_length(od: float, id: float) -> float:
 
 
 def test_rhs_vanishes_at_rest():
-    """SPEC §5: with zero rotary speed the right-hand side of the initial
+    """model.md §5: with zero rotary speed the right-hand side of the initial
     state is zero to round-off. Round-off scale: axial forces ~3e6 N
     differenced over ~1 m and divided by ρS ≥ 20 kg/m gives ~3e-11 m/s²."""
     solver = ds.Solver(ds.presets.paper_bha(rpm=0.0, wob_kN=50.0))

@@ -11,7 +11,7 @@ G, E, RHO = 7.84e10, 2.10e11, 7850.0
 
 
 def fluid_torque_per_length(r_o, r_w, omega, tau0=10.0, mu_p=0.038):
-    """|m_m,z| = 2π r_o² (τ_0 + μ_p γ), γ = Ω/(1 − r_o²/r_w²) (Eqs. 22–24, SPEC §3.5), N."""
+    """|m_m,z| = 2π r_o² (τ_0 + μ_p γ), γ = Ω/(1 − r_o²/r_w²) (Eqs. 22–24, model.md §3), N."""
     gamma = omega / (1 - r_o**2 / r_w**2)
     return 2 * np.pi * r_o**2 * (tau0 + mu_p * gamma)
 

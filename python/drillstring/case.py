@@ -14,7 +14,7 @@ minute) and ``wob_kN`` (kilonewtons). The properties :attr:`Case.rotary_speed`
 (rad/s) and :attr:`Case.wob` (N) give them in SI.
 
 Defaults are those of Table 1 of the seed paper (Yu et al., Petroleum Science
-2026); the numerical defaults are the project's own (see SPEC.md §6 and
+2026); the numerical defaults are the project's own (see model.md §6 and
 docs/core-interface.md).
 
 This module imports nothing from the compiled core: it can be used, and
@@ -94,7 +94,7 @@ class Stabilizer:
     """A stabilizer: blades of a larger OD over part of a section.
 
     Only the contact radius changes where a stabilizer sits; stiffness and
-    mass stay those of the section it sits on (SPEC.md §2).
+    mass stay those of the section it sits on (model.md §2).
 
     Attributes:
         distance_from_bit: distance of the stabilizer centre above the bit
@@ -152,7 +152,7 @@ class Fluid:
 
 @dataclass(frozen=True)
 class Contact:
-    """Wall contact and friction (SPEC.md §3.3–3.4).
+    """Wall contact and friction (model.md §3).
 
     Attributes:
         kp: penalty stiffness per unit length, N/m².
@@ -796,7 +796,7 @@ def _validate_stabilizers(
             f.fail("od", f"must be smaller than hole_diameter = {_fmt(hole, 'm')}")
         elif od is not None and hole is not None and min_clearance is not None \
                 and (hole - od) / 2 < min_clearance:
-            # Such a node would silently take no contact at all (SPEC §3 guard).
+            # Such a node would silently take no contact at all (model.md §3 guard).
             f.fail("od", f"leaves a radial clearance of {_fmt((hole - od) / 2, 'm')}, below "
                          f"contact.min_clearance = {_fmt(min_clearance, 'm')}")
         if d is None or length is None or not length > 0 or sections is None:
@@ -867,7 +867,7 @@ def _validate_numerics(f: _Fields) -> None:
         f.fail("grading", "must be at least 1")
     stab = f.get("stabilizer_element_length")
     if stab is not None and stab > 0.5:
-        f.fail("stabilizer_element_length", "must not exceed 0.5 m (SPEC.md §2)")
+        f.fail("stabilizer_element_length", "must not exceed 0.5 m (model.md §2)")
 
 
 def _validate_run(f: _Fields, t_ramp: float | None, length: float | None) -> None:

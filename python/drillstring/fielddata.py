@@ -55,7 +55,7 @@ GRMS
 ----
 
 GRMS of a window is √(mean a²) of the acceleration in g, without removing the
-mean, as the paper and SPEC §7 define it for simulations (its a_r is a
+mean, as the paper and model.md §7 define it for simulations (its a_r is a
 magnitude, whose mean is part of the severity). Simulated GRMS divides a_r by
 the model's g (9.81 m/s²); field data in m/s² use 9.80665 m/s²: the 0.03 %
 difference is far below anything either can resolve.

@@ -1,5 +1,5 @@
 """Metrics of a simulated (or measured) drill-string motion: the output
-quantities of SPEC §7, the paper's GRMS vibration metric, energy spectra and
+quantities of model.md §7, the paper's GRMS vibration metric, energy spectra and
 a whirl classification of time windows.
 
 Frames and signs are those of docs/model.md: inertial X, Y, Z with Z up, the
@@ -75,7 +75,7 @@ ResultLike = Union[xr.Dataset, str, "os.PathLike[str]"]
 
 
 # --------------------------------------------------------------------------
-# Point quantities (SPEC §7, paper Section 2.4)
+# Point quantities (model.md §7, paper Section 2.4)
 
 
 def lateral_deviation_ratio(x: Any, y: Any, clearance: Any) -> np.ndarray:
@@ -137,7 +137,7 @@ def lateral_acceleration(dvx: Any, dvy: Any) -> np.ndarray:
 
 def sensor_acceleration(dv: Any, omega: Any, v: Any) -> np.ndarray:
     """Lateral acceleration an accelerometer fixed in the collar reads, m/s²:
-    the magnitude of the d1, d2 components of a = v̇ + Ω×v (SPEC §7).
+    the magnitude of the d1, d2 components of a = v̇ + Ω×v (model.md §7).
 
     With v the centroid velocity in body components, v̇ + Ω×v is the body
     components of the inertial acceleration (the transport theorem), which

@@ -5,7 +5,7 @@ short chunks (showing progress in simulated seconds), gathers the probe,
 surface and snapshot samples of every chunk, and returns them with units and
 descriptions on every variable; optionally it writes them to NetCDF.
 
-Two lateral accelerations are recorded (SPEC.md §7):
+Two lateral accelerations are recorded (model.md §7):
 
 - ``ar``: Eq. 33 of the paper, √(v̇_x² + v̇_y²), the lateral part of the body
   components of dv/dt from the right-hand side at the sample instant;

@@ -5,7 +5,7 @@ checks arguments in Python so that mistakes give clear ValueErrors, and
 otherwise passes calls straight through. All quantities are SI.
 
 Grid: nodes i = 0..N from the surface (s = 0) to the bit (s = L), elements
-j = 0..N−1 between them (SPEC.md §2). Vector fields are in body components
+j = 0..N−1 between them (model.md §2). Vector fields are in body components
 (d1, d2, d3) except the position ``x``, which is inertial (X, Y, Z), Z up.
 """
 
@@ -74,14 +74,16 @@ def check_sampling(
 
 
 class Solver:
-    """The state of one case and its time integration (Dormand–Prince 5(4)).
+    """The state of one case and its time integration (the case's
+    ``numerics.integrator``: implicit–explicit ARK by default, or
+    Dormand–Prince 5(4)).
 
     Args:
         case: the validated case to simulate.
         threads: worker threads of the core, 0 for all cores; None takes
             ``case.numerics.threads``. Results do not depend on it.
 
-    The string starts in the static state of SPEC.md §5 at t = 0 s.
+    The string starts in the static state of model.md §5 at t = 0 s.
     """
 
     def __init__(self, case: Case, threads: int | None = None) -> None:
@@ -342,7 +344,4 @@ class Solver:
         ``max_compat_residual`` (largest compatibility residual; both
         monitored at every sample instant), ``t`` (s).
         """
-        stats = self._core.stats
-        if callable(stats):  # the interface doc does not say property or method
-            stats = stats()
-        return dict(stats)
+        return dict(self._core.stats)

@@ -28,7 +28,7 @@ def whirl_direction(vt: np.ndarray, r: np.ndarray) -> str:
     Returns:
         ``"no contact"`` when R ≥ 0.98 less than 5 % of the time, else
         ``"backward"`` or ``"forward"`` from the sign of the mean v_t while in
-        contact (SPEC §1: v_t > 0 is backward whirl).
+        contact (model.md §1: v_t > 0 is backward whirl).
     """
     touching = r >= CONTACT_R
     if touching.mean() < MIN_CONTACT_SHARE:

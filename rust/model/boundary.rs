@@ -1,4 +1,4 @@
-//! Boundary conditions of Eq. 28 as settled by SPEC §4, and the start-up ramp.
+//! Boundary conditions of Eq. 28 as settled by model.md §4, and the start-up ramp.
 
 /// Smooth start-up ramp r(t) ∈ [0, 1] and its rate ṙ (1/s): the quintic
 /// "smootherstep" 10τ³ − 15τ⁴ + 6τ⁵, τ = t/t_ramp, whose first and second
@@ -18,7 +18,7 @@ pub fn ramp(t: f64, t_ramp: f64) -> (f64, f64) {
     (r, dr)
 }
 
-/// Smooth sign tanh(x/ε) (SPEC §3, ε documented in `Params::sign_eps`).
+/// Smooth sign tanh(x/ε) (model.md §3, ε documented in `Params::sign_eps`).
 #[inline(always)]
 pub fn smooth_sign(x: f64, eps: f64) -> f64 {
     let u = x / eps;

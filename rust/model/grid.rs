@@ -1,6 +1,6 @@
 //! The grid: element lengths per section, graded refinement near section
 //! changes and stabilizers, and the per-element and per-node properties of
-//! SPEC §2.
+//! model.md §2.
 
 use crate::error::{check, Error};
 use std::f64::consts::PI;
@@ -84,7 +84,7 @@ impl Grid {
     pub fn s_elements(&self) -> Vec<f64> {
         self.s_nodes.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect()
     }
-    /// Length-weighted mean of an element quantity at node i (SPEC §2).
+    /// Length-weighted mean of an element quantity at node i (model.md §2).
     pub fn node_mean(&self, elem: &[f64], i: usize) -> f64 {
         let n = self.n_elements();
         let (mut sum, mut w) = (0.0, 0.0);
@@ -362,7 +362,7 @@ mod tests {
     }
 
     /// A stabilizer's elements are ≤ 0.5 m, take its OD as contact radius and
-    /// keep the collar's body radius (SPEC §2).
+    /// keep the collar's body radius (model.md §2).
     #[test]
     fn stabilizer_elements_take_its_contact_radius() {
         let st = StabilizerSpec { center_from_bit: 15.0, length: 1.0, od: 0.239 };

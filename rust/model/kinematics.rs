@@ -38,7 +38,7 @@ pub fn quaternion_rate(q: &Vector4<f64>, omega: &Vector3<f64>, lambda: f64) -> V
     )
 }
 
-/// The straight reference attitude of SPEC §1: d3 points down-hole,
+/// The straight reference attitude of model.md §1: d3 points down-hole,
 /// R = diag(1, −1, −1), q = (0, 1, 0, 0).
 pub const Q_STRAIGHT: [f64; 4] = [0.0, 1.0, 0.0, 0.0];
 
@@ -46,7 +46,7 @@ pub const Q_STRAIGHT: [f64; 4] = [0.0, 1.0, 0.0, 0.0];
 mod tests {
     use super::*;
 
-    /// SPEC §1: q = (0, 1, 0, 0) gives R = diag(1, −1, −1) (d3 points down).
+    /// model.md §1: q = (0, 1, 0, 0) gives R = diag(1, −1, −1) (d3 points down).
     #[test]
     fn reference_attitude_points_down() {
         let r = rotation(&Vector4::from(Q_STRAIGHT));

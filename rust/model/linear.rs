@@ -2,7 +2,7 @@
 //! time stepping (f(y) = L·y + N(y), L implicit).
 //!
 //! L is the Jacobian of the model's own right-hand side with respect to the
-//! (v, Ω, κ, Γ) unknowns at the static initial state (SPEC §5: straight, at
+//! (v, Ω, κ, Γ) unknowns at the static initial state (model.md §5: straight, at
 //! rest, with the axial prestress Γ_z = F_z/ES of buoyed weight and WOB),
 //! with contact, friction, fluid torque, eccentric load, bit torque and rotary
 //! speed switched off. It therefore holds exactly the terms of Eqs. 4a–4l

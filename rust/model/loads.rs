@@ -1,6 +1,6 @@
-//! Distributed loads on a node, per unit length, body components (SPEC §3,
+//! Distributed loads on a node, per unit length, body components (model.md §3,
 //! Eqs. 7–26): buoyed weight, eccentric centrifugal load, wall contact,
-//! kinetic and static (rolling) friction with the 9×9 solve of Eq. 18, the
+//! kinetic and static (rolling) friction (Eq. 18 solved by exact elimination), the
 //! friction moment and the drilling-fluid torque.
 
 use super::boundary::smooth_sign;
@@ -8,7 +8,7 @@ use super::params::Params;
 use nalgebra::{Matrix2, Matrix3, Vector2, Vector3};
 use std::f64::consts::PI;
 
-/// Constant properties of a node, precomputed once (SPEC §2).
+/// Constant properties of a node, precomputed once (model.md §2).
 #[derive(Debug, Clone, Copy, Default)]
 pub struct NodeConst {
     /// 1/ℓ_i, 1/m.
@@ -23,7 +23,7 @@ pub struct NodeConst {
     pub r_contact: f64,
     pub clearance: f64,
     /// Whether the node has a clearance of at least `Params::min_clearance`
-    /// (zero-clearance parts take no contact, friction or fluid torque, SPEC §3).
+    /// (zero-clearance parts take no contact, friction or fluid torque, model.md §3).
     pub has_clearance: bool,
     /// Whether this node can touch the wall: it has clearance and is not an
     /// end node (both ends are held by their boundary conditions).
@@ -100,7 +100,7 @@ pub fn wall_contact(
     Some(WallContact { u, force: -magnitude * u })
 }
 
-/// Friction force and moment per length on a contacting node (SPEC §3.4).
+/// Friction force and moment per length on a contacting node (model.md §3 (friction)).
 ///
 /// `lin` and `ang` are the linear- and angular-momentum right-hand sides
 /// without friction (k1..k6 of Eq. 18), N/m and N. Returns (f_f, m_f, state),
@@ -136,12 +136,12 @@ pub fn friction(
     (ff, ro * u.cross(&ff), state)
 }
 
-/// Static friction f_s that keeps the contact point rolling: the 9×9 system
-/// of Eq. 18 in (v̇, f_s, Ω̇). Rows 1–3: ρ_s S v̇ − f_s = k1..3; rows 4–6:
+/// Static friction f_s that keeps the contact point rolling: the system of
+/// Eq. 18 (9×9 as printed) in (v̇, f_s, Ω̇). Rows 1–3: ρ_s S v̇ − f_s = k1..3; rows 4–6:
 /// J Ω̇ − r_o u × f_s = k4..6; rows 7–9, the rolling condition of Eq. 17,
 /// v̇ + r_o Ω̇ × u = (r_o/r_c)(Ω × v). Unless `literal_static_friction`, rows 7–9
 /// are projected on two tangents t1, t2 ⊥ u and the normal row is replaced by
-/// u·f_s = 0 (SPEC §3.4): the penalty force owns the normal direction.
+/// u·f_s = 0 (model.md §3 (friction)): the penalty force owns the normal direction.
 ///
 /// Rows 1–6 give v̇ = (k_lin + f_s)/ρ_s S and Ω̇ = J⁻¹(k_ang + r_o[u]× f_s)
 /// explicitly, so the system reduces exactly to A f_s = c with the contact

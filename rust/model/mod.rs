@@ -1,4 +1,4 @@
-//! The physics of SPEC.md: grid and section properties, state layout,
+//! The physics of docs/model.md: grid and section properties, state layout,
 //! distributed loads, boundary conditions and the right-hand side.
 
 pub mod boundary;

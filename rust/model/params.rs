@@ -15,7 +15,7 @@ pub struct Params {
     pub t_ramp: f64,
     /// The printed Eq. 28: the bit torque is the constant −T_b from t = 0
     /// (no ramp, no dependence on the bit's spin) instead of the regularised
-    /// law −T_b tanh(Ω_z,N/ε) r(t) (SPEC §4).
+    /// law −T_b tanh(Ω_z,N/ε) r(t) (model.md §4).
     pub bit_torque_constant: bool,
     /// Steel density ρ_s kg/m³, Young's modulus E Pa, shear modulus G Pa.
     pub rho_s: f64,
@@ -48,7 +48,7 @@ pub struct Params {
     pub eccentric_on: bool,
     pub fluid_torque_on: bool,
     /// Solve Eq. 18 as printed (slip velocity with its normal part, friction
-    /// not restricted to the tangent plane) instead of SPEC §3.4.
+    /// not restricted to the tangent plane) instead of model.md §3 (friction).
     pub literal_static_friction: bool,
 }
 

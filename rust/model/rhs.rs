@@ -1,12 +1,12 @@
-//! The right-hand side of the semi-discrete model (SPEC §2–§4).
+//! The right-hand side of the semi-discrete model (model.md §2–§4).
 //!
 //! One evaluation is two passes, each parallel over fixed chunks of stations
 //! (so the result is bit-identical for any thread count):
 //! 1. elements: compatibility (Eqs. 4a–4f) gives κ̇, Γ̇ from the node
 //!    velocities averaged to the element; the Kelvin–Voigt law (Eqs. 5–6)
 //!    gives F, M; the couple products κ×F, κ×M + (e3+Γ)×F are formed here;
-//! 2. nodes: momentum balances (Eqs. 4g–4l) with the loads of SPEC §3, the
-//!    boundary conditions of SPEC §4, attitude and position (Eqs. 4m–4s).
+//! 2. nodes: momentum balances (Eqs. 4g–4l) with the loads of model.md §3, the
+//!    boundary conditions of model.md §4, attitude and position (Eqs. 4m–4s).
 //!
 //! No allocation happens per call: the element results live in a workspace.
 
@@ -152,7 +152,7 @@ impl Model {
         (self.params.rotary_speed * r, self.params.rotary_speed * dr)
     }
 
-    /// The discrete static initial state of SPEC §5: straight, at rest on the
+    /// The discrete static initial state of model.md §5: straight, at rest on the
     /// axis, Γ_z = F_z/(ES) from the discrete balance of buoyed weight with
     /// F_z(L) = −W_b, so the right-hand side vanishes at zero rotary speed.
     pub fn initial_state(&self) -> Vec<f64> {
@@ -191,7 +191,7 @@ impl Model {
         Some((first, last))
     }
 
-    /// Sets the lateral pushes added to the node loads (SPEC §3 loads plus
+    /// Sets the lateral pushes added to the node loads (model.md §3 loads plus
     /// the user's disturbances); replaces any set before.
     pub fn set_pushes(&mut self, pushes: &[Push]) {
         self.pushes = pushes.iter().filter_map(|p| self.nodes_in_span(p.from_bit).map(|(a, b)| (*p, a, b))).collect();
@@ -389,7 +389,7 @@ fn element_pass(ec: &ElemConst, p: &Params, y: &[f64], j: usize, omega0: f64) ->
     }
 }
 
-/// The bit end as a fictitious element below node N (SPEC §4): end traction
+/// The bit end as a fictitious element below node N (model.md §4): end traction
 /// F(L) = (·, ·, −W_b) (lateral part irrelevant, v_x = v_y = 0 is imposed) and
 /// end moment M(L) = (0, 0, −T_b sgn(Ω_z,N) r(t)), or (0, 0, −T_b) with the
 /// printed constant law; no couple terms.
@@ -405,7 +405,7 @@ fn bit_end(y: &[f64], last: &ElemWork, p: &Params, ramp_value: f64, n: usize) ->
     }
 }
 
-/// Node 0, the top drive: v = 0, Ω = (0, 0, Ω_0(t)) (SPEC §4).
+/// Node 0, the top drive: v = 0, Ω = (0, 0, Ω_0(t)) (model.md §4).
 #[inline(always)]
 fn surface_node(y: &[f64], omega0: f64, domega0: f64, p: &Params, out: &mut [f64]) {
     let q = vec4(y, Q);

@@ -1,5 +1,5 @@
 //! Layout of the state vector: 19 unknowns per station, node-major, in one
-//! flat buffer (SPEC §2).
+//! flat buffer (model.md §2).
 //!
 //! Station i holds node i's 13 unknowns followed by element i's 6:
 //!

@@ -1,4 +1,4 @@
-//! The model's static state (SPEC §5), wall contact and friction (SPEC §3.3–3.4)
+//! The model's static state (model.md §5), wall contact and friction (model.md §3)
 //! and thread-count independence, checked on single right-hand-side evaluations.
 
 use crate::integrate::{DormandPrince, OdeSystem, StepLimits, Stepper, Tolerances};
@@ -18,7 +18,7 @@ fn eval(m: &mut Model, t: f64, y: &[f64]) -> Vec<f64> {
     dy
 }
 
-/// SPEC §5: at zero rotary speed the right-hand side of the discrete static
+/// model.md §5: at zero rotary speed the right-hand side of the discrete static
 /// state vanishes. The residual is round-off of axial forces F ~ 3·10⁶ N
 /// differenced over ℓ ~ 1 m and divided by ρS ~ 20–360 kg/m:
 /// ε·F/(ℓ ρS) ≈ 2·10⁻¹⁶·3·10⁶/20 ≈ 3·10⁻¹¹ m/s², hence the bound 10⁻¹⁰.
@@ -169,7 +169,7 @@ fn tangential_slip_acceleration(m: &Model, y: &[f64], dy: &[f64], i: usize) -> f
     (a - a.dot(&u) * u).norm()
 }
 
-/// SPEC §3.4: with the tangent-plane static friction a rolling node keeps its
+/// model.md §3 (friction): with the tangent-plane static friction a rolling node keeps its
 /// contact point at rest (tangential acceleration zero to round-off, against a
 /// scale k_p δ/ρS ≈ 6·10³ m/s²); the literal Eq. 18 spends the Coulomb cap on
 /// the normal direction and lets the contact point slip (≫ 1 m/s²).
