@@ -207,13 +207,14 @@ def test_probe_series_panels_and_units(result):
 
 def test_centerline_3d_says_lateral_scale_is_exaggerated(result):
     """The 3-D view picks the snapshot nearest the time asked for, draws the
-    snapshot's x, y (mm) against Z = −s, and its lateral axis labels state
-    the exaggeration factor."""
+    snapshot's x, y (mm) against Z = −s, and its title states the lateral
+    exaggeration factor (the short axis labels then do not overlap)."""
     fig = plots.centerline_3d(result, 0.151)
     ax = fig.axes[0]
     i = int(np.argmin(np.abs(result.time.values - 0.151)))
     assert f"t = {result.time.values[i]:.3g} s" in ax.get_title()
-    assert "lateral ×" in ax.get_xlabel() and "lateral ×" in ax.get_ylabel()
+    assert "lateral scale exaggerated ×" in ax.get_title()
+    assert ax.get_xlabel() == "X (mm)" and ax.get_ylabel() == "Y (mm)"
     line = next(line for line in ax.lines if line.get_label() == "centre line")
     xs, _, zs = line.get_data_3d()
     np.testing.assert_allclose(xs, result.x.values[i] * 1e3)

@@ -442,6 +442,20 @@ def _series_name(ds: xr.Dataset, name: str) -> str:
     raise ValueError(f"variable = {name!r} must be one of {', '.join(SERIES_UNITS)}")
 
 
+def _at_least_span(ax: Any, values: np.ndarray, relative: float = 0.02) -> None:
+    """Widen a y axis whose data vary by less than ``relative`` of their mean
+    magnitude (a hook load steady to 10 N out of 3000 kN), so that round-off
+    does not look like a signal."""
+    finite = values[np.isfinite(values)]
+    if finite.size == 0:
+        return
+    lo, hi = float(finite.min()), float(finite.max())
+    half = 0.5 * relative * max(abs(lo), abs(hi))
+    if hi - lo < 2 * half:
+        mid = 0.5 * (lo + hi)
+        ax.set_ylim(mid - half, mid + half)
+
+
 def probe_series(result: Any, variables: Sequence[str] = DEFAULT_SERIES, *,
                  probes: Sequence[float] | None = None, time_range: tuple[float, float] | None = None,
                  figsize: tuple[float, float] | None = None,
@@ -487,6 +501,7 @@ def probe_series(result: Any, variables: Sequence[str] = DEFAULT_SERIES, *,
                 ax.plot(t[keep], data.values[keep] * scale, lw=0.8, color="k", label="surface")
             ax.set_ylabel(label)
             ax.ticklabel_format(axis="y", useOffset=False)
+            _at_least_span(ax, data.values[keep] * scale)
             ax.grid(alpha=0.3)
         handles = [ax.get_legend_handles_labels() for ax in axes]
         first = next((h for h in handles if len(h[0]) > 1), None)
@@ -703,13 +718,20 @@ def centerline_3d(result: Any, time: float | None = None, *, lower: float | None
         aspect = (1.0, 1.0, 3.0)
         ax.set_box_aspect(aspect)
         factor = ((z_top - z_bot) / aspect[2]) / (2 * lim * 1e-3) if z_top > z_bot else 1.0
-        ax.set_xlabel(f"X (mm), lateral ×{factor:.3g}", fontsize=8)
-        ax.set_ylabel(f"Y (mm), lateral ×{factor:.3g}", fontsize=8)
-        ax.set_zlabel("Z ≈ −s (m)", fontsize=8, labelpad=14)
+        # Short axis labels and three ticks on the narrow lateral axes, so
+        # that nothing overlaps; the exaggeration goes in the title.
+        from matplotlib.ticker import MaxNLocator
+
+        for axis in (ax.xaxis, ax.yaxis):
+            axis.set_major_locator(MaxNLocator(3))
+        ax.set_xlabel("X (mm)", fontsize=8)
+        ax.set_ylabel("Y (mm)", fontsize=8)
+        ax.set_zlabel("Z ≈ −s (m)", fontsize=8, labelpad=24)
         ax.tick_params(axis="z", pad=8, labelsize=8)
-        ax.tick_params(axis="x", labelsize=7)
-        ax.tick_params(axis="y", labelsize=7)
-        ax.set_title(f"centre line at t = {times[i]:.3g} s (hole wall grey)" + _op_suffix(ds), fontsize=9)
+        ax.tick_params(axis="x", labelsize=7, pad=0)
+        ax.tick_params(axis="y", labelsize=7, pad=0)
+        ax.set_title(f"centre line at t = {times[i]:.3g} s (hole wall grey)\n"
+                     f"lateral scale exaggerated ×{factor:.3g}" + _op_suffix(ds), fontsize=9)
     return _finish(fig, path, tight=True)
 
 

@@ -94,6 +94,7 @@ def _whirl_windows(duration: float, ramp: float) -> tuple[float, float]:
 class _Doc:
     blocks: list[tuple[Any, ...]] = field(default_factory=list)
     problems: list[str] = field(default_factory=list)
+    notes: list[str] = field(default_factory=list)
 
     def h(self, level: int, text: str) -> None:
         self.blocks.append(("h", level, text))
@@ -114,7 +115,11 @@ class _Doc:
         message = f"{what} could not be made: {type(error).__name__}: {error}"
         self.problems.append(message)
         self.p(f"**{message}**")
-        warnings.warn(message, stacklevel=3)
+
+    def note(self, message: str) -> None:
+        """A one-line note at the end (a warning raised while the report was made)."""
+        if message not in self.notes:
+            self.notes.append(message)
 
 
 def _cell(value: Any) -> str:
@@ -252,8 +257,9 @@ def make_report(result_path: str | os.PathLike[str], out_dir: str | os.PathLike[
             or holds no samples.
 
     A part that cannot be computed (e.g. GRMS of a run too short for one
-    window) is reported as such in the page and as a warning; the rest of the
-    report is still written.
+    window) is reported as such in the page; warnings raised while the report
+    is made (e.g. on an incomplete file) become one-line notes at its end;
+    the rest of the report is still written.
     """
     path = Path(result_path)
     out = Path(out_dir) if out_dir is not None else path.with_name(path.stem + "-report")
@@ -261,7 +267,14 @@ def make_report(result_path: str | os.PathLike[str], out_dir: str | os.PathLike[
     try:
         out.mkdir(parents=True, exist_ok=True)
         doc = _Doc()
-        _write(doc, ds, path, out, settle, window, title or path.name)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            _write(doc, ds, path, out, settle, window, title or path.name)
+        for w in caught:
+            doc.note(f"{w.category.__name__}: {str(w.message).splitlines()[0]}")
+        if doc.notes:
+            doc.h(2, "Notes")
+            doc.items(doc.notes)
     finally:
         ds.close()
     md_path = out / "report.md"
@@ -393,13 +406,27 @@ def _write(doc: _Doc, ds: xr.Dataset, path: Path, out: Path, settle_arg: float |
         doc.p(f"Mode of each probe in windows of {_fmt(w_window)} s from t = {_fmt(t0 + w_settle)} s "
               "(`drillstring.metrics.whirl_modes`; criteria in docs/metrics.md). v_t > 0 is backward "
               "whirl; the contact share is the fraction of samples with R ≥ 0.98.")
-        header = ["window (s)"] + [f"{_probe_name(float(d))} above bit" for d in modes["probe"].values]
+        header = (["window (s)"] + [f"{_probe_name(float(d))} above bit" for d in modes["probe"].values]
+                  + ["wall contact along the string (snapshots)"])
+        # The probes see two points; the snapshots see where else the string touches.
+        snap_t = np.asarray(ds["time"].values, dtype=float)
+        force = np.asarray(ds["contact_force"].values)  # read once
+        above = length - np.asarray(ds["s"].values, dtype=float)
         rows = []
         for w in range(modes.sizes["window"]):
-            row = [f"{float(modes['window_start'].values[w]):.4g}–{float(modes['window_end'].values[w]):.4g}"]
+            a, b = float(modes["window_start"].values[w]), float(modes["window_end"].values[w])
+            row = [f"{a:.4g}–{b:.4g}"]
             for k in range(modes.sizes["probe"]):
                 share = float(modes["contact_share"].values[w, k])
                 row.append(f"{modes['mode'].values[w, k]} ({share * 100:.0f} % contact)")
+            inside = np.flatnonzero((snap_t >= a) & (snap_t < b))
+            touching = (force[inside] > 0) if inside.size else np.zeros((0, above.size), bool)
+            if touching.size and touching.any():
+                where = above[touching.any(axis=0)]
+                row.append(f"{touching.sum(axis=1).mean():.0f} nodes on average, "
+                           f"{where.min():.0f}–{where.max():.0f} m above the bit")
+            else:
+                row.append("none" if inside.size else "–")
             rows.append(row)
         doc.table(header, rows)
 
