@@ -248,6 +248,10 @@ class Physics:
     g: float = _num("m/s²", 9.81)
 
 
+SNAPSHOT_FIELDS = ("x", "y", "vt", "ar", "ar_sensor", "sigma_b", "R", "slip", "contact_force", "friction_state")
+"""Whole-string snapshot fields a result file can store (drillstring.results)."""
+
+
 @dataclass(frozen=True)
 class Run:
     """How long to run a case and what to record (used by simulate and the CLI;
@@ -262,6 +266,10 @@ class Run:
         snapshot_rate: sampling rate of whole-string snapshots, Hz.
         checkpoint_every: wall-clock time between checkpoints of a result
             file, s.
+        snapshot_fields: the whole-string fields a result file stores, any of
+            :data:`SNAPSHOT_FIELDS` (default all; fewer make smaller files —
+            maps, shapes and the report's wall-contact column need ``x``,
+            ``y``, ``vt``, ``ar``, ``sigma_b``, ``R`` and ``contact_force``).
     """
 
     duration: float = _num("s", 60.0)
@@ -269,10 +277,12 @@ class Run:
     probe_rate: float = _num("Hz", 1000.0)
     snapshot_rate: float = _num("Hz", 20.0)
     checkpoint_every: float = _num("s", 60.0)
+    snapshot_fields: tuple[str, ...] = field(default=SNAPSHOT_FIELDS, metadata={"kind": "names"})
 
     def __post_init__(self) -> None:
-        if isinstance(self.probes, list):
-            object.__setattr__(self, "probes", tuple(self.probes))
+        for name in ("probes", "snapshot_fields"):
+            if isinstance(getattr(self, name), list):
+                object.__setattr__(self, name, tuple(getattr(self, name)))
 
 
 # --------------------------------------------------------------------------
@@ -880,6 +890,16 @@ def _validate_run(f: _Fields, t_ramp: float | None, length: float | None) -> Non
         f.fail("duration", f"must be longer than numerics.t_ramp = {_fmt(t_ramp, 's')} "
                            "(a run shorter than its start-up ramp never reaches the "
                            "operating point)")
+
+    chosen = f.obj.snapshot_fields
+    if not isinstance(chosen, tuple) or not all(isinstance(n, str) for n in chosen):
+        f.problems.append(f"run.snapshot_fields = {chosen!r} must be a list of field names")
+    else:
+        for k, name in enumerate(chosen):
+            if name not in SNAPSHOT_FIELDS:
+                f.problems.append(f"run.snapshot_fields[{k}] = {name!r} must be one of {', '.join(SNAPSHOT_FIELDS)}")
+        if len(set(chosen)) != len(chosen):
+            f.problems.append(f"run.snapshot_fields = {list(chosen)!r} must not repeat a field")
 
     probes = f.obj.probes
     if not isinstance(probes, tuple):

@@ -167,6 +167,7 @@ HELP: dict[str, str] = {
     "run.probe_rate": "sampling rate of probes and surface",
     "run.snapshot_rate": "sampling rate of whole-string snapshots",
     "run.checkpoint_every": "wall-clock time between checkpoints",
+    "run.snapshot_fields": "whole-string fields stored in result files (any of the defaults)",
     "numerics.bit_torque_law": "\"regularised\" (-T_b tanh(spin/eps), ramped) or \"constant\" (printed Eq. 28)",
     "disturbances.kind": "\"kick\" (a velocity at one instant) or \"push\" (a force over a window)",
     "kick.t": "time of the kick",
@@ -210,7 +211,7 @@ def _unit(cls: type, name: str) -> str:
     kind = _kind(cls, name)
     if kind == "bool":
         return "[true/false]"
-    if kind == "text":
+    if kind in ("text", "names"):
         return "[text]"
     return f"[{_field(cls, name).metadata['unit'] or '-'}]"
 
@@ -408,7 +409,7 @@ def _from_toml(value: Any, kind: str) -> Any:
 
     if kind == "number":
         return number(value)
-    if kind == "list" and isinstance(value, list):
+    if kind in ("list", "names") and isinstance(value, list):
         return tuple(number(v) for v in value)
     return value
 
@@ -549,6 +550,8 @@ def _toml_value(value: Any, kind: str) -> str:
         return _toml_float(float(value))
     if kind == "list":
         return "[" + ", ".join(_toml_float(float(v)) for v in value) + "]"
+    if kind == "names":
+        return "[" + ", ".join(_toml_string(str(v)) for v in value) + "]"
     return _toml_string(str(value))
 
 

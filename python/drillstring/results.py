@@ -151,8 +151,10 @@ _TIME_KEYS = {"time_probe": "probe_time", "time": "snap_time"}
 class MemoryResult:
     """Collects samples in memory and builds the Dataset at the end (no file)."""
 
-    def __init__(self, solver: Any, probes: tuple[float, ...], attrs: dict[str, Any]) -> None:
+    def __init__(self, solver: Any, probes: tuple[float, ...], attrs: dict[str, Any],
+                 snapshot_fields: tuple[str, ...] | None = None) -> None:
         self._coords = _coords(solver, probes)
+        self._fields = tuple(SNAPSHOT_VARS) if snapshot_fields is None else tuple(snapshot_fields)
         self._chunks: list[dict[str, np.ndarray]] = []
         self._n = {"probe": len(probes), "s": solver.n_nodes}
         self.attrs = dict(attrs)
@@ -170,7 +172,8 @@ class MemoryResult:
             return np.concatenate(parts) if parts else np.zeros((0,) if width is None else (0, width))
 
         data = {}
-        for table in (PROBE_VARS, SURFACE_VARS, SNAPSHOT_VARS):
+        snapshots = {k: v for k, v in SNAPSHOT_VARS.items() if k in self._fields}
+        for table in (PROBE_VARS, SURFACE_VARS, snapshots):
             for name, (unit, long_name) in table.items():
                 dims = _dims(name)
                 width = None if len(dims) == 1 else self._n[dims[1]]
@@ -197,7 +200,7 @@ class ResultFile:
     """
 
     def __init__(self, path: str | os.PathLike[str], solver: Any, probes: tuple[float, ...],
-                 attrs: dict[str, Any], mode: str = "w") -> None:
+                 attrs: dict[str, Any], mode: str = "w", snapshot_fields: tuple[str, ...] | None = None) -> None:
         self.path = os.fspath(path)
         self._writable = mode != "r"
         # Samples not yet written (the partial last chunk), per time dimension.
@@ -213,7 +216,7 @@ class ResultFile:
             raise ValueError(f"{self.path}: cannot open as a result file ({e})") from None
         try:
             if mode == "w":
-                self._create(solver, probes)
+                self._create(solver, probes, tuple(SNAPSHOT_VARS) if snapshot_fields is None else snapshot_fields)
             for key, value in attrs.items():
                 self._f.attrs[key] = value
             self.flush()
@@ -221,22 +224,26 @@ class ResultFile:
             self._f.close()
             raise
 
-    def _create(self, solver: Any, probes: tuple[float, ...]) -> None:
+    def _create(self, solver: Any, probes: tuple[float, ...], snapshot_fields: tuple[str, ...]) -> None:
         f = self._f
         f.dimensions["time_probe"] = None
         f.dimensions["time"] = None
         f.dimensions["s"] = solver.n_nodes
         f.dimensions["element"] = solver.n_elements
         f.dimensions["probe"] = len(probes)
-        for name, (dim, values, attrs) in _coords(solver, probes).items():
+        coords = _coords(solver, probes)
+        for name, (dim, values, attrs) in coords.items():
             v = f.create_variable(name, (dim,), data=values)
             v.attrs.update(attrs)
+        # CF: the non-dimension coordinates, so that xarray reads them as coordinates.
+        f.attrs["coordinates"] = " ".join(n for n, (dim, _, _) in coords.items() if n != dim)
         for dim in _TIME_KEYS:
             chunk = _SERIES_CHUNK if dim == "time_probe" else _snapshot_chunk(solver.n_nodes)
             v = f.create_variable(dim, (dim,), np.float64, chunks=(chunk,), **_COMPRESSION)
             v.attrs.update(_TIME_ATTRS[dim])
         n_nodes = solver.n_nodes
-        for table in (PROBE_VARS, SURFACE_VARS, SNAPSHOT_VARS):
+        snapshots = {k: v for k, v in SNAPSHOT_VARS.items() if k in snapshot_fields}
+        for table in (PROBE_VARS, SURFACE_VARS, snapshots):
             for name, (unit, long_name) in table.items():
                 dims = _dims(name)
                 if dims == ("time", "s"):
@@ -263,7 +270,9 @@ class ResultFile:
         return self._f.dimensions["time_probe"].size, self._f.dimensions["time"].size
 
     def _names(self, dim: str) -> list[str]:
-        return [dim] + [n for t in (PROBE_VARS, SURFACE_VARS, SNAPSHOT_VARS) for n in t if _dims(n)[0] == dim]
+        """The time coordinate `dim` and the variables on it this file holds."""
+        return [dim] + [n for t in (PROBE_VARS, SURFACE_VARS, SNAPSHOT_VARS) for n in t
+                        if _dims(n)[0] == dim and n in self._f.variables]
 
     def append(self, samples: dict[str, np.ndarray]) -> None:
         """Takes one chunk of `Solver.take_samples()`; writes the whole file

@@ -192,7 +192,9 @@ def simulate(
         "wall_time": 0.0,
         "wall_time_units": "s",
     }
-    sink = MemoryResult(solver, probes, attrs) if path is None else ResultFile(path, solver, probes, attrs)
+    fields = case.run.snapshot_fields
+    sink = (MemoryResult(solver, probes, attrs, fields) if path is None
+            else ResultFile(path, solver, probes, attrs, snapshot_fields=fields))
     sink.checkpoint(solver.checkpoint())  # so that even a run killed at once can resume
     _drive(solver, sink, duration, progress, checkpoint_every, wall_before=0.0)
     if path is None:
