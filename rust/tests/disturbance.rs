@@ -17,9 +17,9 @@ fn kick(direction: KickDirection, speed: KickSpeed) -> Kick {
 }
 
 /// Backward whirl is counter-clockwise seen from above: at a node displaced
-/// along +X the kick points along +Y (e_Z × e_X), so v_t = (X v_Y − Y v_X)/d
-/// > 0 (model.md §1); forward is the opposite; a rolling kick has the speed
-/// Ω r_o; on the axis the fallback azimuth gives the radial direction.
+/// along +X the kick points along +Y (e_Z × e_X), so that v_t = (X v_Y − Y v_X)/d
+/// is positive (model.md §1); forward is the opposite; a rolling kick has the
+/// speed Ω r_o; on the axis the fallback azimuth gives the radial direction.
 #[test]
 fn kick_directions_and_speeds() {
     let x = Vector3::new(0.02, 0.0, -100.0);
