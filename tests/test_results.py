@@ -109,8 +109,10 @@ def wait_for_samples(path: Path, timeout: float = 60.0) -> None:
     raise AssertionError("the run wrote nothing")
 
 
-def test_sigint_resume_is_bitwise_identical(tmp_path, case_file, reference):
-    """Ctrl-C stops the run between chunks with a final checkpoint (exit 130,
+@pytest.mark.parametrize("signum, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_interrupted_run_resumes_bit_for_bit(tmp_path, case_file, reference, signum, code):
+    """Ctrl-C (SIGINT) and SIGTERM (kill, batch schedulers) stop the run
+    between chunks with a final checkpoint (exit 130 or 143 = 128 + 15,
     status 'interrupted', a hint how to resume); `drillstring resume`
     continues to the same samples and final state, bit for bit, as the
     uninterrupted run — the stepper's step size and error memory, the FSAL
@@ -118,8 +120,8 @@ def test_sigint_resume_is_bitwise_identical(tmp_path, case_file, reference):
     out = tmp_path / "interrupted.nc"
     p = cli("run", str(case_file), "--out", str(out), "--quiet")
     wait_for_samples(out)
-    p.send_signal(signal.SIGINT)
-    assert p.wait(timeout=60) == 130
+    p.send_signal(signum)
+    assert p.wait(timeout=60) == code
     assert "drillstring resume" in p.stderr.read()
     with xr.open_dataset(out) as r:
         assert r.attrs["status"] == "interrupted"
@@ -256,24 +258,6 @@ def test_run_leaves_any_existing_file_byte_identical(tmp_path, case_file):
         message = p.stderr.read()
         assert str(path) in message and "--force" in message, message
         assert path.read_bytes() == before, path
-
-
-def test_sigterm_resume_is_bitwise_identical(tmp_path, case_file, reference):
-    """SIGTERM (kill, batch schedulers) is handled like Ctrl-C: final
-    checkpoint, status 'interrupted', exit 143 (128 + 15); the resumed run
-    equals the uninterrupted one bit for bit."""
-    out = tmp_path / "terminated.nc"
-    p = cli("run", str(case_file), "--out", str(out), "--quiet")
-    wait_for_samples(out)
-    p.send_signal(signal.SIGTERM)
-    assert p.wait(timeout=60) == 143
-    assert "drillstring resume" in p.stderr.read()
-    with xr.open_dataset(out) as r:
-        assert r.attrs["status"] == "interrupted"
-        assert 0.0 < r.attrs["simulated_time"] < 0.5
-    q = cli("resume", str(out), "--quiet")
-    assert q.wait(timeout=300) == 0, q.stderr.read()
-    same_results(out, reference)
 
 
 def test_result_file_survives_many_flushes(tmp_path):

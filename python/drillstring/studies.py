@@ -31,7 +31,6 @@ import csv
 import dataclasses
 import itertools
 import math
-import multiprocessing
 import os
 import re
 import tomllib
@@ -41,9 +40,10 @@ from typing import Any
 
 from . import presets
 from .case import Case, Stabilizer
-from .casefile import dumps_case, load_case, loads_case
+from .casefile import dumps_case, load_case
+from .runner import executor_for, file_status, run_case
 
-__all__ = ["Study", "apply_changes", "run_study", "read_index", "load_study", "PRESETS", "preset"]
+__all__ = ["Study", "apply_changes", "run_study", "run_case", "read_index", "load_study", "PRESETS", "preset"]
 
 INDEX = "index.csv"
 
@@ -350,71 +350,6 @@ def load_study(path: str | os.PathLike[str]) -> Study:
 # Running
 
 
-def run_case(case_toml: str, path: str, threads: int) -> dict[str, Any]:
-    """Runs (or resumes, or just summarizes) one case into `path`; the unit of
-    work sent to an executor. Returns the case's summary metrics.
-
-    Args:
-        case_toml: the case as TOML text (picklable, and exact).
-        path: its result file.
-        threads: solver threads.
-    """
-    from .simulate import resume, simulate
-    from .study_summary import summarize_case
-
-    case = loads_case(case_toml)
-    status = _file_status(path, case_toml)
-    if status == "complete":
-        pass
-    elif status in ("running", "interrupted"):
-        resume(path, progress=False, threads=threads).close()
-    else:
-        simulate(case, case.run.duration, probes=case.run.probes, probe_rate=case.run.probe_rate,
-                 snapshot_rate=case.run.snapshot_rate, path=path, progress=False, threads=threads,
-                 checkpoint_every=case.run.checkpoint_every).close()
-    return summarize_case(path)
-
-
-def _file_status(path: str, case_toml: str) -> str | None:
-    """Status of an existing result file of this very case, else None."""
-    if not os.path.exists(path):
-        return None
-    from .results import ResultFile
-
-    try:
-        f = ResultFile(path, None, (), {}, mode="r")
-        try:
-            attrs = f.attrs()
-        finally:
-            f.close()
-    except (OSError, KeyError, ValueError):
-        return None  # unreadable (killed mid-write): start afresh
-    try:
-        same = loads_case(str(attrs.get("case_toml", ""))) == loads_case(case_toml)
-    except ValueError:
-        same = False
-    return str(attrs.get("status")) if same else None
-
-
-def _executor(workers: int, dask: Any) -> tuple[cf.Executor, Any]:
-    """The executor and whatever must be closed with it."""
-    if dask is None:
-        ctx = multiprocessing.get_context("spawn")  # no fork of a process with thread pools
-        return cf.ProcessPoolExecutor(max_workers=workers, mp_context=ctx), None
-    try:
-        from dask.distributed import Client, LocalCluster
-    except ImportError:
-        raise ValueError("running on Dask needs the optional extra: pip install 'drillstring[cluster]'") from None
-    if isinstance(dask, Client):
-        return dask.get_executor(), None
-    if dask == "local":
-        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
-        client = Client(cluster)
-        return client.get_executor(), (client, cluster)
-    client = Client(dask)
-    return client.get_executor(), (client,)
-
-
 def run_study(
     study: Study,
     out_dir: str | os.PathLike[str],
@@ -454,7 +389,7 @@ def run_study(
             rows[cid] = row
     closer = None
     if executor is None:
-        executor, closer = _executor(workers, dask)
+        executor, closer = executor_for(workers, dask)
         own = True
     else:
         own = False
@@ -462,7 +397,7 @@ def run_study(
 
     todo = [(cid, case) for cid, _, case in cases
             if not (rows[cid].get("status") == "complete"
-                    and _file_status(str(out / f"{cid}.nc"), dumps_case(case)) == "complete")]
+                    and file_status(str(out / f"{cid}.nc"), dumps_case(case)) == "complete")]
     bar = tqdm(total=len(cases), initial=len(cases) - len(todo), desc=study.name, unit="case",
                disable=not progress)
     interrupted = False

@@ -202,7 +202,7 @@ def analyse_start(result: xr.Dataset, settle: float, window: float = 10.0,
 
 def _run_start(case_toml: str, path: str, threads: int) -> str:
     """Runs one start into `path` (the unit of work sent to an executor)."""
-    from .studies import run_case
+    from .runner import run_case
 
     run_case(case_toml, path, threads)
     return path
@@ -286,9 +286,9 @@ def whirl_probe(
     # One worker and no executor given: run in this process (no pool to start).
     own = executor is None and workers > 1
     if own:
-        from .studies import _executor
+        from .runner import executor_for
 
-        executor, _ = _executor(workers, None)
+        executor, _ = executor_for(workers, None)
     from tqdm import tqdm
 
     bar = tqdm(total=len(runs), desc="whirl probe", unit="start", disable=not progress)

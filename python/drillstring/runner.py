@@ -1,0 +1,80 @@
+"""Running cases on executors: the unit of work a study or a whirl probe
+sends to a worker (run, resume or just summarize one case into its result
+file), and the executors they run on — a local process pool or a Dask
+cluster (`drillstring.studies`, `drillstring.whirl`)."""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import multiprocessing
+import os
+from typing import Any
+
+from .casefile import loads_case
+
+__all__ = ["run_case", "file_status", "executor_for"]
+
+
+def run_case(case_toml: str, path: str, threads: int) -> dict[str, Any]:
+    """Runs (or resumes, or just summarizes) one case into `path`; the unit of
+    work sent to an executor. Returns the case's summary metrics.
+
+    Args:
+        case_toml: the case as TOML text (picklable, and exact).
+        path: its result file.
+        threads: solver threads.
+    """
+    from .simulate import resume, simulate
+    from .study_summary import summarize_case
+
+    case = loads_case(case_toml)
+    status = file_status(path, case_toml)
+    if status == "complete":
+        pass
+    elif status in ("running", "interrupted"):
+        resume(path, progress=False, threads=threads).close()
+    else:
+        simulate(case, case.run.duration, probes=case.run.probes, probe_rate=case.run.probe_rate,
+                 snapshot_rate=case.run.snapshot_rate, path=path, progress=False, threads=threads,
+                 checkpoint_every=case.run.checkpoint_every).close()
+    return summarize_case(path)
+
+
+def file_status(path: str, case_toml: str) -> str | None:
+    """Status of an existing result file of this very case, else None."""
+    if not os.path.exists(path):
+        return None
+    from .results import ResultFile
+
+    try:
+        f = ResultFile(path, None, (), {}, mode="r")
+        try:
+            attrs = f.attrs()
+        finally:
+            f.close()
+    except (OSError, KeyError, ValueError):
+        return None  # unreadable (killed mid-write): start afresh
+    try:
+        same = loads_case(str(attrs.get("case_toml", ""))) == loads_case(case_toml)
+    except ValueError:
+        same = False
+    return str(attrs.get("status")) if same else None
+
+
+def executor_for(workers: int, dask: Any) -> tuple[cf.Executor, Any]:
+    """The executor and whatever must be closed with it."""
+    if dask is None:
+        ctx = multiprocessing.get_context("spawn")  # no fork of a process with thread pools
+        return cf.ProcessPoolExecutor(max_workers=workers, mp_context=ctx), None
+    try:
+        from dask.distributed import Client, LocalCluster
+    except ImportError:
+        raise ValueError("running on Dask needs the optional extra: pip install 'drillstring[cluster]'") from None
+    if isinstance(dask, Client):
+        return dask.get_executor(), None
+    if dask == "local":
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
+        client = Client(cluster)
+        return client.get_executor(), (client, cluster)
+    client = Client(dask)
+    return client.get_executor(), (client,)
