@@ -60,6 +60,7 @@ def test_probe_finds_both_attractors_of_a_collar():
     assert probe.sizes["probe"] == 2
     back = probe.sel(start="backward")
     assert set(back["mode"].values) == {"backward whirl (rolling)"}
+    assert set(back["final_mode"].values) == {"backward whirl (rolling)"}
     f_bw = formulas.backward_whirl_frequency(100.0, COLLAR.od, 0.2413)
     np.testing.assert_allclose(back.revolution_frequency.values, f_bw, rtol=0.03)
     np.testing.assert_allclose(back.rolling_frequency.values, f_bw, rtol=0.03)
@@ -88,7 +89,7 @@ def test_probe_command_line(tmp_path):
                         "--kick-time", "1.0", "--settle", "1.5", "--out", str(out), "--figure", str(figure),
                         "--workers", "1", "--quiet"], capture_output=True, text=True, timeout=600)
     assert p.returncode == 0, p.stderr
-    assert "backward whirl (rolling)" in p.stdout and "attractors:" in p.stdout
+    assert "backward whirl (rolling)" in p.stdout and "attractors (what the starts end in):" in p.stdout
     assert (out / "quiet.nc").is_file() and (out / "backward.nc").is_file() and figure.is_file()
     with xr.open_dataset(out / "probe.nc") as stored:
         assert list(stored.start.values) == ["quiet", "backward"]

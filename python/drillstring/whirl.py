@@ -145,7 +145,7 @@ def _moving_mean(x: np.ndarray, n: int) -> np.ndarray:
 
 
 def analyse_start(result: xr.Dataset, settle: float, window: float = 10.0,
-                  swing_window: float = 1.0) -> dict[str, np.ndarray]:
+                  swing_window: float = 1.0, final_window: float = 5.0) -> dict[str, np.ndarray]:
     """The settled motion of one run, per probe, over [settle, end].
 
     Args:
@@ -153,9 +153,14 @@ def analyse_start(result: xr.Dataset, settle: float, window: float = 10.0,
         settle: start of the analysed interval, s.
         window: GRMS window, s (shortened to half the interval if longer).
         swing_window: window of the BHA-speed and whirl-frequency ranges, s.
+        final_window: the last seconds, classified on their own as
+            ``final_mode`` (what the run ends in: a start may drift from one
+            state into another late in the interval), s.
 
     Returns:
-        Arrays over the probes: ``mode`` (str, :func:`metrics.classify_whirl`),
+        Arrays over the probes: ``mode`` (str, :func:`metrics.classify_whirl`
+        over the whole interval), ``final_mode`` (over the last
+        ``final_window`` s of it),
         ``grms`` (g, largest window), ``dominant_frequency`` (Hz, of X),
         ``revolution_frequency`` (Hz, > 0 backward), ``rolling_frequency``
         (Hz, |f_rot| r_o/r_c at the probe's mean speed), ``contact_share``,
@@ -177,6 +182,8 @@ def analyse_start(result: xr.Dataset, settle: float, window: float = 10.0,
              "slip_ratio", "rpm_min", "rpm_max", "whirl_frequency_min", "whirl_frequency_max")
     out: dict[str, np.ndarray] = {k: np.full(n_probe, np.nan) for k in names}
     out["mode"] = np.empty(n_probe, dtype=object)
+    out["final_mode"] = np.empty(n_probe, dtype=object)
+    last = t >= max(settle, end - final_window)
     per_swing = max(2, int(round(swing_window / dt)))
     for k in range(n_probe):
         x, y = result.probe_x.values[inside, k], result.probe_y.values[inside, k]
@@ -185,6 +192,10 @@ def analyse_start(result: xr.Dataset, settle: float, window: float = 10.0,
         state = metrics.classify_whirl(x, y, result.probe_vt.values[inside, k], result.probe_slip.values[inside, k],
                                        rpm, rc, dt, contact_radius=ro if ro > 0 else 1.0)
         out["mode"][k] = state.mode
+        out["final_mode"][k] = metrics.classify_whirl(
+            result.probe_x.values[last, k], result.probe_y.values[last, k], result.probe_vt.values[last, k],
+            result.probe_slip.values[last, k], result.probe_rpm.values[last, k], rc, dt,
+            contact_radius=ro if ro > 0 else 1.0).mode
         out["revolution_frequency"][k] = state.revolution_hz
         out["rolling_frequency"][k] = state.rolling_hz
         out["contact_share"][k] = state.contact_share
@@ -250,11 +261,11 @@ def whirl_probe(
 
     Returns:
         A Dataset on dims ``start`` and ``probe`` with ``mode``, ``grms``
-        (g), ``dominant_frequency``, ``revolution_frequency``,
+        (g), ``final_mode`` (the last 5 s), ``dominant_frequency``, ``revolution_frequency``,
         ``rolling_frequency``, ``whirl_frequency_min``/``max`` (Hz),
         ``contact_share``, ``slip_ratio``, ``rpm_min``/``rpm_max`` (rpm) as in
-        :func:`analyse_start`; per start ``bha_mode`` (the mode at the probe
-        of largest GRMS) and ``grms_max`` (g); ``orbit_x``, ``orbit_y`` (m)
+        :func:`analyse_start`; per start ``bha_mode`` (the ``final_mode`` at
+        the probe of largest GRMS: what the start ends in) and ``grms_max`` (g); ``orbit_x``, ``orbit_y`` (m)
         of the last samples for :func:`drillstring.plots.probe_orbits`;
         attributes ``attractors`` (the distinct ``bha_mode`` values),
         ``multiple_attractors`` (0/1), ``worst_grms`` (g), ``worst_start``,
@@ -327,13 +338,15 @@ def _collect(case: Case, runs: list[tuple[str, Case]], folder: Path, settle: flo
     n = min(o[0].shape[0] for o in orbits)
     names = [name for name, _ in runs]
     data = {k: (("start", "probe"), np.array([row[k] for row in rows], dtype=float))
-            for k in rows[0] if k != "mode"}
-    data["mode"] = (("start", "probe"), np.array([[str(m) for m in row["mode"]] for row in rows]))
+            for k in rows[0] if k not in ("mode", "final_mode")}
+    for k in ("mode", "final_mode"):
+        data[k] = (("start", "probe"), np.array([[str(m) for m in row[k]] for row in rows]))
     data["orbit_x"] = (("start", "orbit_sample", "probe"), np.array([o[0][-n:] for o in orbits]))
     data["orbit_y"] = (("start", "orbit_sample", "probe"), np.array([o[1][-n:] for o in orbits]))
     result = xr.Dataset(data, coords={"start": names, "probe": probe_coord})
     worst = np.nanargmax(result.grms.values, axis=1)
-    result["bha_mode"] = ("start", [str(result["mode"].values[s, k]) for s, k in enumerate(worst)])
+    # What each start ends in, at its most violent probe: the attractor it found.
+    result["bha_mode"] = ("start", [str(result["final_mode"].values[s, k]) for s, k in enumerate(worst)])
     result["grms_max"] = ("start", np.nanmax(result.grms.values, axis=1))
     units = {"grms": "g", "dominant_frequency": "Hz", "revolution_frequency": "Hz", "rolling_frequency": "Hz",
              "whirl_frequency_min": "Hz", "whirl_frequency_max": "Hz", "rpm_min": "rpm", "rpm_max": "rpm",
@@ -356,15 +369,16 @@ def format_probe(probe: xr.Dataset) -> str:
     lines = [f"whirl probe: {probe.attrs['duration']:g} s per start, kicks at {probe.attrs['kick_time']:g} s on "
              f"{probe.attrs['kick_span'][0]:g}–{probe.attrs['kick_span'][1]:g} m above the bit, "
              f"analysed from {probe.attrs['settle']:g} s",
-             f"{'start':<10}{'probe m':>8}  {'mode':<28}{'GRMS g':>8}{'f_dom Hz':>9}{'f_rev Hz':>9}"
-             f"{'f_roll Hz':>10}{'contact':>8}{'rpm range':>12}"]
+             f"{'start':<10}{'probe m':>8}  {'mode':<28}{'ends in (last 5 s)':<28}{'GRMS g':>8}{'f_dom Hz':>9}"
+             f"{'f_rev Hz':>9}{'f_roll Hz':>10}{'contact':>8}{'rpm range':>12}"]
     for s, start in enumerate(probe.start.values):
         for k, p in enumerate(probe.probe.values):
             v = {name: probe[name].values[s, k] for name in probe.data_vars if probe[name].dims == ("start", "probe")}
-            lines.append(f"{start:<10}{p:>8g}  {v['mode']:<28}{v['grms']:>8.3f}{v['dominant_frequency']:>9.2f}"
+            lines.append(f"{start:<10}{p:>8g}  {v['mode']:<28}{v['final_mode']:<28}{v['grms']:>8.3f}"
+                         f"{v['dominant_frequency']:>9.2f}"
                          f"{v['revolution_frequency']:>9.2f}{v['rolling_frequency']:>10.2f}"
                          f"{v['contact_share']:>8.2f}{v['rpm_min']:>6.0f}–{v['rpm_max']:<5.0f}")
-    lines.append(f"attractors: {probe.attrs['attractors']}"
+    lines.append(f"attractors (what the starts end in): {probe.attrs['attractors']}"
                  + (" (more than one: the answer depends on how the string is started)"
                     if probe.attrs["multiple_attractors"] else ""))
     lines.append(f"worst GRMS {probe.attrs['worst_grms']:.3f} g (start '{probe.attrs['worst_start']}')")
