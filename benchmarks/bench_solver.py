@@ -27,8 +27,9 @@ import time
 from collections.abc import Callable
 from dataclasses import replace
 
-import drillstring as ds
 import numpy as np
+
+import drillstring as ds
 from drillstring.results import ResultFile
 
 

@@ -21,8 +21,9 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
-import drillstring as ds
 import numpy as np
+
+import drillstring as ds
 from drillstring import metrics
 
 PROBES = (3.0, 10.0, 30.0, 60.0, 100.0, 150.0, 200.0)

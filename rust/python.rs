@@ -370,6 +370,19 @@ impl PySolver {
         self.fields_dict(py, &dy)
     }
 
+    /// The sparse Jacobian ∂f/∂y at the current state as triplets: `rows`,
+    /// `cols` (int64, state layout) and `vals` (float64, 1/s in the units of
+    /// the pair of unknowns), and `dim`, the state length.
+    fn jacobian<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let j = py.detach(|| self.sim.jacobian());
+        let d = PyDict::new(py);
+        d.set_item("rows", PyArray1::from_vec(py, j.rows.iter().map(|&r| r as i64).collect()))?;
+        d.set_item("cols", PyArray1::from_vec(py, j.cols.iter().map(|&c| c as i64).collect()))?;
+        d.set_item("vals", PyArray1::from_vec(py, j.vals))?;
+        d.set_item("dim", self.sim.state().len())?;
+        Ok(d)
+    }
+
     /// Element resultants F (N) and M (N·m), body frame, (N, 3) each.
     fn forces<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         py.detach(|| self.sim.derivatives());

@@ -231,6 +231,15 @@ impl Simulation {
         dy
     }
 
+    /// The sparse Jacobian ∂f/∂y of the right-hand side at the current time
+    /// and state (see `model::jacobian`).
+    pub fn jacobian(&mut self) -> crate::model::jacobian::Triplets {
+        let t = self.t();
+        let y = self.state().to_vec();
+        let model = &mut self.model;
+        self.pool.install(|| model.jacobian(t, &y))
+    }
+
     /// Probes at the nodes nearest the given distances above the bit (m),
     /// sampled at `probe_rate` Hz; snapshots of the whole string at `snapshot_rate` Hz.
     pub fn configure_sampling(

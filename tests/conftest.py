@@ -4,9 +4,10 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-import drillstring as ds
 import numpy as np
 import pytest
+
+import drillstring as ds
 from drillstring.case import Case, Material, Numerics, Physics, Section
 
 COLLAR = dict(od=0.1778, id=0.0714)

@@ -1,8 +1,9 @@
 """Bending: natural frequencies against the beam formula, energy conservation, |q| = 1."""
 
-import drillstring as ds
 import numpy as np
 from conftest import COLLAR, string_case
+
+import drillstring as ds
 from drillstring.case import Section
 
 E, RHO = 2.10e11, 7850.0

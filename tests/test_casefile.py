@@ -11,8 +11,9 @@ import re
 from dataclasses import fields, replace
 from pathlib import Path
 
-import drillstring as ds
 import pytest
+
+import drillstring as ds
 from drillstring import (
     Case,
     CaseFileError,

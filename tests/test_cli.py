@@ -7,9 +7,10 @@ import sys
 from dataclasses import replace
 from pathlib import Path
 
-import drillstring as ds
 import pytest
 import xarray as xr
+
+import drillstring as ds
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 

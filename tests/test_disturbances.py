@@ -7,9 +7,10 @@ from __future__ import annotations
 import math
 from dataclasses import replace
 
-import drillstring as ds
 import numpy as np
 import pytest
+
+import drillstring as ds
 from drillstring import formulas, metrics
 from drillstring.case import Contact, Kick, Material, Numerics, Physics, Push, Section
 from drillstring.casefile import CaseFileError, dumps_case, loads_case

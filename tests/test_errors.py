@@ -2,9 +2,10 @@
 
 from dataclasses import replace
 
-import drillstring as ds
 import numpy as np
 import pytest
+
+import drillstring as ds
 
 
 @pytest.fixture

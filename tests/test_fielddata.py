@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+
 from drillstring import fielddata as fd
 
 FS = 1000.0  # Hz

@@ -11,11 +11,12 @@ from __future__ import annotations
 
 import math
 
-import drillstring as ds
 import numpy as np
 import pytest
-from drillstring import formulas
 from scipy.linalg import eigh
+
+import drillstring as ds
+from drillstring import formulas
 
 OD, ID, HOLE = 0.1778, 0.0714, 0.2413
 E, RHO_S, RHO_M, G = 2.1e11, 7850.0, 1300.0, 9.81

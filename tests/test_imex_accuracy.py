@@ -8,9 +8,10 @@ same comparison on the short preset string, small enough for the test suite.
 
 from dataclasses import replace
 
-import drillstring as ds
 import numpy as np
 import pytest
+
+import drillstring as ds
 from drillstring import metrics
 
 PROBES = (3.0, 10.0, 30.0, 60.0)

@@ -7,12 +7,13 @@ import signal
 import threading
 from dataclasses import replace
 
-import drillstring as ds
 import numpy as np
 import pytest
 from conftest import COLLAR, PIPE2, flat, string_case, unflat
-from drillstring.case import Section
 from scipy.integrate import solve_ivp
+
+import drillstring as ds
+from drillstring.case import Section
 
 
 def small_whirling_string():

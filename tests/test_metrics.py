@@ -6,9 +6,10 @@ from __future__ import annotations
 import dataclasses
 import math
 
-import drillstring as ds
 import numpy as np
 import pytest
+
+import drillstring as ds
 from drillstring import metrics as m
 
 G = 9.81

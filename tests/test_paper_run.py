@@ -1,8 +1,9 @@
 """A short run of the paper's Table 2 string: finite, documented outputs."""
 
-import drillstring as ds
 import numpy as np
 import xarray as xr
+
+import drillstring as ds
 
 
 def test_short_paper_run_outputs(tmp_path):

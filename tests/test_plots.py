@@ -9,14 +9,15 @@ import math
 import subprocess
 import sys
 
-import drillstring as ds
 import matplotlib.image
 import numpy as np
 import pytest
 import xarray as xr
-from drillstring import formulas, metrics, plots
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle
+
+import drillstring as ds
+from drillstring import formulas, metrics, plots
 
 # Pixel standard deviation (RGB in 0…1) above which an image is not blank;
 # a white canvas has 0, a figure with axes, text and data ~0.1–0.4.

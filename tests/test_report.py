@@ -8,11 +8,12 @@ import shutil
 import subprocess
 import sys
 
-import drillstring as ds
 import matplotlib.image
 import numpy as np
 import pytest
 import xarray as xr
+
+import drillstring as ds
 from drillstring import metrics
 from drillstring.report import analysis_windows, make_report
 

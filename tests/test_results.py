@@ -11,11 +11,12 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
-import drillstring as ds
 import h5py
 import numpy as np
 import pytest
 import xarray as xr
+
+import drillstring as ds
 from drillstring.casefile import loads_case, save_case
 
 

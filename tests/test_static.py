@@ -1,7 +1,8 @@
 """Static equilibrium of the model.md §5 initial state on the paper's Table 2 string."""
 
-import drillstring as ds
 import numpy as np
+
+import drillstring as ds
 
 G, RHO_S, RHO_M = 9.81, 7850.0, 1300.0
 

@@ -12,10 +12,11 @@ import textwrap
 import time
 from pathlib import Path
 
-import drillstring as ds
 import numpy as np
 import pytest
 import xarray as xr
+
+import drillstring as ds
 from drillstring import studies
 from drillstring.study_summary import summarize_case
 

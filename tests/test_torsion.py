@@ -2,9 +2,10 @@
 
 from dataclasses import replace
 
-import drillstring as ds
 import numpy as np
 from conftest import COLLAR, PIPE2, string_case
+
+import drillstring as ds
 from drillstring.case import Section
 
 G, E, RHO = 7.84e10, 2.10e11, 7850.0

@@ -7,10 +7,11 @@ from __future__ import annotations
 import subprocess
 import sys
 
-import drillstring as ds
 import numpy as np
 import pytest
 import xarray as xr
+
+import drillstring as ds
 from drillstring import formulas
 from drillstring.case import Contact, Kick, Numerics, Section
 from drillstring.casefile import save_case

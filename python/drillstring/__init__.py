@@ -57,7 +57,7 @@ __all__ = [
 
 # Submodules reached as attributes (ds.metrics.grms, ds.plots...), imported
 # on first use so that `import drillstring` stays fast (matplotlib, scipy).
-_LAZY = ("metrics", "plots", "report", "study_report", "whirl", "summary", "study_summary", "fielddata")
+_LAZY = ("metrics", "plots", "report", "study_report", "whirl", "modal", "summary", "study_summary", "fielddata", "runner")
 
 
 def __getattr__(name: str) -> Any:

@@ -165,6 +165,30 @@ def _report(args: argparse.Namespace, result, case: Case) -> None:
                f"{result.attrs['solver_rejected']} rejected; result in {result.encoding.get('source', '')}")
 
 
+def _modes(args: argparse.Namespace) -> int:
+    from . import modal
+
+    case, name = _case_of(args)
+    around = [float(f) for f in args.around.split(",")] if args.around else None
+    if args.campbell:
+        parts = [float(p) for p in args.campbell.split(":")]
+        if len(parts) != 3 or not parts[2] > 0 or not parts[1] >= parts[0]:
+            raise ValueError(f"--campbell {args.campbell!r} must be START:STOP:STEP in rpm, e.g. 20:160:10")
+        rpms = np.arange(parts[0], parts[1] + 0.5 * parts[2], parts[2])
+        diagram = modal.campbell(case, rpms, count=args.count, around_hz=around)
+        for whirl, speed in modal.critical_speeds(diagram):
+            print(f"{whirl} whirl critical speed ≈ {speed:.1f} rpm")
+        if args.figure:
+            from .plots import campbell
+
+            campbell(diagram, path=args.figure)
+            _say(args, f"Campbell diagram in {args.figure}")
+        return 0
+    result = modal.modes(case, rpm=args.rpm, count=args.count, around_hz=around, state=args.state)
+    print(modal.format_modes(result))
+    return 0
+
+
 def _presets(args: argparse.Namespace) -> int:
     lines = ["Built-in cases (drillstring run --preset NAME; drillstring case NAME prints one as a case file):", ""]
     for key, factory in sorted(presets.PRESETS.items()):
@@ -400,6 +424,19 @@ def _parser() -> argparse.ArgumentParser:
     pr.add_argument("--figure", help="write the orbits per start to this image (PNG, SVG, PDF)")
     pr.add_argument("--quiet", action="store_true", help="no progress bar")
     pr.set_defaults(func=_probe)
+
+    mo = sub.add_parser("modes", help="modes, critical speeds and linear stability",
+                        description="Eigenvalues of the linearised model about the spinning (or static) straight "
+                        "string: inertial frequency, growth rate (> 0 unstable), family and whirl sense of each "
+                        "mode (docs/modes.md); with --campbell a sweep over rotary speed and the critical speeds.")
+    _case_options(mo)
+    mo.add_argument("--count", type=int, default=20, help="modes sought near each search frequency (default 20)")
+    mo.add_argument("--around", help="comma-separated body-frame frequencies to search near, Hz")
+    mo.add_argument("--state", choices=("spinning", "static"), default="spinning", help="reference state")
+    mo.add_argument("--campbell", metavar="START:STOP:STEP", help="sweep the rotary speed, rpm (e.g. 20:160:10)")
+    mo.add_argument("--figure", help="with --campbell: write the diagram to this image")
+    mo.add_argument("--quiet", action="store_true", help="print only the results")
+    mo.set_defaults(func=_modes)
 
     pl = sub.add_parser("presets", help="list the built-in cases and studies",
                         description="List the built-in cases (for --preset) and the paper's studies (for study).")

@@ -46,6 +46,8 @@ __all__ = [
     "orbit",
     "esd_plot",
     "centerline_3d",
+    "campbell",
+    "probe_orbits",
     "grms_table",
     "neutral_point",
     "theoretical_frequencies",
@@ -889,3 +891,52 @@ def probe_orbits(probe: xr.Dataset, at: float | None = None, *,
     fig.suptitle(f"whirl probe, {float(probe.probe.values[k]):g} m above the bit (last samples of each start)",
                  fontsize=10)
     return _finish(fig, path, tight=True)
+
+
+def campbell(diagram: xr.Dataset, *, fmax: float | None = None,
+             path: str | os.PathLike[str] | None = None) -> Figure:
+    """Campbell diagram of :func:`drillstring.modal.campbell`: inertial mode
+    frequencies against rotary speed, forward and backward lateral whirl,
+    axial and torsional modes in their own markers, unstable modes (growth
+    rate > 0) filled red, the 1× line f = rpm/60 and the critical speeds
+    where the lowest forward and backward lateral modes cross it.
+
+    Args:
+        diagram: the Dataset of ``modal.campbell``.
+        fmax: top of the frequency axis, Hz (default: the largest found).
+        path: save the figure here.
+    """
+    from .modal import critical_speeds
+
+    rpm = diagram.rpm.values
+    fig = _figure((7.5, 5.0))
+    ax = fig.add_subplot()
+    styles = {("lateral", "forward"): ("C0", "^", "lateral, forward whirl"),
+              ("lateral", "backward"): ("C1", "v", "lateral, backward whirl"),
+              ("lateral", "planar"): ("C2", "o", "lateral (not rotating)"),
+              ("axial", "–"): ("C4", "s", "axial"), ("torsional", "–"): ("C5", "D", "torsional")}
+    for (family, whirl), (colour, marker, label) in styles.items():
+        sel = (diagram.family.values == family) & (diagram.whirl.values == whirl)
+        if not sel.any():
+            continue
+        r = np.broadcast_to(rpm[:, None], sel.shape)[sel]
+        f = diagram.frequency.values[sel]
+        ax.scatter(r, f, s=18, marker=marker, color=colour, label=label)
+    grow = diagram.growth_rate.values > 0
+    if grow.any():
+        r = np.broadcast_to(rpm[:, None], grow.shape)[grow]
+        ax.scatter(r, diagram.frequency.values[grow], s=40, facecolor="none", edgecolor="red", lw=1.2,
+                   label="unstable (growth > 0)")
+    ax.plot(rpm, rpm / 60.0, "k--", lw=1, label="1× (f = rpm/60)")
+    for whirl, speed in critical_speeds(diagram):
+        ax.axvline(speed, color="0.5", lw=0.8, ls=":")
+        ax.annotate(f"{whirl} critical {speed:.0f} rpm", (speed, 0), xytext=(3, 5), textcoords="offset points",
+                    rotation=90, fontsize=7, va="bottom")
+    top = fmax if fmax is not None else float(np.nanmax(diagram.frequency.values)) * 1.05
+    ax.set_ylim(0, top)
+    ax.set_xlabel("rotary speed (rpm)")
+    ax.set_ylabel("mode frequency, inertial (Hz)")
+    ax.set_title("Campbell diagram")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, loc="upper left")
+    return _finish(fig, path)

@@ -206,6 +206,21 @@ class Solver:
         """
         return dict(self._core.derivatives())
 
+    def jacobian(self) -> Any:
+        """The sparse Jacobian ∂f/∂y of the full right-hand side at the current
+        time and state, as a ``scipy.sparse.csr_matrix`` in the state layout
+        of :meth:`checkpoint`'s ``y`` (station k: node k's v, Ω, q, X at
+        19k + 0..12, element k's κ, Γ at 19k + 13..18), entries in 1/s times
+        the ratio of the units of the row's and the column's unknowns.
+        Coloured central differences of the core's right-hand side
+        (docs/modes.md); 114 evaluations.
+        """
+        import scipy.sparse
+
+        j = self._core.jacobian()
+        dim = int(j["dim"])
+        return scipy.sparse.csr_matrix((j["vals"], (j["rows"], j["cols"])), shape=(dim, dim))
+
     def forces(self) -> dict[str, np.ndarray]:
         """Internal resultants on the elements, body frame.
 

@@ -4,6 +4,7 @@
 pub mod boundary;
 pub mod disturbance;
 pub mod grid;
+pub mod jacobian;
 pub mod kinematics;
 pub mod linear;
 pub mod loads;

@@ -330,3 +330,41 @@ fn identical_results_with_one_and_two_threads() {
     assert_eq!(s1, s2);
     assert!(y1.iter().zip(&y2).all(|(a, b)| a.to_bits() == b.to_bits()));
 }
+
+/// The coloured-difference Jacobian (model/jacobian.rs) is the derivative
+/// of the right-hand side: J·d equals the central difference of f along a
+/// random direction d, on the spinning, bowed, contacting state of
+/// `whirling_state` restricted to its nodes off the wall (a smooth
+/// neighbourhood). The tolerance 1e-5 relative to |J·d| covers the O(h²)
+/// truncation of both differences and the round-off ε|f|/h ≈ 1e-16·10⁶/10⁻⁶.
+#[test]
+fn jacobian_is_the_derivative_of_the_rhs() {
+    let mut m = model(short_spec(50.0, 30.0), Params { contact_on: false, ..Params::default() });
+    let y = whirling_state(&m);
+    let t = 10.0;
+    let jac = m.jacobian(t, &y);
+    let mut seed = 7u64;
+    let mut rnd = || {
+        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    };
+    // Directions scaled like the perturbations of each field.
+    let scale = |k: usize| match k % STATION {
+        o if o < Q => 1e-6,
+        o if o < X => 1e-7,
+        o if o < NODE_DOF => 1e-6,
+        o if o < NODE_DOF + GAMMA => 1e-8,
+        _ => 1e-9,
+    };
+    let d: Vec<f64> = (0..y.len()).map(|k| scale(k) * rnd()).collect();
+    let mut jd = vec![0.0; y.len()];
+    for ((&r, &c), &v) in jac.rows.iter().zip(&jac.cols).zip(&jac.vals) {
+        jd[r] += v * d[c];
+    }
+    let shifted = |s: f64| -> Vec<f64> { y.iter().zip(&d).map(|(a, b)| a + s * b).collect() };
+    let (fp, fm) = (eval(&mut m, t, &shifted(1.0)), eval(&mut m, t, &shifted(-1.0)));
+    let fd: Vec<f64> = fp.iter().zip(&fm).map(|(a, b)| (a - b) / 2.0).collect();
+    let norm = jd.iter().map(|v| v * v).sum::<f64>().sqrt();
+    let err = jd.iter().zip(&fd).map(|(a, b)| (a - b).powi(2)).sum::<f64>().sqrt();
+    assert!(norm > 0.0 && err < 1e-5 * norm, "|J d − Δf| = {err:e}, |J d| = {norm:e}");
+}

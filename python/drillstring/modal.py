@@ -1,0 +1,400 @@
+"""Modes, critical speeds and linear stability of the string (docs/modes.md).
+
+The core gives the sparse Jacobian of the full right-hand side at a state
+(:meth:`Solver.jacobian`). This module builds the reference states, reduces
+the Jacobian to the unknowns that carry dynamics, solves for the eigenvalues
+near requested frequencies with shift-invert (``scipy.sparse.linalg.eigs``)
+and classifies each mode.
+
+Reference states (mass eccentricity off: its load is a forcing at the spin
+frequency, not part of the linearisation):
+
+- ``"static"``: the initial state at rest (model.md §5), no rotation;
+- ``"spinning"``: straight, every node turning at Ω about its axis, the
+  torsional twist κ_z that carries the fluid and bit torques (the discrete
+  torque balance of every node), the axial prestress of the static state,
+  no lateral motion: a steady state of the body-frame equations.
+
+Reduction (:func:`reduced_jacobian`): positions X (which only the wall
+sees, and the reference is off it) are dropped; the quaternion's four
+components become the two tilts δθ_x, δθ_y of the section
+(q = q_ref ⊗ (1, δθ/2)) — the norm direction and the twist about the tangent
+change nothing of the dynamics — and the lateral curvatures follow from the
+tilts by compatibility, so no incompatible (spurious) states are left. The
+prescribed surface node and the bit's held lateral velocity are dropped too.
+
+Frames: the linearisation lives in the body frame, which turns at −Ω about
++Z. A body-frame mode at angular frequency ω that revolves (seen from above,
+in the frame of the section at t = 0) with signed rate s·ω revolves in the
+inertial frame at s·ω − Ω: backward whirl (counter-clockwise from above,
+against the clockwise spin) when positive, forward when negative. Growth
+rates are the same in both frames.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import replace
+from typing import Any
+
+import numpy as np
+import scipy.sparse
+import scipy.sparse.linalg
+import xarray as xr
+
+from .case import Case
+from .solver import Solver
+
+__all__ = ["reference_state", "reduced_jacobian", "modes", "campbell", "stability_map", "format_modes", "critical_speeds"]
+
+# The state layout (rust/model/state.rs): a station is node k then element k.
+_STATION, _NODE = 19, 13
+_V, _OMEGA, _Q, _X, _KAPPA, _GAMMA = 0, 3, 6, 10, 13, 16
+
+
+def _case_at(case: Case, rpm: float | None, state: str) -> Case:
+    if state not in ("static", "spinning"):
+        raise ValueError(f"state = {state!r} must be 'static' or 'spinning'")
+    speed = case.rpm if rpm is None else float(rpm)
+    if state == "static":
+        speed = 0.0
+    return replace(case, rpm=speed, physics=replace(case.physics, eccentricity=False))
+
+
+def reference_state(case: Case, rpm: float | None = None, state: str = "spinning",
+                    threads: int | None = 1) -> Solver:
+    """A solver set to the reference state of ``case`` (module docstring).
+
+    Args:
+        case: the string and operating point.
+        rpm: rotary speed, rev/min (default the case's); ignored for ``"static"``.
+        state: ``"static"`` or ``"spinning"``.
+        threads: solver threads.
+
+    Returns:
+        The Solver, at a time after the start-up ramp, holding the state.
+    """
+    ref = _case_at(case, rpm, state)
+    solver = Solver(ref, threads=threads)
+    t = ref.numerics.t_ramp + 1.0
+    st = solver.state()
+    if state == "spinning" and ref.rotary_speed > 0:
+        st["omega"][:, 2] = ref.rotary_speed
+        solver.set_state(t=t, **st)
+        # Torque balance of every node: the twist's moment difference carries
+        # the fluid torque (and the bit's torque at the end). The residual is
+        # linear in κ_z (fluid torque depends on Ω only), so one correction
+        # from the bit upwards makes it vanish: ΔM_{i−1} = ΔM_i + ℓ_i J_z Ω̇_z,i.
+        rate = solver.derivatives()["omega"][:, 2]
+        node = solver.node_properties()
+        gj = solver.element_properties()["GJ"]
+        ell, jz = node["control_length"], 2.0 * node["inertia"]
+        n = solver.n_elements
+        delta = np.zeros(n + 1)  # ΔM below node i, i = 1..N; delta[N] = 0 (the bit's law is fixed)
+        for i in range(n, 0, -1):
+            delta[i - 1] = delta[i] + ell[i] * jz[i] * rate[i]
+        st = solver.state()
+        st["kappa"][:, 2] += delta[:n] / gj
+    solver.set_state(t=t, **st)
+    return solver
+
+
+def _quaternion_tangent(q: np.ndarray, k: int) -> np.ndarray:
+    """∂q/∂δθ_k = ½ q ⊗ (0, e_k), for q = (w, x, y, z)."""
+    w, x, y, z = q
+    e = np.zeros(3)
+    e[k] = 1.0
+    a, b, c = e
+    # q ⊗ (0, a, b, c)
+    return 0.5 * np.array([-x * a - y * b - z * c,
+                           w * a + y * c - z * b,
+                           w * b + z * a - x * c,
+                           w * c + x * b - y * a])
+
+
+def reduced_jacobian(solver: Solver) -> tuple[scipy.sparse.csr_matrix, dict[str, np.ndarray]]:
+    """The Jacobian at the solver's state, reduced to the unknowns that carry
+    dynamics: per node (1..N) v, Ω and the tilts δθ_x, δθ_y of the section,
+    per element κ_z and Γ. The lateral curvatures follow from the tilts by
+    compatibility, κ_⊥,j = (δθ_{j+1} − δθ_j)/Δs_j + κ_ref × δθ̄_j (the
+    linearised q' = ½ q ⊗ κ; δθ_0 = 0 at the clamped surface), and the tilts
+    move as δθ̇ = δΩ − Ω_ref × δθ. Keeping q and κ both would carry a
+    subspace of incompatible states — frozen at λ = 0, or turning at ±iΩ —
+    as spurious eigenvalues; this reduction leaves them out.
+
+    Returns:
+        (A, index): A the reduced sparse matrix, 1/s; ``index`` gives per
+        reduced unknown its ``node`` (or element) number and ``field`` name.
+    """
+    jac = solver.jacobian().tocsc()
+    n = solver.n_elements
+    state = solver.state()
+    q, omega, kappa = state["q"], state["omega"], state["kappa"]
+    ds = solver.element_properties()["length"]
+    x_cols = [_STATION * i + _X + c for i in range(n + 1) for c in range(3)]
+    if abs(jac[:, x_cols]).sum() > 0:
+        raise ValueError("the reference state touches the wall (the Jacobian depends on positions): "
+                         "modes are computed about states off the wall")
+    names = ("v_x", "v_y", "v_z", "omega_x", "omega_y", "omega_z")
+    field, where, row_of = [], [], []  # row_of: full-state row of each reduced unknown, −1 for a tilt
+    tilt: dict[tuple[int, int], int] = {}
+    for i in range(1, n + 1):
+        for c in range(6):
+            if i == n and c in (0, 1):  # the bit's lateral velocity is held
+                continue
+            field.append(names[c])
+            where.append(i)
+            row_of.append(_STATION * i + c)
+        for k in (0, 1):
+            tilt[(i, k)] = len(field)
+            field.append(("dth_x", "dth_y")[k])
+            where.append(i)
+            row_of.append(-1)
+    for j in range(n):
+        for c, name in ((2, "kappa_z"), (3, "gamma_x"), (4, "gamma_y"), (5, "gamma_z")):
+            field.append(name)
+            where.append(j)
+            row_of.append(_STATION * j + _NODE + c)
+    m = len(field)
+    # T: reduced unknowns → full state (columns of J).
+    t_rows, t_cols, t_vals = [], [], []
+    for r, full in enumerate(row_of):
+        if full >= 0:
+            t_rows.append(full)
+            t_cols.append(r)
+            t_vals.append(1.0)
+    for (i, k), r in tilt.items():
+        for c, d in enumerate(_quaternion_tangent(q[i], k)):
+            if d != 0.0:
+                t_rows.append(_STATION * i + _Q + c)
+                t_cols.append(r)
+                t_vals.append(d)
+        # κ_⊥ of the elements above (j = i − 1) and below (j = i) node i.
+        for j, sign in ((i - 1, 1.0), (i, -1.0)):
+            if not 0 <= j < n:
+                continue
+            base = _STATION * j + _NODE + _KAPPA - _NODE
+            t_rows.append(base + k)
+            t_cols.append(r)
+            t_vals.append(sign / ds[j])
+            # κ_ref × δθ̄ = (−κ_z δθ_y, κ_z δθ_x): ½ of node i's tilt in element j.
+            kz = kappa[j, 2]
+            if kz != 0.0:
+                t_rows.append(base + (1 - k))
+                t_cols.append(r)
+                t_vals.append(0.5 * (kz if k == 0 else -kz))
+    dim = jac.shape[0]
+    tmat = scipy.sparse.csc_matrix((t_vals, (t_rows, t_cols)), shape=(dim, m))
+    rows = np.array(row_of)
+    dynamic = rows >= 0
+    body = (jac[rows[dynamic], :] @ tmat).tocsr()
+    # Tilt rows: δθ̇_x = δΩ_x + Ω_z δθ_y, δθ̇_y = δΩ_y − Ω_z δθ_x.
+    position = {(i, name): r for r, (name, i) in enumerate(zip(field, where)) if name.startswith("omega")}
+    r_rows, r_cols, r_vals = [], [], []
+    tilt_rows = sorted(tilt.values())
+    line = {r: p for p, r in enumerate(tilt_rows)}
+    for (i, k), r in tilt.items():
+        wz = omega[i, 2]
+        r_rows += [line[r], line[r]]
+        r_cols += [position[(i, ("omega_x", "omega_y")[k])], tilt[(i, 1 - k)]]
+        r_vals += [1.0, wz if k == 0 else -wz]
+    tilts = scipy.sparse.csr_matrix((r_vals, (r_rows, r_cols)), shape=(len(tilt_rows), m))
+    order = np.empty(m, dtype=np.int64)
+    order[np.flatnonzero(dynamic)] = np.arange(dynamic.sum())
+    order[np.array(tilt_rows, dtype=np.int64)] = dynamic.sum() + np.arange(len(tilt_rows))
+    reduced = scipy.sparse.vstack([body, tilts]).tocsr()[order, :]
+    return reduced.tocsr(), {"node": np.array(where), "field": np.array(field)}
+
+
+def _classify(vec: np.ndarray, lam: complex, index: dict[str, np.ndarray], solver: Solver,
+              spin: float) -> dict[str, Any]:
+    """Family, whirl sense and inertial frequency of one eigenvector."""
+    node = index["node"]
+    field = index["field"]
+    props = solver.node_properties()
+    ell, rho_area, inertia = props["control_length"], props["rho_area"], props["inertia"]
+    n_nodes = solver.n_nodes
+
+    def component(name: str) -> np.ndarray:
+        out = np.zeros(n_nodes, dtype=complex)
+        sel = field == name
+        out[node[sel]] = vec[sel]
+        return out
+
+    vx, vy, vz = component("v_x"), component("v_y"), component("v_z")
+    ox, oy, oz = component("omega_x"), component("omega_y"), component("omega_z")
+    lateral = np.sum(ell * (rho_area * (abs(vx) ** 2 + abs(vy) ** 2) + inertia * (abs(ox) ** 2 + abs(oy) ** 2)))
+    axial = np.sum(ell * rho_area * abs(vz) ** 2)
+    torsional = np.sum(ell * 2 * inertia * abs(oz) ** 2)
+    energies = {"lateral": lateral, "axial": axial, "torsional": torsional}
+    family = max(energies, key=energies.get)
+    omega_b = abs(lam.imag)
+    shape_lat = np.sqrt(abs(vx) ** 2 + abs(vy) ** 2)
+    out = {"family": family, "growth_rate": float(lam.real), "body_frequency": omega_b / (2 * math.pi),
+           "damping_ratio": float(-lam.real / abs(lam)) if abs(lam) > 0 else math.nan,
+           "shape_lateral": shape_lat, "shape_axial": abs(vz), "shape_torsional": abs(oz)}
+    if family != "lateral":
+        out.update(frequency=omega_b / (2 * math.pi), whirl="–", circularity=math.nan)
+        return out
+    k = int(np.argmax(shape_lat))
+    # Inertial components at t = 0: R(q) of the straight reference, (X, Y) = R[:2, :2] (v_x, v_y).
+    q = solver.state()["q"][k]
+    w, a, b, c = q
+    r = np.array([[1 - 2 * (b * b + c * c), 2 * (a * b - w * c)], [2 * (a * b + w * c), 1 - 2 * (a * a + c * c)]])
+    ax, ay = r @ np.array([vx[k], vy[k]])
+    if lam.imag < 0:  # the same mode as its conjugate
+        ax, ay = np.conj(ax), np.conj(ay)
+    # (X, Y) = Re(a e^{iωt}) turns counter-clockwise (seen from above, X right,
+    # Y up) when Im(conj(a_X) a_Y) < 0: a = (1, −i) is (cos ωt, sin ωt).
+    circ = float(-2 * np.imag(np.conj(ax) * ay) / max(abs(ax) ** 2 + abs(ay) ** 2, 1e-300))
+    if abs(circ) < 0.5 or spin == 0.0:
+        out.update(frequency=omega_b / (2 * math.pi), whirl="planar" if spin == 0.0 or abs(circ) < 0.5 else "",
+                   circularity=circ)
+        return out
+    rate = math.copysign(omega_b, circ) - spin  # inertial, counter-clockwise positive
+    out.update(frequency=abs(rate) / (2 * math.pi), whirl="backward" if rate > 0 else "forward", circularity=circ)
+    return out
+
+
+def modes(case: Case, rpm: float | None = None, count: int = 20, around_hz: float | Sequence[float] | None = None,
+          state: str = "spinning", threads: int | None = 1) -> xr.Dataset:
+    """Modes of the string about a reference state (module docstring).
+
+    Args:
+        case: the string and operating point.
+        rpm: rotary speed, rev/min (default the case's).
+        count: eigenvalues sought near each frequency of ``around_hz``.
+        around_hz: body-frame frequencies to search near, Hz (default: the
+            lowest frequencies, 0.01 Hz; for a spinning state the body frame
+            sees a mode at inertial f near f_rot ± f, so search near f_rot too).
+        state: ``"static"`` or ``"spinning"``.
+        threads: solver threads.
+
+    Returns:
+        A Dataset on dim ``mode`` (sorted by inertial frequency): ``frequency``
+        (Hz, inertial), ``body_frequency`` (Hz), ``growth_rate`` (1/s, > 0
+        unstable), ``damping_ratio``, ``family`` (lateral, axial, torsional),
+        ``whirl`` (forward, backward, planar; – for axial and torsional),
+        ``circularity`` (+1 counter-clockwise, −1 clockwise in the body frame
+        seen from above, 0 planar), and mode shapes on (``mode``, ``s``):
+        ``shape_lateral``, ``shape_axial``, ``shape_torsional`` (magnitudes of
+        the velocity amplitudes, the largest of each mode's own family 1).
+    """
+    if not (isinstance(count, int) and count >= 1):
+        raise ValueError(f"count = {count!r} must be a positive integer")
+    solver = reference_state(case, rpm, state, threads)
+    spin = float(solver.state()["omega"][-1, 2])
+    a, index = reduced_jacobian(solver)
+    if around_hz is None:
+        targets = [0.01] if spin == 0 else [0.01, spin / (2 * math.pi)]
+    else:
+        targets = [float(f) for f in np.atleast_1d(around_hz)]
+    found: list[tuple[complex, np.ndarray]] = []
+    k = min(count, a.shape[0] - 2)
+    for f in targets:
+        sigma = complex(0.0, 2 * math.pi * f)
+        vals, vecs = scipy.sparse.linalg.eigs(a.astype(complex), k=k, sigma=sigma, which="LM")
+        earlier = list(found)  # the same mode found again near another target
+        for lam, vec in zip(vals, vecs.T):
+            if lam.imag < -1e-9:
+                continue  # keep one of each conjugate pair
+            # Kinematic eigenvalues, exactly 0 or ±iΩ (a frozen incompatibility
+            # left at a boundary, turning with the body frame): not modes.
+            if abs(lam) < 1e-8 or (abs(lam.real) < 1e-9 * abs(lam)
+                                   and abs(abs(lam.imag) - spin) < 1e-8 * max(spin, 1.0)):
+                continue
+            if any(abs(lam - other) <= 1e-8 * max(1.0, abs(lam)) for other, _ in earlier):
+                continue
+            found.append((complex(lam), vec))
+    rows = [_classify(vec, lam, index, solver, spin) for lam, vec in found]
+    order = np.argsort([r["frequency"] for r in rows], kind="stable")
+    rows = [rows[i] for i in order]
+    s = solver.s_nodes
+    data = {}
+    for key, unit in (("frequency", "Hz"), ("body_frequency", "Hz"), ("growth_rate", "s-1"),
+                      ("damping_ratio", "1"), ("circularity", "1")):
+        data[key] = ("mode", np.array([r[key] for r in rows], dtype=float), {"units": unit})
+    for key in ("family", "whirl"):
+        data[key] = ("mode", np.array([r[key] for r in rows], dtype=object).astype(str))
+    for key in ("shape_lateral", "shape_axial", "shape_torsional"):
+        shapes = np.array([r[key] for r in rows]).reshape(len(rows), s.size)
+        peak = np.max(shapes, axis=1, keepdims=True)
+        data[key] = (("mode", "s"), shapes / np.where(peak > 0, peak, 1.0))
+    return xr.Dataset(data, coords={"mode": np.arange(len(rows)), "s": ("s", s, {"units": "m"})},
+                      attrs={"rpm": spin * 30 / math.pi, "state": state, "wob_kN": float(case.wob_kN)})
+
+
+def campbell(case: Case, rpms: Sequence[float], count: int = 12, around_hz: float | Sequence[float] | None = None,
+             threads: int | None = 1) -> xr.Dataset:
+    """Modes of the spinning string at each rotary speed: a Campbell diagram.
+
+    Returns:
+        A Dataset on (``rpm``, ``mode``) with ``frequency`` (Hz, inertial),
+        ``growth_rate`` (1/s), ``family`` and ``whirl`` (NaN/"" where fewer
+        modes were found), and attribute-free helpers for
+        :func:`drillstring.plots.campbell`.
+    """
+    results = [modes(case, rpm=float(r), count=count, around_hz=around_hz, threads=threads) for r in rpms]
+    width = max(r.sizes["mode"] for r in results)
+
+    def pad(name: str, fill: Any, dtype: Any) -> np.ndarray:
+        out = np.full((len(results), width), fill, dtype=dtype)
+        for i, r in enumerate(results):
+            out[i, : r.sizes["mode"]] = r[name].values
+        return out
+
+    return xr.Dataset({"frequency": (("rpm", "mode"), pad("frequency", np.nan, float), {"units": "Hz"}),
+                       "growth_rate": (("rpm", "mode"), pad("growth_rate", np.nan, float), {"units": "s-1"}),
+                       "family": (("rpm", "mode"), pad("family", "", object).astype(str)),
+                       "whirl": (("rpm", "mode"), pad("whirl", "", object).astype(str))},
+                      coords={"rpm": ("rpm", np.asarray(rpms, dtype=float), {"units": "rpm"}),
+                              "mode": np.arange(width)})
+
+
+def stability_map(case: Case, rpms: Sequence[float], wobs_kN: Sequence[float], count: int = 12,
+                  threads: int | None = 1) -> xr.Dataset:
+    """Largest growth rate of the spinning string's modes over rpm × WOB (1/s,
+    > 0 unstable), from :func:`modes` at each point."""
+    grid = np.full((len(rpms), len(wobs_kN)), np.nan)
+    for i, r in enumerate(rpms):
+        for j, w in enumerate(wobs_kN):
+            m = modes(replace(case, wob_kN=float(w)), rpm=float(r), count=count, threads=threads)
+            grid[i, j] = float(np.nanmax(m.growth_rate.values)) if m.sizes["mode"] else np.nan
+    return xr.Dataset({"max_growth_rate": (("rpm", "wob_kN"), grid, {"units": "s-1"})},
+                      coords={"rpm": np.asarray(rpms, float), "wob_kN": np.asarray(wobs_kN, float)})
+
+
+def format_modes(result: xr.Dataset, limit: int = 30) -> str:
+    """A table of a :func:`modes` result, lowest inertial frequencies first."""
+    lines = [f"modes about the {result.attrs['state']} state at {result.attrs['rpm']:.4g} rpm, "
+             f"{result.attrs['wob_kN']:g} kN (frequencies inertial; growth > 0 is unstable)",
+             f"{'#':>3}  {'f Hz':>10}  {'growth 1/s':>11}  {'zeta':>8}  {'family':<10} {'whirl':<9}"]
+    for k in range(min(limit, result.sizes["mode"])):
+        m = result.isel(mode=k)
+        lines.append(f"{k:>3}  {float(m.frequency):>10.4f}  {float(m.growth_rate):>11.3e}  "
+                     f"{float(m.damping_ratio):>8.4f}  {str(m.family.values):<10} {str(m.whirl.values):<9}")
+    unstable = int((result.growth_rate.values > 0).sum())
+    lines.append(f"{unstable} of {result.sizes['mode']} modes found grow" if unstable else
+                 f"all {result.sizes['mode']} modes found decay")
+    return "\n".join(lines)
+
+
+def critical_speeds(diagram: xr.Dataset) -> list[tuple[str, float]]:
+    """Rotary speeds (rpm) where the lowest forward and the lowest backward
+    lateral mode of a :func:`campbell` diagram cross the 1× line f = rpm/60,
+    by linear interpolation between the computed speeds."""
+    rpm = diagram.rpm.values
+    out = []
+    for whirl in ("forward", "backward"):
+        lowest = []
+        for i in range(rpm.size):
+            sel = (diagram.whirl.values[i] == whirl) & (diagram.family.values[i] == "lateral")
+            f = diagram.frequency.values[i][sel]
+            lowest.append(float(np.nanmin(f)) if f.size else np.nan)
+        gap = np.array(lowest) - rpm / 60.0
+        for i in range(rpm.size - 1):
+            a, b = gap[i], gap[i + 1]
+            if np.isfinite(a) and np.isfinite(b) and a * b < 0:
+                out.append((whirl, float(rpm[i] + (rpm[i + 1] - rpm[i]) * a / (a - b))))
+    return out

@@ -1,0 +1,129 @@
+"""Modes and linear stability (drillstring.modal, docs/modes.md) against
+closed-form results for a uniform collar: clamped at the driven top, the
+full-gauge bit pinned at the bottom, gravity, fluid torque and bit torque off."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import drillstring as ds
+from drillstring import modal
+from drillstring.case import Numerics, Physics, Section
+
+COLLAR = Section("drill collar", 30.0, 0.1778, 0.0714, 0.013, 0.5)
+E, G, RHO = 2.1e11, 7.84e10, 7850.0
+# The bit's 0.25 m below the collar belong to the span.
+LENGTH = COLLAR.length + ds.presets.BIT.length
+EI = E * math.pi / 64 * (COLLAR.od**4 - COLLAR.id**4)
+RHO_A = RHO * math.pi / 4 * (COLLAR.od**2 - COLLAR.id**2)
+
+
+def collar_case(rpm: float = 100.0) -> ds.Case:
+    return ds.Case(sections=(COLLAR, ds.presets.BIT), rpm=rpm, wob_kN=0.0, bit_torque=0.0,
+                   physics=Physics(gravity=False, fluid_torque=False, contact=False),
+                   numerics=Numerics(t_ramp=0.5, threads=1))
+
+
+def clamped_pinned(n: int) -> float:
+    """Euler–Bernoulli clamped–pinned beam: tan βL = tanh βL, f = (βL)²/(2πL²)·√(EI/ρA), Hz."""
+    beta_l = [3.926602, 7.068583, 10.210176][n]
+    return beta_l**2 / (2 * math.pi * LENGTH**2) * math.sqrt(EI / RHO_A)
+
+
+def test_jacobian_is_sparse_and_square():
+    """Solver.jacobian: the full state's square sparse matrix, 3 × 19 colours
+    of at most 3 stations of 19 rows each per column."""
+    solver = ds.Solver(collar_case())
+    jac = solver.jacobian()
+    dim = 19 * solver.n_elements + 13
+    assert jac.shape == (dim, dim)
+    assert jac.nnz <= dim * 3 * 19
+
+
+def test_static_lateral_modes_are_those_of_a_clamped_pinned_beam():
+    """Non-rotating, unloaded: the lowest three lateral frequencies are the
+    Euler–Bernoulli clamped–pinned values, each in two planes. 0.5 %: the
+    element length gives (kh)²/12 ≤ 3·10⁻⁴ for the third mode, Timoshenko
+    shear and rotary inertia (r_g/L)²(βL)² ≈ 3·10⁻⁴, the stiffer solid bit
+    over 0.8 % of the span less; measured within 0.1 %. Kelvin–Voigt damping
+    makes them decay."""
+    result = modal.modes(collar_case(), state="static", count=12)
+    lateral = result.where(result.family == "lateral", drop=True)
+    freqs = np.sort(lateral.frequency.values)
+    for n in range(3):
+        near = freqs[np.abs(freqs / clamped_pinned(n) - 1) < 0.005]
+        assert near.size == 2, (n, freqs, clamped_pinned(n))  # one in each plane
+    assert np.all(lateral.growth_rate.values < 0)
+    assert set(lateral.whirl.values) == {"planar"}
+
+
+def _rod_with_tip(c: float, ratio: float) -> float:
+    """First frequency (Hz) of a rod of the collar's length fixed at the top
+    with a rigid tip (the bit) at the free end: β tan β = 1/ratio, ratio =
+    tip inertia / rod inertia, f = β c/(2π L) (bisection)."""
+    lo, hi = 1e-6, math.pi / 2 - 1e-12
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if mid * math.tan(mid) < 1 / ratio else (lo, mid)
+    return lo * c / (2 * math.pi * COLLAR.length)
+
+
+def test_torsional_and_axial_modes_of_a_fixed_free_rod():
+    """Torsion and axial motion of the collar fixed at the top with the solid
+    bit as a rigid tip at the free end (β tan β = rod/tip inertia ratio,
+    f = β c/(2πL), c = √(G/ρ) and √(E/ρ)). 1 %: the 0.5 m elements give
+    (kh)²/12 ≈ 2·10⁻⁵; the bit is not rigid but 0.25 m of a stiffer section,
+    and its half element is lumped with the collar's at the joint (measured
+    within 0.5 %)."""
+    bit = ds.presets.BIT
+    polar = lambda od, id_: math.pi / 32 * (od**4 - id_**4)  # noqa: E731
+    area = lambda od, id_: math.pi / 4 * (od**2 - id_**2)  # noqa: E731
+    torsion = _rod_with_tip(math.sqrt(G / RHO), polar(bit.od, 0) * bit.length / (polar(COLLAR.od, COLLAR.id) * COLLAR.length))
+    axial = _rod_with_tip(math.sqrt(E / RHO), area(bit.od, 0) * bit.length / (area(COLLAR.od, COLLAR.id) * COLLAR.length))
+    result = modal.modes(collar_case(0.0), state="static", count=6, around_hz=[torsion, axial])
+    for family, expected in (("torsional", torsion), ("axial", axial)):
+        found = result.frequency.values[result.family.values == family]
+        assert np.any(np.abs(found / expected - 1) < 0.01), (family, found, expected)
+
+
+def test_spinning_collar_whirls_forward_and_backward_at_the_beam_frequencies():
+    """Spinning at 100 rpm, the body-frame eigenvalues map to inertial whirl
+    at the non-rotating beam frequencies, one forward and one backward mode
+    each (the gyroscopic split of a slender collar, ∝ (r_g/L)², is below
+    10⁻³); internal (Kelvin–Voigt) damping destabilises forward whirl below
+    the spin speed and damps it above (Kimball 1924; Crandall 1995): the
+    first forward mode (0.66 Hz < 1.67 Hz) grows, the backward ones and the
+    second forward mode (2.15 Hz) decay."""
+    result = modal.modes(collar_case(100.0), count=12, around_hz=[0.5, 1.0, 2.5])
+    lateral = result.where(result.family == "lateral", drop=True)
+    for n, grows in ((0, True), (1, False)):
+        f = clamped_pinned(n)
+        for whirl in ("forward", "backward"):
+            sel = (lateral.whirl.values == whirl) & (np.abs(lateral.frequency.values / f - 1) < 0.005)
+            assert sel.sum() == 1, (n, whirl, lateral.frequency.values, lateral.whirl.values)
+            rate = float(lateral.growth_rate.values[sel][0])
+            assert (rate > 0) == (grows and whirl == "forward"), (n, whirl, rate)
+
+
+def test_campbell_and_the_command_line(tmp_path):
+    """A two-speed Campbell sweep holds both whirl senses; the CLI prints a
+    mode table and draws the diagram."""
+    diagram = modal.campbell(collar_case(), [30.0, 100.0], count=8, around_hz=[0.5, 1.0])
+    assert diagram.sizes["rpm"] == 2
+    assert {"forward", "backward"} <= set(np.ravel(diagram.whirl.values))
+    fig = ds.plots.campbell(diagram)
+    assert fig.axes
+    import subprocess
+    import sys
+
+    path = tmp_path / "collar.toml"
+    ds.save_case(collar_case(), path)
+    out = subprocess.run([sys.executable, "-m", "drillstring", "modes", str(path), "--count", "6"],
+                         capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr
+    assert "growth" in out.stdout and "lateral" in out.stdout
+    with pytest.raises(ValueError, match="state"):
+        modal.modes(collar_case(), state="wobbly")
