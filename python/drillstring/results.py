@@ -8,9 +8,10 @@ Layout of a result file (readable with plain ``xarray.open_dataset``):
 - probe series on (``time_probe``, ``probe``), surface series on
   ``time_probe``, whole-string snapshots on (``time``, ``s``), every variable
   with ``units`` and ``long_name``; every variable compressed (shuffle +
-  zlib), snapshot fields in float32 (7 significant digits: 2·10⁻⁹ m on a
-  3 cm orbit, far below anything plotted or analysed), probe and surface
-  series in float64 (the GRMS and spectra are computed from them);
+  zlib), snapshot fields in float32 rounded to 12 mantissa bits (relative
+  precision 1.2·10⁻⁴: 4 µm on a 3 cm orbit, far below anything a map or a
+  shape shows), probe and surface series in full float64 (the GRMS, spectra
+  and whirl classification are computed from them);
 - what analysis needs without rebuilding a solver: per node (``s``) the
   clearance, contact radius and control length; per element (``element``)
   its centre, length and the static axial force of the initial state; the
@@ -100,6 +101,26 @@ def _dtype(name: str) -> type:
     return np.float32 if name in SNAPSHOT_VARS else np.float64
 
 
+# Snapshot fields keep 12 of float32's 23 mantissa bits (rounded): a relative
+# precision of 2⁻¹³ ≈ 1.2·10⁻⁴ — 4 µm on a 3 cm orbit, 0.01 % of a stress —
+# far below what a map or a shape shows, and the zeroed low bits compress
+# (0.23 of float32 with shuffle + zlib on the paper's string, against 0.52).
+_SNAPSHOT_MANTISSA_BITS = 12
+
+
+def _stored(name: str, values: Any) -> np.ndarray:
+    """A sample array as the result stores it: its dtype, and for float32
+    snapshot fields the mantissa rounded to _SNAPSHOT_MANTISSA_BITS."""
+    a = np.asarray(values).astype(_dtype(name), copy=False)
+    if a.dtype != np.float32:
+        return a
+    drop = 23 - _SNAPSHOT_MANTISSA_BITS
+    bits = np.ascontiguousarray(a).view(np.uint32)
+    finite = np.isfinite(a)
+    rounded = (bits + np.uint32(1 << (drop - 1))) & np.uint32(~((1 << drop) - 1) & 0xFFFFFFFF)
+    return np.where(finite, rounded.view(np.float32), a)
+
+
 # zlib level: 4 gives nearly all of level 9's ratio on these series at a
 # fraction of its time; shuffle groups the bytes of each float first.
 _COMPRESSION = {"compression": "gzip", "compression_opts": 4, "shuffle": True}
@@ -178,7 +199,7 @@ class MemoryResult:
                 dims = _dims(name)
                 width = None if len(dims) == 1 else self._n[dims[1]]
                 attrs = {"units": unit, "long_name": long_name, **(_FLAGS if name == "friction_state" else {})}
-                data[name] = (dims, joined(name, width).astype(_dtype(name), copy=False), attrs)
+                data[name] = (dims, _stored(name, joined(name, width)), attrs)
         coords = dict(self._coords)
         for dim, key in _TIME_KEYS.items():
             coords[dim] = (dim, joined(key, None).astype(np.float64), _TIME_ATTRS[dim])
@@ -281,7 +302,7 @@ class ResultFile:
             new = np.asarray(samples[key])
             if new.size == 0:
                 continue
-            rows = {dim: new, **{n: np.asarray(samples[n]).astype(_dtype(n), copy=False) for n in self._names(dim)[1:]}}
+            rows = {dim: new, **{n: _stored(n, samples[n]) for n in self._names(dim)[1:]}}
             pending = self._pending.get(dim)
             self._pending[dim] = rows if pending is None else {
                 n: np.concatenate([pending[n], rows[n]]) for n in rows}
