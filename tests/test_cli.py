@@ -131,3 +131,12 @@ def test_presets_and_info_of_a_preset():
     out = drillstring("info", "--preset", "short-string", "--duration", "2")
     assert out.returncode == 0, out.stderr
     assert "grid: " in out.stdout and "short-string" in out.stdout
+
+
+def test_info_warns_of_a_very_long_run():
+    """info extrapolates its measured cost to the run's duration and warns
+    when the run may take more than an hour (600 s of the paper's string
+    spend ≳ 1 h on the wall at the measured ≈ 15–25 s per simulated second)."""
+    out = drillstring("info", "--preset", "paper-bha", "--duration", "600", "--threads", "1")
+    assert out.returncode == 0, out.stderr
+    assert "may take up to" in out.stdout

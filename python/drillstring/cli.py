@@ -44,6 +44,7 @@ from .summary import format_summary, summarize
 DEFAULT_PRESET = "paper-bha"
 DEFAULT_DURATION = 60.0  # s: the BHA buckles, whirls and reaches the wall after ~10 s
 DEFAULT_RAMP = 5.0  # s, at most half the duration when --duration shortens the run
+LONG_RUN_HOURS = 1.0  # info warns when its estimate exceeds this
 
 
 def _say(args: argparse.Namespace, text: str) -> None:
@@ -325,9 +326,14 @@ def _cost_estimate(solver: Solver, case: Case) -> str:
         rates.append((simulated / max(steps, 1), wall / max(simulated, 1e-300)))
     (h_free, cost_free), (h_wall, cost_wall) = rates
     hours = [case.run.duration * c / 3600 for c in (cost_free, cost_wall)]
-    return (f"cost estimate for {case.run.duration:g} s with {case.numerics.integrator}: mean step "
+    text = (f"cost estimate for {case.run.duration:g} s with {case.numerics.integrator}: mean step "
             f"≈ {h_free:.2g} s off the wall, ≈ {h_wall:.2g} s with the BHA against it; "
             f"≈ {min(hours):.2g} to {max(hours):.2g} h of wall time on this machine")
+    if max(hours) > LONG_RUN_HOURS:
+        text += (f"\nwarning: a run that spends its time on the wall may take up to {max(hours):.2g} h here; "
+                 "a shorter --duration, fewer threads per run with runs side by side, or a checkpointed run "
+                 "you can resume (Ctrl-C, SIGTERM) keeps that manageable")
+    return text
 
 
 def _study(args: argparse.Namespace) -> int:

@@ -358,6 +358,7 @@ def run_study(
     dask: Any = None,
     threads: int | None = None,
     progress: bool = True,
+    starts: Sequence[str] | None = None,
 ) -> list[dict[str, Any]]:
     """Runs every case of `study` not yet finished into `out_dir`.
 
@@ -370,10 +371,14 @@ def run_study(
             ``"local"`` for a ``LocalCluster`` of `workers` processes.
         threads: solver threads per case (default: cores / workers, ≥ 1).
         progress: one progress bar over the cases.
+        starts: run every point from each of these starts
+            (:meth:`Study.with_starts`; default the study's own).
 
     Returns:
         The index rows (also written to ``index.csv`` after every case).
     """
+    if starts is not None:
+        study = study.with_starts(starts, study.kick_time)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     cores = os.cpu_count() or 1
