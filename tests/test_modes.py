@@ -1,4 +1,4 @@
-"""Modes and linear stability (drillstring.modal, docs/modes.md) against
+"""Modes and linear stability (drillstring.modal, docs/modal.md) against
 closed-form results for a uniform collar: clamped at the driven top, the
 full-gauge bit pinned at the bottom, gravity, fluid torque and bit torque off."""
 

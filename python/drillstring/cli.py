@@ -434,7 +434,7 @@ def _parser() -> argparse.ArgumentParser:
     mo = sub.add_parser("modes", help="modes, critical speeds and linear stability",
                         description="Eigenvalues of the linearised model about the spinning (or static) straight "
                         "string: inertial frequency, growth rate (> 0 unstable), family and whirl sense of each "
-                        "mode (docs/modes.md); with --campbell a sweep over rotary speed and the critical speeds.")
+                        "mode (docs/modal.md); with --campbell a sweep over rotary speed and the critical speeds.")
     _case_options(mo)
     mo.add_argument("--count", type=int, default=20, help="modes sought near each search frequency (default 20)")
     mo.add_argument("--around", help="comma-separated body-frame frequencies to search near, Hz")

@@ -1,4 +1,4 @@
-"""Modes, critical speeds and linear stability of the string (docs/modes.md).
+"""Modes, critical speeds and linear stability of the string (docs/modal.md).
 
 The core gives the sparse Jacobian of the full right-hand side at a state
 (:meth:`Solver.jacobian`). This module builds the reference states, reduces

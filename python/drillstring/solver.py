@@ -213,7 +213,7 @@ class Solver:
         19k + 0..12, element k's κ, Γ at 19k + 13..18), entries in 1/s times
         the ratio of the units of the row's and the column's unknowns.
         Coloured central differences of the core's right-hand side
-        (docs/modes.md); 114 evaluations.
+        (docs/modal.md); 114 evaluations.
         """
         import scipy.sparse
 

@@ -1,5 +1,5 @@
 //! The sparse Jacobian ∂f/∂y of the full right-hand side at any state, for
-//! linear stability and modal analysis (docs/modes.md).
+//! linear stability and modal analysis (docs/modal.md).
 //!
 //! A perturbation of station k (node k and element k) reaches only the rows
 //! of stations k−1, k and k+1 (model.md §2: elements couple two nodes, nodes
