@@ -127,3 +127,26 @@ def test_campbell_and_the_command_line(tmp_path):
     assert "growth" in out.stdout and "lateral" in out.stdout
     with pytest.raises(ValueError, match="state"):
         modal.modes(collar_case(), state="wobbly")
+
+
+def test_kelvin_voigt_decay_rates_of_torsion_and_axial_motion():
+    """Kelvin–Voigt damping (Eqs. 5–6: M_z = G I_z κ_z + 2 C_K,z κ̇_z, F_z = ES Γ_z
+    + 2 C_Γ,z Γ̇_z) is stiffness-proportional, so each mode obeys
+    ẍ + 2(C/K) ω_n² ẋ + ω_n² x = 0: λ = σ ± iω with σ = −C ω_n²/K and
+    ω_n² = |λ|² — C_K,z/(G I_z) in torsion (ζ ≈ 0.1 here), C_Γ,z/(ES)
+    axially. 0.5 %: only the 0.25 m bit has another C/K ratio (a solid
+    section) and it barely strains (measured: 2·10⁻⁶ in torsion, 5·10⁻⁷ axially)."""
+    bit = ds.presets.BIT
+    case = collar_case(0.0)
+    m = case.material
+    polar = math.pi / 32 * (COLLAR.od**4 - COLLAR.id**4)
+    area = math.pi / 4 * (COLLAR.od**2 - COLLAR.id**2)
+    torsion_hz = _rod_with_tip(math.sqrt(G / RHO), math.pi / 32 * bit.od**4 * bit.length / (polar * COLLAR.length))
+    axial_hz = _rod_with_tip(math.sqrt(E / RHO), math.pi / 4 * bit.od**2 * bit.length / (area * COLLAR.length))
+    result = modal.modes(case, state="static", count=6, around_hz=[torsion_hz, axial_hz])
+    for family, c, stiffness in (("torsional", m.c_kappa_torsion, G * polar), ("axial", m.c_gamma_axial, E * area)):
+        sel = result.family.values == family
+        k = int(np.argmin(np.abs(result.frequency.values[sel] - (torsion_hz if family == "torsional" else axial_hz))))
+        sigma = result.growth_rate.values[sel][k]
+        omega_n2 = (2 * math.pi * result.frequency.values[sel][k]) ** 2 + sigma**2
+        assert sigma == pytest.approx(-c * omega_n2 / stiffness, rel=0.005), family
