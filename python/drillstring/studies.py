@@ -229,7 +229,7 @@ class Study:
 
 
 # ----------------------------------------------------------------------------
-# The paper's studies (../shared/STUDIES.md)
+# The paper's studies (Section 3 of the seed paper; docs/studies.md)
 
 FULL_GAUGE = 0.239  # m
 UNDER_GAUGE = 0.231  # m
