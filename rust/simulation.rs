@@ -167,11 +167,6 @@ impl Simulation {
         })
     }
 
-    /// The run's disturbances.
-    pub fn disturbances(&self) -> &Disturbances {
-        &self.disturbances
-    }
-
     /// Threads in the pool.
     pub fn threads(&self) -> usize {
         self.pool.current_num_threads()

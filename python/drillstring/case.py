@@ -475,6 +475,11 @@ class Case:
         """Weight on bit, N."""
         return float(self.wob_kN) * 1e3
 
+    @property
+    def torsional_travel_time(self) -> float:
+        """L/√(G/ρ): time a torsional wave takes from the top drive to the bit, s."""
+        return self.length / math.sqrt(self.material.shear_modulus / self.material.rho)
+
     # -- validation ----------------------------------------------------------
 
     def validate(self) -> None:

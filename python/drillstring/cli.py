@@ -23,7 +23,6 @@ scheduler); after either the file holds a checkpoint to resume from.
 from __future__ import annotations
 
 import argparse
-import math
 import re
 import sys
 import time
@@ -50,11 +49,6 @@ LONG_RUN_HOURS = 1.0  # info warns when its estimate exceeds this
 def _say(args: argparse.Namespace, text: str) -> None:
     if not getattr(args, "quiet", False):
         print(text, flush=True)
-
-
-def _torsional_travel_time(case: Case) -> float:
-    """L/√(G/ρ): time for the rotation to reach the bit, s."""
-    return case.length / math.sqrt(case.material.shear_modulus / case.material.rho)
 
 
 def _case_of(args: argparse.Namespace) -> tuple[Case, str]:
@@ -161,7 +155,7 @@ def _check_output(out: str, force: bool) -> None:
 
 
 def _report(args: argparse.Namespace, result, case: Case) -> None:
-    _say(args, format_summary(summarize(result), torsional_travel_time=_torsional_travel_time(case)))
+    _say(args, format_summary(summarize(result), torsional_travel_time=case.torsional_travel_time))
     _say(args, f"wall time {result.attrs['wall_time']:.1f} s, {result.attrs['solver_accepted']} steps, "
                f"{result.attrs['solver_rejected']} rejected; result in {result.encoding.get('source', '')}")
 

@@ -50,7 +50,7 @@ __all__ = ["reference_state", "reduced_jacobian", "modes", "campbell", "stabilit
 
 # The state layout (rust/model/state.rs): a station is node k then element k.
 _STATION, _NODE = 19, 13
-_V, _OMEGA, _Q, _X, _KAPPA, _GAMMA = 0, 3, 6, 10, 13, 16
+_Q, _X, _KAPPA = 6, 10, 13  # offsets of q and X in the node, κ in the station
 
 
 def _case_at(case: Case, rpm: float | None, state: str) -> Case:
@@ -103,9 +103,7 @@ def reference_state(case: Case, rpm: float | None = None, state: str = "spinning
 def _quaternion_tangent(q: np.ndarray, k: int) -> np.ndarray:
     """∂q/∂δθ_k = ½ q ⊗ (0, e_k), for q = (w, x, y, z)."""
     w, x, y, z = q
-    e = np.zeros(3)
-    e[k] = 1.0
-    a, b, c = e
+    a, b, c = (1.0 if k == i else 0.0 for i in range(3))
     # q ⊗ (0, a, b, c)
     return 0.5 * np.array([-x * a - y * b - z * c,
                            w * a + y * c - z * b,
@@ -174,7 +172,7 @@ def reduced_jacobian(solver: Solver) -> tuple[scipy.sparse.csr_matrix, dict[str,
         for j, sign in ((i - 1, 1.0), (i, -1.0)):
             if not 0 <= j < n:
                 continue
-            base = _STATION * j + _NODE + _KAPPA - _NODE
+            base = _STATION * j + _KAPPA
             t_rows.append(base + k)
             t_cols.append(r)
             t_vals.append(sign / ds[j])
@@ -207,14 +205,14 @@ def reduced_jacobian(solver: Solver) -> tuple[scipy.sparse.csr_matrix, dict[str,
     return reduced.tocsr(), {"node": np.array(where), "field": np.array(field)}
 
 
-def _classify(vec: np.ndarray, lam: complex, index: dict[str, np.ndarray], solver: Solver,
-              spin: float) -> dict[str, Any]:
-    """Family, whirl sense and inertial frequency of one eigenvector."""
+def _classify(vec: np.ndarray, lam: complex, index: dict[str, np.ndarray], props: dict[str, np.ndarray],
+              q_ref: np.ndarray, spin: float) -> dict[str, Any]:
+    """Family, whirl sense and inertial frequency of one eigenvector, given
+    the node properties and the reference quaternions."""
     node = index["node"]
     field = index["field"]
-    props = solver.node_properties()
     ell, rho_area, inertia = props["control_length"], props["rho_area"], props["inertia"]
-    n_nodes = solver.n_nodes
+    n_nodes = q_ref.shape[0]
 
     def component(name: str) -> np.ndarray:
         out = np.zeros(n_nodes, dtype=complex)
@@ -239,8 +237,7 @@ def _classify(vec: np.ndarray, lam: complex, index: dict[str, np.ndarray], solve
         return out
     k = int(np.argmax(shape_lat))
     # Inertial components at t = 0: R(q) of the straight reference, (X, Y) = R[:2, :2] (v_x, v_y).
-    q = solver.state()["q"][k]
-    w, a, b, c = q
+    w, a, b, c = q_ref[k]
     r = np.array([[1 - 2 * (b * b + c * c), 2 * (a * b - w * c)], [2 * (a * b + w * c), 1 - 2 * (a * a + c * c)]])
     ax, ay = r @ np.array([vx[k], vy[k]])
     if lam.imag < 0:  # the same mode as its conjugate
@@ -307,7 +304,8 @@ def modes(case: Case, rpm: float | None = None, count: int = 20, around_hz: floa
             if any(abs(lam - other) <= 1e-8 * max(1.0, abs(lam)) for other, _ in earlier):
                 continue
             found.append((complex(lam), vec))
-    rows = [_classify(vec, lam, index, solver, spin) for lam, vec in found]
+    props, q_ref = solver.node_properties(), solver.state()["q"]
+    rows = [_classify(vec, lam, index, props, q_ref, spin) for lam, vec in found]
     order = np.argsort([r["frequency"] for r in rows], kind="stable")
     rows = [rows[i] for i in order]
     s = solver.s_nodes

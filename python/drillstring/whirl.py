@@ -18,7 +18,6 @@ process pool by default, as studies do).
 from __future__ import annotations
 
 import concurrent.futures as cf
-import math
 import os
 import tempfile
 from collections.abc import Iterable, Sequence
@@ -46,17 +45,12 @@ _KICK_FROM_BIT = 0.5  # m
 _ORBIT_SAMPLES = 2000
 
 
-def _torsional_travel_time(case: Case) -> float:
-    """L/√(G/ρ): time for the rotation to reach the bit, s."""
-    return case.length / math.sqrt(case.material.shear_modulus / case.material.rho)
-
-
 def default_kick_time(case: Case) -> float:
     """When the default kicks come, s: after the start-up ramp and twice the
     time a torsional wave takes to reach the bit (the BHA then turns at the
     operating speed and its start-up transient has passed), i.e.
     ``t_ramp + 2 L/√(G/ρ)``: 11.4 s for the paper's 10 km string."""
-    return float(case.numerics.t_ramp + 2.0 * _torsional_travel_time(case))
+    return float(case.numerics.t_ramp + 2.0 * case.torsional_travel_time)
 
 
 def default_kick_span(case: Case) -> tuple[float, float]:
