@@ -24,6 +24,7 @@ pub mod error;
 pub mod integrate;
 pub mod model;
 pub mod sample;
+pub mod settings;
 pub mod simulation;
 pub mod testing;
 

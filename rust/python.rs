@@ -6,11 +6,12 @@ use crate::error::{Error, IntegrationError};
 use crate::integrate::{Stats, StepperCheckpoint};
 use crate::model::state::{elem_offset, node_offset, state_len, GAMMA, KAPPA, OMEGA, Q, V, X};
 use crate::model::{Disturbances, GridSpec, Kick, KickDirection, KickSpeed, Params, Push, SectionSpec, StabilizerSpec};
-use crate::simulation::{Checkpoint, Numerics, Scheme, Simulation, Stop};
+use crate::settings::Value;
+use crate::simulation::{Checkpoint, Numerics, Simulation, Stop};
 use numpy::{PyArray1, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyKeyError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList};
+use pyo3::types::{PyBool, PyDict, PyInt, PyList};
 use std::time::{Duration, Instant};
 
 pyo3::create_exception!(
@@ -86,61 +87,79 @@ fn grid_spec(grid: &Bound<'_, PyDict>, hole_diameter: f64) -> PyResult<GridSpec>
     })
 }
 
+/// Keys of the `params` dict that are not settings of [`Params`] or [`Numerics`].
+const NON_SETTING_KEYS: [&str; 3] = ["hole_diameter", "kicks", "pushes"];
+
+/// [`Params`] and [`Numerics`] from the `params` dict: each other key is the
+/// name of one of their fields (their `settings!` tables, docs/core-interface.md);
+/// a key left out keeps the core's default. Errors name the key.
 fn params_of(p: &Bound<'_, PyDict>) -> PyResult<(Params, Numerics)> {
-    let f = |k: &str| f64_of(p, k);
-    let b = |k: &str| bool_of(p, k);
-    let params = Params {
-        rotary_speed: f("rotary_speed")?,
-        wob: f("wob")?,
-        bit_torque: f("bit_torque")?,
-        t_ramp: f("t_ramp")?,
-        bit_torque_constant: match str_of(p, "bit_torque_law")?.as_str() {
-            "regularised" => false,
-            "constant" => true,
-            other => {
-                return Err(PyValueError::new_err(format!(
-                    "bit_torque_law = {other:?} must be \"regularised\" or \"constant\""
-                )))
-            }
-        },
-        rho_s: f("rho_s")?,
-        youngs_modulus: f("youngs_modulus")?,
-        shear_modulus: f("shear_modulus")?,
-        c_gamma: [f("c_gamma_shear")?, f("c_gamma_shear")?, f("c_gamma_axial")?],
-        c_kappa: [f("c_kappa_bending")?, f("c_kappa_bending")?, f("c_kappa_torsion")?],
-        rho_m: f("rho_m")?,
-        tau0: f("tau0")?,
-        mu_p: f("mu_p")?,
-        g: f("g")?,
-        kp: f("kp")?,
-        kc: f("kc")?,
-        mu_d: f("mu_d")?,
-        v_s: f("v_s")?,
-        sign_eps: f("sign_eps")?,
-        min_clearance: f("min_clearance")?,
-        quaternion_stabilization: f("quaternion_stabilization")?,
-        gravity_on: b("gravity_on")?,
-        contact_on: b("contact_on")?,
-        friction_on: b("friction_on")?,
-        eccentric_on: b("eccentric_on")?,
-        fluid_torque_on: b("fluid_torque_on")?,
-        literal_static_friction: b("literal_static_friction")?,
-    };
-    let max_steps: u64 = item(p, "max_steps")?
-        .extract::<u64>()
-        .map_err(|_| PyValueError::new_err("max_steps must be a positive integer"))?;
-    let scheme: String = item(p, "integrator")?
-        .extract()
-        .map_err(|_| PyValueError::new_err("integrator must be a string, \"imex\" or \"dopri5\""))?;
-    let numerics = Numerics {
-        integrator: Scheme::parse(&scheme).map_err(|e| PyValueError::new_err(e.to_string()))?,
-        rtol: f("rtol")?,
-        atol: [f("atol_v")?, f("atol_omega")?, f("atol_q")?, f("atol_x")?, f("atol_kappa")?, f("atol_gamma")?],
-        h_min: f("h_min")?,
-        h_max: f("h_max")?,
-        max_steps,
-    };
+    let (mut params, mut numerics) = (Params::default(), Numerics::default());
+    for (k, v) in p.iter() {
+        let key: String = k.extract().map_err(|_| PyValueError::new_err("parameter names must be strings"))?;
+        if NON_SETTING_KEYS.contains(&key.as_str()) {
+            continue;
+        }
+        let value = value_of(&key, &v)?;
+        let invalid = |e: Error| PyValueError::new_err(e.to_string());
+        if !(params.set(&key, &value).map_err(invalid)? || numerics.set(&key, &value).map_err(invalid)?) {
+            return Err(PyValueError::new_err(format!("unknown parameter {key:?}")));
+        }
+    }
     Ok((params, numerics))
+}
+
+/// A handed-over Python value as a setting value (bool, int, float or str).
+fn value_of(key: &str, v: &Bound<'_, PyAny>) -> PyResult<Value> {
+    if v.is_instance_of::<PyBool>() {
+        return Ok(Value::Bool(v.extract()?));
+    }
+    if v.is_instance_of::<PyInt>() {
+        if let Ok(i) = v.extract::<u64>() {
+            return Ok(Value::Int(i));
+        }
+    }
+    if let Ok(x) = v.extract::<f64>() {
+        return Ok(Value::Float(x));
+    }
+    if let Ok(text) = v.extract::<String>() {
+        return Ok(Value::Text(text));
+    }
+    Err(PyValueError::new_err(format!("{key} must be a number, a bool or a string")))
+}
+
+fn py_value<'py>(py: Python<'py>, v: &Value) -> PyResult<Bound<'py, PyAny>> {
+    Ok(match v {
+        Value::Float(x) => x.into_pyobject(py)?.into_any(),
+        Value::Bool(b) => b.into_pyobject(py)?.to_owned().into_any(),
+        Value::Int(i) => i.into_pyobject(py)?.into_any(),
+        Value::Text(t) => t.into_pyobject(py)?.into_any(),
+    })
+}
+
+/// The settings the `params` dict takes: a list of dicts with `key`, `unit`,
+/// `doc`, `default` and `group` ("params" or "numerics"), from the core's own
+/// tables (the one source of defaults).
+#[pyfunction]
+fn parameters(py: Python<'_>) -> PyResult<Vec<Bound<'_, PyDict>>> {
+    let mut out = Vec::new();
+    let groups = [
+        ("params", Params::INFO, Params::default().values()),
+        ("numerics", Numerics::INFO, Numerics::default().values()),
+    ];
+    for (group, info, values) in groups {
+        for (i, (key, value)) in info.iter().zip(values) {
+            debug_assert_eq!(i.key, key);
+            let d = PyDict::new(py);
+            d.set_item("key", key)?;
+            d.set_item("unit", i.unit)?;
+            d.set_item("doc", i.doc.trim())?;
+            d.set_item("default", py_value(py, &value)?)?;
+            d.set_item("group", group)?;
+            out.push(d);
+        }
+    }
+    Ok(out)
 }
 
 fn str_of(d: &Bound<'_, PyDict>, key: &str) -> PyResult<String> {
@@ -600,6 +619,7 @@ impl PySolver {
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PySolver>()?;
+    m.add_function(wrap_pyfunction!(parameters, m)?)?;
     let error = m.py().get_type::<SimulationError>();
     // The macro names the module "_core"; the importable name lets the
     // exception pickle (it crosses process pools and Dask workers).

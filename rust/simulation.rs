@@ -7,6 +7,7 @@ use crate::integrate::{
 };
 use crate::model::{Disturbances, Grid, GridSpec, Model, Params};
 use crate::sample::Sampler;
+use crate::settings::{settings, text_setting};
 use std::time::Instant;
 
 /// Samples (f64 values) `advance` buffers before it returns early, ≈ 16 MB.
@@ -34,48 +35,48 @@ pub enum Scheme {
     #[default]
     Imex,
 }
+text_setting!(Scheme { Dopri5 => "dopri5", Imex => "imex" });
 
-impl Scheme {
-    /// From its name, `"dopri5"` or `"imex"`.
-    pub fn parse(name: &str) -> Result<Scheme, Error> {
-        match name {
-            "dopri5" => Ok(Scheme::Dopri5),
-            "imex" => Ok(Scheme::Imex),
-            _ => Err(Error::invalid("integrator", format!("{name:?}"), "must be \"dopri5\" or \"imex\"")),
-        }
-    }
-}
-
-/// Numerical settings of a run. Tolerances in the units of each field.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Numerics {
-    pub integrator: Scheme,
-    pub rtol: f64,
-    /// Absolute tolerances of v (m/s), Ω (rad/s), q (–), X (m), κ (1/m), Γ (–).
-    pub atol: [f64; 6],
-    pub h_min: f64,
-    pub h_max: f64,
-    /// Step-count limit per `advance` call.
-    pub max_steps: u64,
-}
-
-impl Default for Numerics {
-    fn default() -> Self {
-        Numerics {
-            integrator: Scheme::default(),
-            rtol: 1e-6,
-            atol: [1e-6, 1e-5, 1e-8, 1e-7, 1e-8, 1e-10],
-            h_min: 1e-12,
-            h_max: 1e-2,
-            max_steps: u64::MAX,
-        }
+settings! {
+    /// Numerical settings of a run. Tolerances in the units of each field.
+    #[derive(Debug, Clone, PartialEq)]
+    pub struct Numerics {
+        /// Time stepper: "imex" (ARK3(2)4L[2]SA, linear Timoshenko part implicit) or "dopri5".
+        integrator: Scheme = Scheme::Imex, "text";
+        /// Relative tolerance of the error control.
+        rtol: f64 = 1e-6, "";
+        /// Absolute tolerance on the velocity v.
+        atol_v: f64 = 1e-6, "m/s";
+        /// Absolute tolerance on the angular velocity Ω.
+        atol_omega: f64 = 1e-5, "rad/s";
+        /// Absolute tolerance on the quaternion q.
+        atol_q: f64 = 1e-8, "";
+        /// Absolute tolerance on the position X.
+        atol_x: f64 = 1e-7, "m";
+        /// Absolute tolerance on the curvature–twist κ.
+        atol_kappa: f64 = 1e-8, "1/m";
+        /// Absolute tolerance on the strain Γ.
+        atol_gamma: f64 = 1e-10, "";
+        /// Smallest step before the integration fails.
+        h_min: f64 = 1e-12, "s";
+        /// Largest step.
+        h_max: f64 = 1e-2, "s";
+        /// Most steps (accepted and rejected) one `advance` call may take (2⁶² is no limit in practice, and fits a TOML integer).
+        max_steps: u64 = 1 << 62, "int";
     }
 }
 
 impl Numerics {
+    /// Absolute tolerances of v (m/s), Ω (rad/s), q (–), X (m), κ (1/m), Γ (–).
+    pub fn atol(&self) -> [f64; 6] {
+        [self.atol_v, self.atol_omega, self.atol_q, self.atol_x, self.atol_kappa, self.atol_gamma]
+    }
+
+    /// Checks every value; the error names the field and the rule.
     pub fn validate(&self) -> Result<(), Error> {
         check("rtol", self.rtol, self.rtol > 0.0 && self.rtol < 1.0, "must be in (0, 1)")?;
-        for (name, a) in ["atol_v", "atol_omega", "atol_q", "atol_x", "atol_kappa", "atol_gamma"].iter().zip(self.atol)
+        for (name, a) in
+            ["atol_v", "atol_omega", "atol_q", "atol_x", "atol_kappa", "atol_gamma"].iter().zip(self.atol())
         {
             check(name, a, a > 0.0, "must be positive")?;
         }
@@ -138,7 +139,7 @@ impl Simulation {
         let mut model = Model::new(grid, params)?;
         model.set_pushes(&disturbances.pushes);
         let y0 = model.initial_state();
-        let tol = Tolerances { rtol: numerics.rtol, atol: model.atol_vector(numerics.atol) };
+        let tol = Tolerances { rtol: numerics.rtol, atol: model.atol_vector(numerics.atol()) };
         let limits = StepLimits { h_min: numerics.h_min, h_max: numerics.h_max, max_steps: numerics.max_steps };
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)

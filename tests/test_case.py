@@ -23,6 +23,7 @@ from drillstring import (
     Run,
     Section,
     Stabilizer,
+    _core,
     presets,
 )
 
@@ -320,16 +321,9 @@ GRID_KEYS = {
     "section_element_length", "stabilizer_center_from_bit", "stabilizer_length",
     "stabilizer_od", "stabilizer_element_length", "grading",
 }
-PARAM_KEYS = {
-    "hole_diameter", "rotary_speed", "wob", "bit_torque", "t_ramp",
-    "rho_s", "youngs_modulus", "shear_modulus",
-    "c_gamma_shear", "c_gamma_axial", "c_kappa_bending", "c_kappa_torsion",
-    "rho_m", "tau0", "mu_p", "g", "kp", "kc", "mu_d", "v_s", "sign_eps", "min_clearance",
-    "gravity_on", "contact_on", "friction_on", "eccentric_on", "fluid_torque_on",
-    "literal_static_friction", "integrator", "rtol", "atol_v", "atol_omega", "atol_q", "atol_x",
-    "atol_kappa", "atol_gamma", "h_min", "h_max", "max_steps", "quaternion_stabilization",
-    "bit_torque_law", "kicks", "pushes",
-}
+# The core's settings (declared once, in the core) plus the grid-side hole
+# diameter and the disturbance lists.
+PARAM_KEYS = {p["key"] for p in _core.parameters()} | {"hole_diameter", "kicks", "pushes"}
 
 
 def test_to_core_has_exactly_the_documented_keys_and_types():
@@ -343,11 +337,9 @@ def test_to_core_has_exactly_the_documented_keys_and_types():
         assert grid[key].dtype == np.float64 and grid[key].ndim == 1, key
     assert type(grid["stabilizer_element_length"]) is float
     assert type(grid["grading"]) is float
+    kinds = {p["key"]: type(p["default"]) for p in _core.parameters()} | {"kicks": list, "pushes": list}
     for key, value in params.items():
-        expected = bool if key.endswith("_on") or key == "literal_static_friction" else (
-            int if key == "max_steps" else str if key in ("integrator", "bit_torque_law")
-            else list if key in ("kicks", "pushes") else float)
-        assert type(value) is expected, key
+        assert type(value) is kinds.get(key, float), key
 
 
 def test_to_core_values():

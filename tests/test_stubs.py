@@ -25,6 +25,8 @@ def _stub_classes() -> dict[str, dict[str, ast.AST]]:
             out["<module>"][node.name] = node
         elif isinstance(node, ast.AnnAssign):
             out["<module>"][node.target.id] = node  # type: ignore[union-attr]
+        elif isinstance(node, ast.FunctionDef):
+            out["<module>"][node.name] = node
     return out
 
 

@@ -8,6 +8,10 @@ import numpy.typing as npt
 
 GIT_HASH: str
 
+def parameters() -> list[dict[str, Any]]:
+    """The core's settings: key, unit, doc, default, group (\"params\" or \"numerics\")."""
+    ...
+
 class SimulationError(RuntimeError):
     """A time integration failed."""
 

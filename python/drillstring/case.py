@@ -15,10 +15,10 @@ minute) and ``wob_kN`` (kilonewtons). The properties :attr:`Case.rotary_speed`
 
 Defaults are those of Table 1 of the seed paper (Yu et al., Petroleum Science
 2026); the numerical defaults are the project's own (see model.md §6 and
-docs/core-interface.md).
-
-This module imports nothing from the compiled core: it can be used, and
-tested, without it.
+docs/core-interface.md). A field the core takes (marked ``core=`` below) has
+the core's own default, read from ``_core.parameters()``: the core declares
+each parameter once, and :meth:`Case.to_core` hands the fields over by those
+names.
 """
 
 from __future__ import annotations
@@ -30,7 +30,7 @@ from typing import Any
 
 import numpy as np
 
-from . import formulas
+from . import _core, formulas
 
 __all__ = [
     "Section",
@@ -47,20 +47,53 @@ __all__ = [
 ]
 
 
-def _num(unit: str, default: Any = MISSING, integer: bool = False) -> Any:
-    """A numeric dataclass field; its unit is used in validation messages."""
-    kind = "integer" if integer else "number"
-    return field(default=default, metadata={"kind": kind, "unit": unit})
+CORE_DEFAULTS: dict[str, Any] = {p["key"]: p["default"] for p in _core.parameters()}
+"""The core's parameters and their defaults (SI), by the names the core takes."""
+
+
+def _meta(kind: str, core: str | None, **extra: Any) -> dict[str, Any]:
+    if core is not None and core not in CORE_DEFAULTS:
+        raise KeyError(f"{core!r} is not a parameter of the core")
+    return {"kind": kind, **({"core": core} if core else {}), **extra}
+
+
+def _num(unit: str, default: Any = MISSING, integer: bool = False, core: str | None = None) -> Any:
+    """A numeric dataclass field; its unit is used in validation messages. With
+    ``core``, the core parameter it is handed over as, whose default it takes."""
+    if core is not None and default is MISSING:
+        default = CORE_DEFAULTS[core]
+    return field(default=default, metadata=_meta("integer" if integer else "number", core, unit=unit))
 
 
 def _choice(default: str, *choices: str) -> Any:
     """A text field with a fixed set of values."""
-    return field(default=default, metadata={"kind": "text", "choices": choices})
+    return field(default=default, metadata=_meta("text", None, choices=choices))
 
 
 def _switch(default: bool) -> Any:
     """A boolean dataclass field."""
-    return field(default=default, metadata={"kind": "bool"})
+    return field(default=default, metadata=_meta("bool", None))
+
+
+def _core_choice(core: str, *choices: str) -> Any:
+    """A text field with a fixed set of values, handed to the core as ``core``."""
+    return field(default=CORE_DEFAULTS[core], metadata=_meta("text", core, choices=choices))
+
+
+def _core_switch(core: str) -> Any:
+    """A boolean field handed to the core as ``core``."""
+    return field(default=CORE_DEFAULTS[core], metadata=_meta("bool", core))
+
+
+def _plain(value: Any) -> Any:
+    """A field value as the core takes it: bool, int, float or str."""
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    if isinstance(value, numbers.Integral):
+        return int(value)
+    if isinstance(value, numbers.Real):
+        return float(value)
+    return str(value)
 
 
 # --------------------------------------------------------------------------
@@ -126,13 +159,13 @@ class Material:
         c_gamma_axial: axial (tensile) damping C_Γ,z, N·s.
     """
 
-    rho: float = _num("kg/m³", 7850.0)
-    youngs_modulus: float = _num("Pa", 2.10e11)
-    shear_modulus: float = _num("Pa", 7.84e10)
-    c_kappa_bending: float = _num("N·s·m²", 6300.0)
-    c_kappa_torsion: float = _num("N·s·m²", 4850.0)
-    c_gamma_shear: float = _num("N·s", 7000.0)
-    c_gamma_axial: float = _num("N·s", 18800.0)
+    rho: float = _num("kg/m³", core="rho_s")
+    youngs_modulus: float = _num("Pa", core="youngs_modulus")
+    shear_modulus: float = _num("Pa", core="shear_modulus")
+    c_kappa_bending: float = _num("N·s·m²", core="c_kappa_bending")
+    c_kappa_torsion: float = _num("N·s·m²", core="c_kappa_torsion")
+    c_gamma_shear: float = _num("N·s", core="c_gamma_shear")
+    c_gamma_axial: float = _num("N·s", core="c_gamma_axial")
 
 
 @dataclass(frozen=True)
@@ -145,9 +178,9 @@ class Fluid:
         plastic_viscosity: μ_p, Pa·s.
     """
 
-    density: float = _num("kg/m³", 1300.0)
-    yield_point: float = _num("Pa", 10.0)
-    plastic_viscosity: float = _num("Pa·s", 0.038)
+    density: float = _num("kg/m³", core="rho_m")
+    yield_point: float = _num("Pa", core="tau0")
+    plastic_viscosity: float = _num("Pa·s", core="mu_p")
 
 
 @dataclass(frozen=True)
@@ -166,12 +199,12 @@ class Contact:
             stabilizer must leave at least this clearance.
     """
 
-    kp: float = _num("N/m²", 1e8)
-    kc: float = _num("N·s/m²", 60.0)
-    mu_d: float = _num("", 0.2)
-    v_s: float = _num("m/s", 0.01)
-    literal_static_friction: bool = _switch(False)
-    min_clearance: float = _num("m", 1e-4)
+    kp: float = _num("N/m²", core="kp")
+    kc: float = _num("N·s/m²", core="kc")
+    mu_d: float = _num("", core="mu_d")
+    v_s: float = _num("m/s", core="v_s")
+    literal_static_friction: bool = _core_switch("literal_static_friction")
+    min_clearance: float = _num("m", core="min_clearance")
 
 
 @dataclass(frozen=True)
@@ -207,23 +240,23 @@ class Numerics:
         threads: worker threads of the core, 0 for all cores.
     """
 
-    integrator: str = "imex"
-    rtol: float = _num("", 1e-6)
-    atol_v: float = _num("m/s", 1e-6)
-    atol_omega: float = _num("rad/s", 1e-5)
-    atol_q: float = _num("", 1e-8)
-    atol_x: float = _num("m", 1e-7)
-    atol_kappa: float = _num("1/m", 1e-8)
-    atol_gamma: float = _num("", 1e-10)
-    h_min: float = _num("s", 1e-12)
-    h_max: float = _num("s", 1e-2)
-    max_steps: int = _num("", 2**62, integer=True)
-    t_ramp: float = _num("s", 5.0)
-    bit_torque_law: str = _choice("regularised", "regularised", "constant")
-    sign_eps: float = _num("rad/s", 0.5)
+    integrator: str = _core_choice("integrator", "imex", "dopri5")
+    rtol: float = _num("", core="rtol")
+    atol_v: float = _num("m/s", core="atol_v")
+    atol_omega: float = _num("rad/s", core="atol_omega")
+    atol_q: float = _num("", core="atol_q")
+    atol_x: float = _num("m", core="atol_x")
+    atol_kappa: float = _num("1/m", core="atol_kappa")
+    atol_gamma: float = _num("", core="atol_gamma")
+    h_min: float = _num("s", core="h_min")
+    h_max: float = _num("s", core="h_max")
+    max_steps: int = _num("", integer=True, core="max_steps")
+    t_ramp: float = _num("s", core="t_ramp")
+    bit_torque_law: str = _core_choice("bit_torque_law", "regularised", "constant")
+    sign_eps: float = _num("rad/s", core="sign_eps")
     stabilizer_element_length: float = _num("m", 0.5)
     grading: float = _num("", 2.0)
-    quaternion_stabilization: float = _num("1/s", 10.0)
+    quaternion_stabilization: float = _num("1/s", core="quaternion_stabilization")
     threads: int = _num("", 0, integer=True)
 
 
@@ -240,12 +273,12 @@ class Physics:
         g: gravitational acceleration, m/s².
     """
 
-    gravity: bool = _switch(True)
-    contact: bool = _switch(True)
-    friction: bool = _switch(True)
-    eccentricity: bool = _switch(True)
-    fluid_torque: bool = _switch(True)
-    g: float = _num("m/s²", 9.81)
+    gravity: bool = _core_switch("gravity_on")
+    contact: bool = _core_switch("contact_on")
+    friction: bool = _core_switch("friction_on")
+    eccentricity: bool = _core_switch("eccentric_on")
+    fluid_torque: bool = _core_switch("fluid_torque_on")
+    g: float = _num("m/s²", core="g")
 
 
 SNAPSHOT_FIELDS = ("x", "y", "vt", "ar", "ar_sensor", "sigma_b", "R", "slip", "contact_force", "friction_state")
@@ -440,9 +473,10 @@ class Case:
     sections: tuple[Section, ...]
     stabilizers: tuple[Stabilizer, ...] = ()
     hole_diameter: float = _num("m", 0.2413)
-    rpm: float = _num("rpm", 100.0)
-    wob_kN: float = _num("kN", 70.0)
-    bit_torque: float = _num("N·m", 3000.0)
+    # The core's defaults, in the user's units.
+    rpm: float = _num("rpm", round(CORE_DEFAULTS["rotary_speed"] * 30.0 / math.pi, 9))
+    wob_kN: float = _num("kN", CORE_DEFAULTS["wob"] / 1e3)
+    bit_torque: float = _num("N·m", core="bit_torque")
     material: Material = field(default_factory=Material)
     fluid: Fluid = field(default_factory=Fluid)
     contact: Contact = field(default_factory=Contact)
@@ -552,50 +586,18 @@ class Case:
             "stabilizer_element_length": float(n.stabilizer_element_length),
             "grading": float(n.grading),
         }
-        params = {
+        # Every field marked core= goes over under that name; rpm and kN are
+        # converted to SI here, at the user boundary.
+        params: dict[str, Any] = {
             "hole_diameter": float(self.hole_diameter),
             "rotary_speed": self.rotary_speed,
             "wob": self.wob,
-            "bit_torque": float(self.bit_torque),
-            "t_ramp": float(n.t_ramp),
-            "rho_s": float(m.rho),
-            "youngs_modulus": float(m.youngs_modulus),
-            "shear_modulus": float(m.shear_modulus),
-            "c_gamma_shear": float(m.c_gamma_shear),
-            "c_gamma_axial": float(m.c_gamma_axial),
-            "c_kappa_bending": float(m.c_kappa_bending),
-            "c_kappa_torsion": float(m.c_kappa_torsion),
-            "rho_m": float(f.density),
-            "tau0": float(f.yield_point),
-            "mu_p": float(f.plastic_viscosity),
-            "g": float(p.g),
-            "kp": float(c.kp),
-            "kc": float(c.kc),
-            "mu_d": float(c.mu_d),
-            "v_s": float(c.v_s),
-            "sign_eps": float(n.sign_eps),
-            "min_clearance": float(c.min_clearance),
-            "gravity_on": bool(p.gravity),
-            "contact_on": bool(p.contact),
-            "friction_on": bool(p.friction),
-            "eccentric_on": bool(p.eccentricity),
-            "fluid_torque_on": bool(p.fluid_torque),
-            "literal_static_friction": bool(c.literal_static_friction),
-            "integrator": str(n.integrator),
-            "rtol": float(n.rtol),
-            "atol_v": float(n.atol_v),
-            "atol_omega": float(n.atol_omega),
-            "atol_q": float(n.atol_q),
-            "atol_x": float(n.atol_x),
-            "atol_kappa": float(n.atol_kappa),
-            "atol_gamma": float(n.atol_gamma),
-            "h_min": float(n.h_min),
-            "h_max": float(n.h_max),
-            "max_steps": int(n.max_steps),
-            "quaternion_stabilization": float(n.quaternion_stabilization),
-            "bit_torque_law": str(n.bit_torque_law),
-            **_disturbances_to_core(self.disturbances),
         }
+        for group in (self, m, f, c, n, p):
+            for fd in fields(group):
+                if "core" in fd.metadata:
+                    params[fd.metadata["core"]] = _plain(getattr(group, fd.name))
+        params.update(_disturbances_to_core(self.disturbances))
         return grid, params
 
 

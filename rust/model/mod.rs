@@ -14,5 +14,5 @@ pub mod state;
 
 pub use disturbance::{Disturbances, Kick, KickDirection, KickSpeed, Push};
 pub use grid::{Grid, GridSpec, SectionSpec, StabilizerSpec};
-pub use params::Params;
+pub use params::{BitTorqueLaw, Params};
 pub use rhs::{FrictionState, Model, NodeDiagnostics};

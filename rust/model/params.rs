@@ -1,89 +1,81 @@
 //! Physical parameters and switches (Table 1 of the paper), SI units.
 
 use crate::error::{check, Error};
+use crate::settings::{settings, text_setting};
 
-/// Everything the right-hand side needs besides the grid. SI units.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Params {
-    /// Top-drive rotary speed after the ramp, rad/s (Ω_z > 0 turns clockwise seen from above).
-    pub rotary_speed: f64,
-    /// Weight on bit W_b, N (compressive, ≥ 0).
-    pub wob: f64,
-    /// Bit reactive torque magnitude T_b, N·m.
-    pub bit_torque: f64,
-    /// Start-up ramp of rotary speed and bit torque, s (0 = the paper's step).
-    pub t_ramp: f64,
-    /// The printed Eq. 28: the bit torque is the constant −T_b from t = 0
-    /// (no ramp, no dependence on the bit's spin) instead of the regularised
-    /// law −T_b tanh(Ω_z,N/ε) r(t) (model.md §4).
-    pub bit_torque_constant: bool,
-    /// Steel density ρ_s kg/m³, Young's modulus E Pa, shear modulus G Pa.
-    pub rho_s: f64,
-    pub youngs_modulus: f64,
-    pub shear_modulus: f64,
-    /// Kelvin–Voigt coefficients C_Γ (x, y, z) in N·s and C_K (x, y, z) in N·s·m² (Eqs. 5–6).
-    pub c_gamma: [f64; 3],
-    pub c_kappa: [f64; 3],
-    /// Drilling fluid: density ρ_m kg/m³, yield point τ_0 Pa, plastic viscosity μ_p Pa·s.
-    pub rho_m: f64,
-    pub tau0: f64,
-    pub mu_p: f64,
-    /// Gravity g, m/s².
-    pub g: f64,
-    /// Wall penalty stiffness k_p N/m² (per unit length) and damping k_c N·s/m².
-    pub kp: f64,
-    pub kc: f64,
-    /// Kinetic friction coefficient μ_d and stick threshold v_s, m/s.
-    pub mu_d: f64,
-    pub v_s: f64,
-    /// Width ε of the smooth sign tanh(x/ε) applied to spins, rad/s.
-    pub sign_eps: f64,
-    /// Nodes with a clearance below this take no contact, friction or fluid torque, m.
-    pub min_clearance: f64,
-    /// Rate λ of the |q| drift correction λ(1 − |q|²)q, 1/s.
-    pub quaternion_stabilization: f64,
-    pub gravity_on: bool,
-    pub contact_on: bool,
-    pub friction_on: bool,
-    pub eccentric_on: bool,
-    pub fluid_torque_on: bool,
-    /// Solve Eq. 18 as printed (slip velocity with its normal part, friction
-    /// not restricted to the tangent plane) instead of model.md §3 (friction).
-    pub literal_static_friction: bool,
+/// The bit's reactive torque law (model.md §4).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BitTorqueLaw {
+    /// −T_b tanh(Ω_z,N/ε) r(t): ramped with the speed, zero while the bit stands.
+    Regularised,
+    /// The printed Eq. 28: −T_b from t = 0, whatever the bit does.
+    Constant,
 }
+text_setting!(BitTorqueLaw { Regularised => "regularised", Constant => "constant" });
 
-impl Default for Params {
-    /// Table 1 of the paper at 100 rpm and 70 kN.
-    fn default() -> Self {
-        Params {
-            rotary_speed: 100.0 * std::f64::consts::PI / 30.0,
-            wob: 70e3,
-            bit_torque: 3000.0,
-            t_ramp: 5.0,
-            bit_torque_constant: false,
-            rho_s: 7850.0,
-            youngs_modulus: 2.10e11,
-            shear_modulus: 7.84e10,
-            c_gamma: [7000.0, 7000.0, 18800.0],
-            c_kappa: [6300.0, 6300.0, 4850.0],
-            rho_m: 1300.0,
-            tau0: 10.0,
-            mu_p: 0.038,
-            g: 9.81,
-            kp: 1e8,
-            kc: 60.0,
-            mu_d: 0.2,
-            v_s: 0.01,
-            sign_eps: 0.5,
-            min_clearance: 1e-4,
-            quaternion_stabilization: 10.0,
-            gravity_on: true,
-            contact_on: true,
-            friction_on: true,
-            eccentric_on: true,
-            fluid_torque_on: true,
-            literal_static_friction: false,
-        }
+settings! {
+    /// Everything the right-hand side needs besides the grid (Table 1 of the
+    /// paper at 100 rpm and 70 kN by default). SI units.
+    #[derive(Debug, Clone, PartialEq)]
+    pub struct Params {
+        /// Top-drive rotary speed after the ramp (Ω_z > 0 turns clockwise seen from above).
+        rotary_speed: f64 = 100.0 * std::f64::consts::PI / 30.0, "rad/s";
+        /// Weight on bit W_b (compressive, ≥ 0).
+        wob: f64 = 70e3, "N";
+        /// Bit reactive torque magnitude T_b.
+        bit_torque: f64 = 3000.0, "N·m";
+        /// Start-up ramp of rotary speed and bit torque (0 = the paper's step).
+        t_ramp: f64 = 5.0, "s";
+        /// Bit torque law: "regularised" (−T_b tanh(Ω_z/ε) r(t)) or "constant" (−T_b, printed Eq. 28).
+        bit_torque_law: BitTorqueLaw = BitTorqueLaw::Regularised, "text";
+        /// Steel density ρ_s.
+        rho_s: f64 = 7850.0, "kg/m³";
+        /// Young's modulus E.
+        youngs_modulus: f64 = 2.10e11, "Pa";
+        /// Shear modulus G.
+        shear_modulus: f64 = 7.84e10, "Pa";
+        /// Kelvin–Voigt shear damping C_Γ,x = C_Γ,y (Eq. 5).
+        c_gamma_shear: f64 = 7000.0, "N·s";
+        /// Kelvin–Voigt axial damping C_Γ,z (Eq. 5).
+        c_gamma_axial: f64 = 18800.0, "N·s";
+        /// Kelvin–Voigt bending damping C_K,x = C_K,y (Eq. 6).
+        c_kappa_bending: f64 = 6300.0, "N·s·m²";
+        /// Kelvin–Voigt torsional damping C_K,z (Eq. 6).
+        c_kappa_torsion: f64 = 4850.0, "N·s·m²";
+        /// Drilling-fluid density ρ_m.
+        rho_m: f64 = 1300.0, "kg/m³";
+        /// Drilling-fluid yield point τ_0.
+        tau0: f64 = 10.0, "Pa";
+        /// Drilling-fluid plastic viscosity μ_p.
+        mu_p: f64 = 0.038, "Pa·s";
+        /// Gravity g.
+        g: f64 = 9.81, "m/s²";
+        /// Wall penalty stiffness k_p, per unit length.
+        kp: f64 = 1e8, "N/m²";
+        /// Wall penalty damping k_c, per unit length.
+        kc: f64 = 60.0, "N·s/m²";
+        /// Kinetic friction coefficient μ_d.
+        mu_d: f64 = 0.2, "";
+        /// Stick threshold v_s of the slip speed.
+        v_s: f64 = 0.01, "m/s";
+        /// Width ε of the smooth sign tanh(x/ε) applied to spins.
+        sign_eps: f64 = 0.5, "rad/s";
+        /// Nodes with a clearance below this take no contact, friction or fluid torque.
+        min_clearance: f64 = 1e-4, "m";
+        /// Rate λ of the quaternion-norm drift correction λ(1 − ‖q‖²)q.
+        quaternion_stabilization: f64 = 10.0, "1/s";
+        /// Buoyed weight on (Eq. 21).
+        gravity_on: bool = true, "bool";
+        /// Wall contact on (Eqs. 10–11).
+        contact_on: bool = true, "bool";
+        /// Wall friction on (Eqs. 12–19); needs contact.
+        friction_on: bool = true, "bool";
+        /// Centrifugal load of the mass eccentricity on (Eq. 20).
+        eccentric_on: bool = true, "bool";
+        /// Drilling-fluid torque on (Eqs. 22–24).
+        fluid_torque_on: bool = true, "bool";
+        /// Solve Eq. 18 as printed (slip velocity with its normal part, friction not restricted to the tangent plane) instead of model.md §3 (friction).
+        literal_static_friction: bool = false, "bool";
     }
 }
 
@@ -104,6 +96,15 @@ impl Params {
         }
     }
 
+    /// Kelvin–Voigt coefficients C_Γ (x, y, z), N·s (Eq. 5).
+    pub fn c_gamma(&self) -> [f64; 3] {
+        [self.c_gamma_shear, self.c_gamma_shear, self.c_gamma_axial]
+    }
+    /// Kelvin–Voigt coefficients C_K (x, y, z), N·s·m² (Eq. 6).
+    pub fn c_kappa(&self) -> [f64; 3] {
+        [self.c_kappa_bending, self.c_kappa_bending, self.c_kappa_torsion]
+    }
+
     /// Checks every value; the error names the field and the rule.
     pub fn validate(&self) -> Result<(), Error> {
         check("rotary_speed", self.rotary_speed, self.rotary_speed >= 0.0, "must be non-negative (rad/s)")?;
@@ -113,11 +114,11 @@ impl Params {
         check("rho_s", self.rho_s, self.rho_s > 0.0, "must be positive (kg/m³)")?;
         check("youngs_modulus", self.youngs_modulus, self.youngs_modulus > 0.0, "must be positive (Pa)")?;
         check("shear_modulus", self.shear_modulus, self.shear_modulus > 0.0, "must be positive (Pa)")?;
-        for (k, c) in self.c_gamma.iter().enumerate() {
-            check(&format!("c_gamma[{k}]"), *c, *c >= 0.0, "must be non-negative (N·s)")?;
+        for (name, c) in [("c_gamma_shear", self.c_gamma_shear), ("c_gamma_axial", self.c_gamma_axial)] {
+            check(name, c, c >= 0.0, "must be non-negative (N·s)")?;
         }
-        for (k, c) in self.c_kappa.iter().enumerate() {
-            check(&format!("c_kappa[{k}]"), *c, *c >= 0.0, "must be non-negative (N·s·m²)")?;
+        for (name, c) in [("c_kappa_bending", self.c_kappa_bending), ("c_kappa_torsion", self.c_kappa_torsion)] {
+            check(name, c, c >= 0.0, "must be non-negative (N·s·m²)")?;
         }
         check(
             "rho_m",

@@ -16,7 +16,7 @@ use super::grid::Grid;
 use super::kinematics::{quaternion_rate, rotation, Q_STRAIGHT};
 pub use super::loads::FrictionState;
 use super::loads::{buoyed_weight, eccentric_load, fluid_torque, friction, wall_contact, NodeConst};
-use super::params::Params;
+use super::params::{BitTorqueLaw, Params};
 use super::state::*;
 use crate::error::{Error, Location};
 use crate::integrate::OdeSystem;
@@ -375,8 +375,8 @@ fn element_pass(ec: &ElemConst, p: &Params, y: &[f64], j: usize, omega0: f64) ->
     let tangent = gamma + Vector3::z(); // e3 + Γ
     let dkappa = (wb - wa) * ec.inv_ds + kappa.cross(&w_mean);
     let dgamma = (vb - va) * ec.inv_ds + kappa.cross(&v_mean) - w_mean.cross(&tangent);
-    let c_gamma = Vector3::from(p.c_gamma);
-    let c_kappa = Vector3::from(p.c_kappa);
+    let c_gamma = Vector3::from(p.c_gamma());
+    let c_kappa = Vector3::from(p.c_kappa());
     let force = ec.stiff_gamma.component_mul(&gamma) + 2.0 * c_gamma.component_mul(&dgamma);
     let moment = ec.stiff_kappa.component_mul(&kappa) + 2.0 * c_kappa.component_mul(&dkappa);
     ElemWork {
@@ -396,8 +396,11 @@ fn element_pass(ec: &ElemConst, p: &Params, y: &[f64], j: usize, omega0: f64) ->
 #[inline(always)]
 fn bit_end(y: &[f64], last: &ElemWork, p: &Params, ramp_value: f64, n: usize) -> ElemWork {
     let spin = y[node_offset(n) + OMEGA + 2];
-    let torque =
-        if p.bit_torque_constant { p.bit_torque } else { p.bit_torque * smooth_sign(spin, p.sign_eps) * ramp_value };
+    let torque = if p.bit_torque_law == BitTorqueLaw::Constant {
+        p.bit_torque
+    } else {
+        p.bit_torque * smooth_sign(spin, p.sign_eps) * ramp_value
+    };
     ElemWork {
         force: Vector3::new(last.force.x, last.force.y, -p.wob),
         moment: Vector3::new(0.0, 0.0, -torque),
@@ -511,7 +514,7 @@ impl OdeSystem for Model {
     /// derivative on the bit's Ω_z, for implicit treatment.
     fn stiff_diagonal(&self, t: f64, y: &[f64], out: &mut [(usize, f64)]) -> usize {
         let p = &self.params;
-        if p.bit_torque == 0.0 || p.bit_torque_constant || out.is_empty() {
+        if p.bit_torque == 0.0 || p.bit_torque_law == BitTorqueLaw::Constant || out.is_empty() {
             return 0;
         }
         let n = self.n_elements();

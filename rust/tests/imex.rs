@@ -254,8 +254,8 @@ fn axial_and_torsion_chains_have_the_damped_wave_eigenvalues() {
     let iz = std::f64::consts::PI / 32.0 * (od.powi(4) - id.powi(4));
     let length = m.grid.length();
     let cases = [
-        ("axial", AXIAL_CHAIN, p.rho_s * area, p.youngs_modulus * area, p.c_gamma[2]),
-        ("torsion", TORSION_CHAIN, p.rho_s * iz, p.shear_modulus * iz, p.c_kappa[2]),
+        ("axial", AXIAL_CHAIN, p.rho_s * area, p.youngs_modulus * area, p.c_gamma_axial),
+        ("torsion", TORSION_CHAIN, p.rho_s * iz, p.shear_modulus * iz, p.c_kappa_torsion),
     ];
     for (name, chain, mass, stiffness, c) in cases {
         let eig = chain_matrix(&op.chains[chain]).complex_eigenvalues();
