@@ -1,0 +1,107 @@
+"""Cost and accuracy of sustained wall contact under other numerics.
+
+Two windows of the paper's string (Table 2) in wall contact, as issue
+"whirl on the wall at speed" asks:
+
+- ``kicked``: 60 rpm, 110 kN, the BHA kicked into backward rolling at the
+  default kick time (11.3 s); run from t = 0 to ``--until`` (30 s), analysed
+  over [``--settle``, end] (20 s): the whole collar on the wall in
+  pure-rolling backward whirl;
+- ``--from RESULT.nc``: a copy of a result file (e.g. the default 100 rpm /
+  70 kN run to 205 s, where the whole drill pipe lies on the wall) resumed to
+  ``--until`` under the given numerics.
+
+For each run: wall time, accepted steps, and the statistics the issue judges
+by — GRMS per probe, dominant and revolution frequency, whirl class and slip
+ratio (drillstring.whirl.analyse_start), nodes in contact — plus the share of
+contacting nodes in the static (rolling) state of Eq. 18.
+
+Usage:
+    python benchmarks/wall_contact.py kicked OUT.nc [--set numerics.rtol=1e-7 ...]
+    python benchmarks/wall_contact.py --from p205.nc OUT.nc --until 210 --settle 206 [--set ...]
+    python benchmarks/wall_contact.py --report A.nc B.nc ... --settle 20
+
+Run one case per core (``--threads 1``, the default here) side by side.
+Figures belong in BENCHMARKS.md, never in tests.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+import time
+from dataclasses import replace
+
+os.environ.setdefault("HDF5_USE_FILE_LOCKING", "FALSE")
+
+import h5py  # noqa: E402
+import numpy as np  # noqa: E402
+import xarray as xr  # noqa: E402
+
+import drillstring as ds  # noqa: E402
+from drillstring import whirl  # noqa: E402
+from drillstring.casefile import dumps_case, with_settings  # noqa: E402
+
+
+def kicked_case(settings: list[str]) -> ds.Case:
+    """The paper's string at 60 rpm / 110 kN kicked into backward rolling."""
+    case = ds.presets.paper_bha(rpm=60.0, wob_kN=110.0)
+    case = dict(whirl.start_cases(case))["backward"]
+    return with_settings(case, settings) if settings else case
+
+
+def report(paths: list[str], settle: float) -> None:
+    for path in paths:
+        r = xr.open_dataset(path)
+        a = whirl.analyse_start(r, settle=settle, window=min(5.0, (float(r.time_probe[-1]) - settle) / 2))
+        snap = r.sel(time=slice(settle, None))
+        touching = snap.contact_force.values > 0
+        state = snap.friction_state.values
+        rolling = np.sum(state == 2) / max(np.sum(state > 0), 1)
+        print(f"{path}: nodes in contact {touching.sum(axis=1).mean():.1f}, rolling share {rolling:.3f}; "
+              f"{int(r.attrs['solver_accepted'])} steps in all, {float(r.attrs['wall_time']):.0f} s of wall in all")
+        for k in range(r.sizes["probe"]):
+            print(f"  probe {float(r.probe[k]):g} m: {a['mode'][k]}, GRMS {a['grms'][k]:.3f} g, "
+                  f"dominant {a['dominant_frequency'][k]:.3f} Hz, revolution {a['revolution_frequency'][k]:.3f} Hz, "
+                  f"slip ratio {a['slip_ratio'][k]:.3f}")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("what", nargs="?", help="'kicked' (with OUT) or nothing with --from/--report")
+    parser.add_argument("out", nargs="?", help="result file to write")
+    parser.add_argument("--from", dest="source", help="resume a copy of this result file")
+    parser.add_argument("--until", type=float, default=30.0, help="end of the run, s")
+    parser.add_argument("--settle", type=float, default=20.0, help="start of the analysed interval, s")
+    parser.add_argument("--set", dest="settings", action="append", default=[], metavar="KEY=VALUE",
+                        help="case-file key to change, e.g. numerics.rtol=1e-7 (repeatable)")
+    parser.add_argument("--threads", type=int, default=1)
+    parser.add_argument("--report", nargs="+", metavar="RESULT", help="only analyse these files")
+    args = parser.parse_args()
+    if args.report:
+        report(args.report, args.settle)
+        return
+    if args.source:
+        out = args.what if args.out is None else args.out
+        shutil.copy(args.source, out)
+        with h5py.File(out, "a") as f:
+            text = f.attrs["case_toml"]
+            case = ds.loads_case(text.decode() if isinstance(text, bytes) else text)
+            f.attrs["case_toml"] = dumps_case(with_settings(case, args.settings) if args.settings else case)
+        t0 = time.perf_counter()
+        ds.resume(out, duration=args.until, progress=False, threads=args.threads)
+    elif args.what == "kicked" and args.out:
+        out = args.out
+        case = kicked_case(args.settings)
+        case = replace(case, run=replace(case.run, duration=args.until))
+        t0 = time.perf_counter()
+        ds.simulate(case, args.until, path=out, progress=False, threads=args.threads)
+    else:
+        parser.error("give 'kicked OUT.nc', or --from RESULT OUT.nc, or --report FILES")
+    print(f"{out}: {' '.join(args.settings) or 'default numerics'}: {time.perf_counter() - t0:.1f} s wall")
+    report([out], args.settle)
+
+
+if __name__ == "__main__":
+    main()
