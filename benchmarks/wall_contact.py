@@ -20,6 +20,8 @@ Usage:
     python benchmarks/wall_contact.py kicked OUT.nc [--set numerics.rtol=1e-7 ...]
     python benchmarks/wall_contact.py --from p205.nc OUT.nc --until 210 --settle 206 [--set ...]
     python benchmarks/wall_contact.py --report A.nc B.nc ... --settle 20
+    python benchmarks/wall_contact.py --window 0.3 --from RESULT.nc [--threads 2]
+        (cost only: T simulated seconds from the file's last checkpoint, nothing written)
 
 Run one case per core (``--threads 1``, the default here) side by side.
 Figures belong in BENCHMARKS.md, never in tests.
@@ -67,6 +69,30 @@ def report(paths: list[str], settle: float) -> None:
                   f"slip ratio {a['slip_ratio'][k]:.3f}")
 
 
+def window(source: str, duration: float, settings: list[str], threads: int) -> None:
+    """Wall time of `duration` simulated seconds from the last checkpoint of
+    `source` (the stepper starts afresh there), nothing sampled or written."""
+    from drillstring.results import ResultFile
+
+    stored = ResultFile(source, None, (), {}, mode="r")
+    try:
+        attrs, cp = stored.attrs(), stored.read_checkpoint()
+    finally:
+        stored.close()
+    case = ds.loads_case(attrs["case_toml"], source=source)
+    case = with_settings(case, settings) if settings else case
+    solver = ds.Solver(case, threads=threads)
+    solver.restore({**cp, "started": False})
+    t0, w = solver.t, time.perf_counter()
+    solver.advance(t0 + duration)
+    wall = time.perf_counter() - w
+    st = solver.stats
+    state = solver.diagnostics()["friction_state"]
+    print(f"{source} from t = {t0:g} s, {duration:g} s on {threads} thread(s): {wall:.2f} s wall = "
+          f"{wall / duration:.1f} s per simulated s; {st['accepted']} steps (mean {duration / st['accepted']:.2e} s), "
+          f"{st['rejected']} rejected; sliding/rolling nodes at the end {np.sum(state == 1)}/{np.sum(state == 2)}")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("what", nargs="?", help="'kicked' (with OUT) or nothing with --from/--report")
@@ -78,7 +104,11 @@ def main() -> None:
                         help="case-file key to change, e.g. numerics.rtol=1e-7 (repeatable)")
     parser.add_argument("--threads", type=int, default=1)
     parser.add_argument("--report", nargs="+", metavar="RESULT", help="only analyse these files")
+    parser.add_argument("--window", type=float, metavar="T", help="with --from: time T s from its checkpoint")
     args = parser.parse_args()
+    if args.window is not None:
+        window(args.source, args.window, args.settings, args.threads)
+        return
     if args.report:
         report(args.report, args.settle)
         return

@@ -4,6 +4,7 @@ full-gauge bit pinned at the bottom, gravity, fluid torque and bit torque off.""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -58,6 +59,75 @@ def test_static_lateral_modes_are_those_of_a_clamped_pinned_beam():
         assert near.size == 2, (n, freqs, clamped_pinned(n))  # one in each plane
     assert np.all(lateral.growth_rate.values < 0)
     assert set(lateral.whirl.values) == {"planar"}
+
+
+def _beam_column_clamped_pinned(p_compression: float, count: int) -> list[float]:
+    """Lateral frequencies (Hz) of the span as an Euler–Bernoulli beam-column
+    under a constant axial compression P (N), clamped at the top and pinned at
+    the bit: EI φ⁗ + P φ″ = ρA ω² φ, φ = A cosh αx + B sinh αx + C cos βx +
+    D sin βx with α², −β² the roots of EI s⁴ + P s² − ρA ω² = 0; φ(0) = φ′(0) =
+    φ(L) = φ″(L) = 0 leaves the determinant below (roots by bisection)."""
+    from scipy.optimize import brentq
+
+    def det(w: float) -> float:
+        root = math.sqrt((p_compression / EI) ** 2 + 4 * RHO_A * w * w / EI)
+        a2, b2 = (root - p_compression / EI) / 2, (root + p_compression / EI) / 2
+        a, b = math.sqrt(a2), math.sqrt(b2)
+        al, bl = a * LENGTH, b * LENGTH
+        return ((math.cosh(al) - math.cos(bl)) * (a2 * math.sinh(al) + a * b * math.sin(bl))
+                - (math.sinh(al) - a / b * math.sin(bl)) * (a2 * math.cosh(al) + b2 * math.cos(bl)))
+
+    grid = np.linspace(0.05, 60.0, 6000)
+    values = [det(w) for w in grid]
+    roots = [brentq(det, grid[i], grid[i + 1]) for i in range(len(grid) - 1) if values[i] * values[i + 1] < 0]
+    return [w / (2 * math.pi) for w in roots[:count]]
+
+
+def test_axial_compression_lowers_the_lateral_frequencies_as_for_a_beam_column():
+    """With 100 kN on the bit (gravity off, so the compression is uniform, 0.45
+    of the clamped–pinned buckling load 20.19 EI/L²) the lateral frequencies
+    are the beam-column values: the prestress terms ω×F, Γ×F of the model make
+    the geometric stiffness. First mode 0.664 → 0.495 Hz. 0.5 % as for the
+    unloaded beam (element length, shear and rotary inertia; measured within
+    0.1 %). The same formula at P = 0 gives the clamped–pinned values used
+    above (checked here too)."""
+    assert _beam_column_clamped_pinned(0.0, 3) == pytest.approx([clamped_pinned(n) for n in range(3)], rel=1e-5)
+    case = dataclasses.replace(collar_case(0.0), wob_kN=100.0)
+    result = modal.modes(case, state="static", count=12)
+    lateral = np.sort(result.frequency.values[result.family.values == "lateral"])
+    for f in _beam_column_clamped_pinned(100e3, 3):
+        near = lateral[np.abs(lateral / f - 1) < 0.005]
+        assert near.size == 2, (f, lateral)  # one in each plane
+
+
+def _first_mode(result, f1: float, whirl: str | None = None) -> float:
+    """Growth rate (1/s) of the lateral mode near f1 Hz (of one whirl sense)."""
+    pick = (result.family.values == "lateral") & (np.abs(result.frequency.values / f1 - 1) < 0.005)
+    if whirl is not None:
+        pick &= result.whirl.values == whirl
+    assert pick.sum() >= 1, (f1, whirl, result.frequency.values)
+    return float(result.growth_rate.values[pick][0])
+
+
+def test_internal_damping_destabilises_forward_whirl_above_the_critical_speed():
+    """Internal (rotating) damping alone: in the Jeffcott rotor with damping
+    force −c(ṙ − iΩr) in the rotating frame, the whirl modes of natural
+    frequency ω_n decay at σ = σ₀(1 ∓ Ω/ω_n) (forward −, backward +), σ₀ the
+    decay rate at rest — forward whirl grows above Ω = ω_n, the first critical
+    speed (Kimball 1924; Crandall, "The physical nature of rotor instability
+    mechanisms", 1995). The Kelvin–Voigt law rotates with the body, so the
+    collar's first mode must follow it: checked at 0.95, 1.05 and 2.5 ω_1,
+    within 1 % of |σ₀| (the gyroscopic coupling, ∝ (r_g/L)² ≈ 10⁻⁴, and shear
+    damping with another C/K ratio; measured within 0.5 %)."""
+    f1 = clamped_pinned(0)
+    sigma0 = _first_mode(modal.modes(collar_case(0.0), state="static", count=6, around_hz=[f1]), f1)
+    assert sigma0 < 0
+    for ratio in (0.95, 1.05, 2.5):
+        spun = modal.modes(collar_case(ratio * f1 * 60.0), count=8, around_hz=[f1])
+        forward, backward = _first_mode(spun, f1, "forward"), _first_mode(spun, f1, "backward")
+        assert forward == pytest.approx(sigma0 * (1 - ratio), abs=0.01 * abs(sigma0)), ratio
+        assert backward == pytest.approx(sigma0 * (1 + ratio), abs=0.01 * abs(sigma0)), ratio
+        assert (forward > 0) == (ratio > 1), ratio
 
 
 def _rod_with_tip(c: float, ratio: float) -> float:
