@@ -9,6 +9,7 @@ import math
 
 import numpy as np
 import pytest
+import scipy.sparse.linalg
 
 import drillstring as ds
 from drillstring import modal
@@ -128,6 +129,62 @@ def test_internal_damping_destabilises_forward_whirl_above_the_critical_speed():
         assert forward == pytest.approx(sigma0 * (1 - ratio), abs=0.01 * abs(sigma0)), ratio
         assert backward == pytest.approx(sigma0 * (1 + ratio), abs=0.01 * abs(sigma0)), ratio
         assert (forward > 0) == (ratio > 1), ratio
+
+
+def _start_on_mode(solver: ds.Solver, index: dict, vec: np.ndarray, speed: float) -> int:
+    """Adds the real part of mode `vec` (reduced unknowns) to the solver's
+    state, scaled to a largest lateral velocity of `speed` (m/s); returns the
+    node where the mode's lateral velocity is largest."""
+    delta = (index["to_state"] @ vec).real
+    n = solver.n_elements
+    lateral = [math.hypot(*delta[19 * i:19 * i + 2]) for i in range(n + 1)]
+    eps = speed / max(lateral)
+    st = solver.state()
+    for name, (a, b), count in (("v", (0, 3), n + 1), ("omega", (3, 6), n + 1), ("q", (6, 10), n + 1),
+                                ("x", (10, 13), n + 1), ("kappa", (13, 16), n), ("gamma", (16, 19), n)):
+        for i in range(count):
+            st[name][i] += eps * delta[19 * i + a:19 * i + b]
+    solver.set_state(**st)
+    return int(np.argmax(lateral))
+
+
+def test_a_run_started_on_the_growing_forward_mode_follows_its_eigenvalue():
+    """The spinning collar started on its first forward whirl mode (the one
+    internal damping makes grow, λ = 0.0165 + 6.296i 1/s in the body frame),
+    1 mm/s at most: the run's lateral velocity at the mode's largest node,
+    z = v_x + i v_y, must grow at Re λ and turn at |Im λ| (linear fits of
+    log|z| and arg z over 10 s). This ties the eigen-analysis to the time
+    integration of the full nonlinear model. 1 % on the growth rate, 10⁻⁴ on
+    the frequency: the amplitude keeps the motion linear (nonlinear terms
+    ~10⁻⁶ of the linear ones) and the tolerances are 10³ below it (measured
+    1·10⁻⁴ and 7·10⁻⁹)."""
+    case = collar_case(100.0)
+    case = dataclasses.replace(case, numerics=dataclasses.replace(
+        case.numerics, rtol=1e-7, atol_v=1e-9, atol_omega=1e-9, atol_q=1e-11, atol_x=1e-10, atol_kappa=1e-11,
+        atol_gamma=1e-13))
+    f1 = clamped_pinned(0)
+    found = modal.modes(case, count=8, around_hz=[f1])
+    pick = (found.family.values == "lateral") & (found.whirl.values == "forward") \
+        & (np.abs(found.frequency.values / f1 - 1) < 0.005)
+    target = complex(float(found.growth_rate.values[pick][0]), 2 * math.pi * float(found.body_frequency.values[pick][0]))
+    solver = modal.reference_state(case)
+    a, index = modal.reduced_jacobian(solver)
+    vals, vecs = scipy.sparse.linalg.eigs(a.astype(complex), k=4, sigma=target)
+    k = int(np.argmin(np.abs(vals - target)))
+    lam = complex(vals[k])
+    assert lam.real > 0
+    node = _start_on_mode(solver, index, vecs[:, k], 1e-3)
+    t0, times, z = solver.t, [], []
+    for step in range(1, 201):
+        solver.advance(t0 + 0.05 * step)
+        v = solver.state()["v"][node]
+        times.append(solver.t - t0)
+        z.append(complex(v[0], v[1]))
+    times, z = np.array(times), np.array(z)
+    growth = np.polyfit(times, np.log(np.abs(z)), 1)[0]
+    turn = abs(np.polyfit(times, np.unwrap(np.angle(z)), 1)[0])
+    assert growth == pytest.approx(lam.real, rel=0.01)
+    assert turn == pytest.approx(abs(lam.imag), rel=1e-4)
 
 
 def _rod_with_tip(c: float, ratio: float) -> float:

@@ -123,7 +123,10 @@ def reduced_jacobian(solver: Solver) -> tuple[scipy.sparse.csr_matrix, dict[str,
 
     Returns:
         (A, index): A the reduced sparse matrix, 1/s; ``index`` gives per
-        reduced unknown its ``node`` (or element) number and ``field`` name.
+        reduced unknown its ``node`` (or element) number and ``field`` name,
+        and ``to_state``, the sparse map from a reduced vector to the
+        perturbation of the full state it stands for (for starting a run on a
+        mode).
     """
     jac = solver.jacobian().tocsc()
     n = solver.n_elements
@@ -202,7 +205,7 @@ def reduced_jacobian(solver: Solver) -> tuple[scipy.sparse.csr_matrix, dict[str,
     order[np.flatnonzero(dynamic)] = np.arange(dynamic.sum())
     order[np.array(tilt_rows, dtype=np.int64)] = dynamic.sum() + np.arange(len(tilt_rows))
     reduced = scipy.sparse.vstack([body, tilts]).tocsr()[order, :]
-    return reduced.tocsr(), {"node": np.array(where), "field": np.array(field)}
+    return reduced.tocsr(), {"node": np.array(where), "field": np.array(field), "to_state": tmat.tocsr()}
 
 
 def _classify(vec: np.ndarray, lam: complex, index: dict[str, np.ndarray], props: dict[str, np.ndarray],
