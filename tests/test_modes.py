@@ -277,3 +277,41 @@ def test_kelvin_voigt_decay_rates_of_torsion_and_axial_motion():
         sigma = result.growth_rate.values[sel][k]
         omega_n2 = (2 * math.pi * result.frequency.values[sel][k]) ** 2 + sigma**2
         assert sigma == pytest.approx(-c * omega_n2 / stiffness, rel=0.005), family
+
+
+def test_rightmost_finds_the_least_stable_modes():
+    """The scan along the imaginary axis returns the largest growth rates: at
+    rest the first lateral pair (σ₀, the least damped since Kelvin–Voigt
+    damping grows as ω²), spinning at 100 rpm the first forward whirl mode
+    that internal damping makes grow, then the second forward mode, whose
+    decay follows the Jeffcott law σ₀,₂(1 − Ω/ω₂) (1 %, as above)."""
+    f1, f2 = clamped_pinned(0), clamped_pinned(1)
+    rest = modal.rightmost(collar_case(0.0), state="static", count=3, band_hz=(0.1, 10.0), per_octave=1)
+    assert np.all(np.abs(rest.frequency.values[:2] / f1 - 1) < 0.005)
+    assert abs(rest.frequency.values[2] / f2 - 1) < 0.005
+    assert rest.growth_rate.values[0] < 0 and rest.growth_rate.values[2] < rest.growth_rate.values[1]
+    assert rest.attrs["examined"] >= 6
+    spun = modal.rightmost(collar_case(100.0), count=2, band_hz=(0.1, 10.0), per_octave=1)
+    assert list(spun.whirl.values) == ["forward", "forward"]
+    assert abs(spun.frequency.values[0] / f1 - 1) < 0.005 and spun.growth_rate.values[0] > 0
+    assert abs(spun.frequency.values[1] / f2 - 1) < 0.005
+    sigma02 = float(rest.growth_rate.values[2])
+    omega = 100.0 * math.pi / 30.0
+    assert spun.growth_rate.values[1] == pytest.approx(sigma02 * (1 - omega / (2 * math.pi * f2)), abs=0.01 * abs(sigma02))
+    with pytest.raises(ValueError, match="band_hz"):
+        modal.rightmost(collar_case(), band_hz=(10.0, 1.0))
+
+
+def test_rightmost_on_the_command_line(tmp_path):
+    """drillstring modes --rightmost LOW:HIGH prints the least stable modes,
+    the growing forward mode first."""
+    import subprocess
+    import sys
+
+    path = tmp_path / "collar.toml"
+    ds.save_case(collar_case(), path)
+    out = subprocess.run([sys.executable, "-m", "drillstring", "modes", str(path), "--rightmost", "0.1:10",
+                          "--count", "2"], capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr
+    first = [line for line in out.stdout.splitlines() if line.strip().startswith("0 ")][0]
+    assert "forward" in first and "lateral" in first, out.stdout

@@ -179,6 +179,15 @@ def _modes(args: argparse.Namespace) -> int:
             campbell(diagram, path=args.figure)
             _say(args, f"Campbell diagram in {args.figure}")
         return 0
+    if args.rightmost:
+        parts = [float(p) for p in args.rightmost.split(":")]
+        if len(parts) != 2:
+            raise ValueError(f"--rightmost {args.rightmost!r} must be LOW:HIGH in Hz, e.g. 0.005:50")
+        result = modal.rightmost(case, rpm=args.rpm, count=args.count, band_hz=(parts[0], parts[1]), state=args.state)
+        print(f"least stable of {result.attrs['examined']} modes found over {parts[0]:g}–{parts[1]:g} Hz "
+              "(body frame), largest growth first:")
+        print(modal.format_modes(result))
+        return 0
     result = modal.modes(case, rpm=args.rpm, count=args.count, around_hz=around, state=args.state)
     print(modal.format_modes(result))
     return 0
@@ -435,6 +444,8 @@ def _parser() -> argparse.ArgumentParser:
     mo.add_argument("--state", choices=("spinning", "static"), default="spinning", help="reference state")
     mo.add_argument("--campbell", metavar="START:STOP:STEP", help="sweep the rotary speed, rpm (e.g. 20:160:10)")
     mo.add_argument("--figure", help="with --campbell: write the diagram to this image")
+    mo.add_argument("--rightmost", metavar="LOW:HIGH",
+                    help="the --count least stable modes found scanning LOW..HIGH Hz (body frame)")
     mo.add_argument("--quiet", action="store_true", help="print only the results")
     mo.set_defaults(func=_modes)
 

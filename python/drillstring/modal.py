@@ -46,7 +46,8 @@ import xarray as xr
 from .case import Case
 from .solver import Solver
 
-__all__ = ["reference_state", "reduced_jacobian", "modes", "campbell", "stability_map", "format_modes", "critical_speeds"]
+__all__ = ["reference_state", "reduced_jacobian", "modes", "rightmost", "campbell", "stability_map", "format_modes",
+           "critical_speeds"]
 
 # The state layout (rust/model/state.rs): a station is node k then element k.
 _STATION, _NODE = 19, 13
@@ -324,6 +325,47 @@ def modes(case: Case, rpm: float | None = None, count: int = 20, around_hz: floa
         data[key] = (("mode", "s"), shapes / np.where(peak > 0, peak, 1.0))
     return xr.Dataset(data, coords={"mode": np.arange(len(rows)), "s": ("s", s, {"units": "m"})},
                       attrs={"rpm": spin * 30 / math.pi, "state": state, "wob_kN": float(case.wob_kN)})
+
+
+def rightmost(case: Case, rpm: float | None = None, count: int = 4, band_hz: tuple[float, float] = (0.005, 50.0),
+              per_octave: float = 2.0, per_target: int = 12, state: str = "spinning",
+              threads: int | None = 1) -> xr.Dataset:
+    """The least stable modes in a frequency band: the ``count`` largest
+    growth rates among the eigenvalues found near targets spread
+    geometrically over ``band_hz`` (body frame, ``per_octave`` targets per
+    octave, ``per_target`` eigenvalues nearest each).
+
+    A shift-invert search for the rightmost eigenvalues of a stiff system:
+    the stiff ones (−10⁶ 1/s) swamp a direct "largest real part" search,
+    while every mode that can grow lies near the imaginary axis, so a scan
+    along it finds them. It finds every mode of the band if ``per_target``
+    exceeds the modes between neighbouring targets (dense, kilometre-long
+    pipe modes need a low band edge and more per target).
+
+    Args:
+        case, rpm, state, threads: as for :func:`modes`.
+        count: modes returned.
+        band_hz: lowest and highest body-frame frequency scanned, Hz.
+        per_octave: targets per octave of the band.
+        per_target: eigenvalues sought near each target.
+
+    Returns:
+        The :func:`modes` Dataset of those modes, largest growth rate first,
+        with attributes ``band_hz`` and ``examined`` (distinct modes found).
+    """
+    low, high = (float(band_hz[0]), float(band_hz[1]))
+    if not (0 < low < high and math.isfinite(high)):
+        raise ValueError(f"band_hz = {band_hz!r} must be two increasing positive frequencies (Hz)")
+    if not (per_octave > 0 and math.isfinite(per_octave)):
+        raise ValueError(f"per_octave = {per_octave!r} must be a positive number")
+    if not (isinstance(count, int) and count >= 1):
+        raise ValueError(f"count = {count!r} must be a positive integer")
+    targets = np.geomspace(low, high, max(2, int(math.ceil(math.log2(high / low) * per_octave)) + 1))
+    found = modes(case, rpm=rpm, count=per_target, around_hz=targets, state=state, threads=threads)
+    order = np.argsort(-found.growth_rate.values, kind="stable")[:count]
+    out = found.isel(mode=order).assign_coords(mode=np.arange(order.size))
+    out.attrs.update(band_hz=[low, high], examined=int(found.sizes["mode"]))
+    return out
 
 
 def campbell(case: Case, rpms: Sequence[float], count: int = 12, around_hz: float | Sequence[float] | None = None,
