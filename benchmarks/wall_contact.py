@@ -32,8 +32,10 @@ from __future__ import annotations
 import argparse
 import os
 import shutil
+import sys
 import time
 from dataclasses import replace
+from pathlib import Path
 
 os.environ.setdefault("HDF5_USE_FILE_LOCKING", "FALSE")
 
@@ -72,17 +74,12 @@ def report(paths: list[str], settle: float) -> None:
 def window(source: str, duration: float, settings: list[str], threads: int) -> None:
     """Wall time of `duration` simulated seconds from the last checkpoint of
     `source` (the stepper starts afresh there), nothing sampled or written."""
-    from drillstring.results import ResultFile
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    from bench_solver import from_result
 
-    stored = ResultFile(source, None, (), {}, mode="r")
-    try:
-        attrs, cp = stored.attrs(), stored.read_checkpoint()
-    finally:
-        stored.close()
-    case = ds.loads_case(attrs["case_toml"], source=source)
-    case = with_settings(case, settings) if settings else case
-    solver = ds.Solver(case, threads=threads)
-    solver.restore({**cp, "started": False})
+    case, start = from_result(source)
+    solver = ds.Solver(with_settings(case, settings) if settings else case, threads=threads)
+    start(solver)
     t0, w = solver.t, time.perf_counter()
     solver.advance(t0 + duration)
     wall = time.perf_counter() - w
