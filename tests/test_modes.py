@@ -315,3 +315,47 @@ def test_rightmost_on_the_command_line(tmp_path):
     assert out.returncode == 0, out.stderr
     first = [line for line in out.stdout.splitlines() if line.strip().startswith("0 ")][0]
     assert "forward" in first and "lateral" in first, out.stdout
+
+
+def test_gyroscopic_split_of_forward_and_backward_whirl():
+    """A short, stubby collar (5 m: gyroscopics matter) without Kelvin–Voigt
+    damping: spinning at Ω, its first lateral mode splits into forward and
+    backward whirl by Δω = Ω J_p ∫|Ω_⊥|² / ∫(ρA|v|² + J|Ω_⊥|²) — the
+    Rayleigh-beam result (ρA + ρI k²)ω² ∓ J_p Ω k² ω − EI k⁴ = 0 written with
+    the mode's own amplitudes, J_p = 2J the polar inertia — taken from the
+    non-rotating eigenvector's section angular velocities Ω_⊥ and velocities
+    v. The model turns its body frame with the spin (its gyroscopic term is
+    J Ω_z, not J_p Ω), so the split only comes out right once the inertial
+    frame is restored. 10⁻³: first-order perturbation at Ω/ω ≤ 0.23, the
+    second-order shifts being equal for both senses (measured 2·10⁻⁸)."""
+    short = Section("drill collar", 5.0, 0.1778, 0.0714, 0.013, 0.25)
+
+    def case_at(rpm: float) -> ds.Case:
+        return ds.Case(sections=(short, ds.presets.BIT), rpm=rpm, wob_kN=0.0, bit_torque=0.0,
+                       material=ds.Material(c_kappa_bending=0.0, c_kappa_torsion=0.0, c_gamma_shear=0.0,
+                                           c_gamma_axial=0.0),
+                       physics=Physics(gravity=False, fluid_torque=False, contact=False),
+                       numerics=Numerics(t_ramp=0.5, threads=1), run=ds.Run(probes=(1.0, 3.0)))
+
+    rest = modal.modes(case_at(0.0), state="static", count=8, around_hz=[20.0])
+    f1 = float(np.min(rest.frequency.values[rest.family.values == "lateral"]))
+    solver = modal.reference_state(case_at(0.0), state="static")
+    a, index = modal.reduced_jacobian(solver)
+    vals, vecs = scipy.sparse.linalg.eigs(a.astype(complex), k=6, sigma=complex(0.0, 2 * math.pi * f1))
+    vec = vecs[:, int(np.argmin(np.abs(vals.imag - 2 * math.pi * f1)))]
+    props = solver.node_properties()
+    weight = props["control_length"][index["node"]]
+    amp = np.abs(vec) ** 2 * weight
+    lateral_v = np.isin(index["field"], ("v_x", "v_y"))
+    tilt_rate = np.isin(index["field"], ("omega_x", "omega_y"))
+    trans = float(np.sum(amp[lateral_v] * props["rho_area"][index["node"][lateral_v]]))
+    rot = float(np.sum(amp[tilt_rate] * props["inertia"][index["node"][tilt_rate]]))
+    for rpm in (300.0, 600.0):
+        omega = rpm * math.pi / 30.0
+        predicted = omega * 2.0 * rot / (trans + rot) / (2 * math.pi)
+        spun = modal.modes(case_at(rpm), count=8, around_hz=[f1 - rpm / 60.0, f1 + rpm / 60.0])
+        near = (spun.family.values == "lateral") & (np.abs(spun.frequency.values / f1 - 1) < 0.02)
+        forward = spun.frequency.values[near & (spun.whirl.values == "forward")]
+        backward = spun.frequency.values[near & (spun.whirl.values == "backward")]
+        assert forward.size == 1 and backward.size == 1, (rpm, spun.frequency.values, spun.whirl.values)
+        assert forward[0] - backward[0] == pytest.approx(predicted, rel=1e-3), rpm
