@@ -59,8 +59,8 @@ settings! {
         atol_gamma: f64 = 1e-10, "";
         /// Smallest step before the integration fails.
         h_min: f64 = 1e-12, "s";
-        /// Largest step.
-        h_max: f64 = 1e-2, "s";
+        /// Largest step. 10⁻³ s: with 10⁻² s the drill pipe's response to the mass-eccentricity load of the paper string was under-predicted 2.3× by 24 s (docs/integrators.md).
+        h_max: f64 = 1e-3, "s";
         /// Most steps (accepted and rejected) one `advance` call may take (2⁶² is no limit in practice, and fits a TOML integer).
         max_steps: u64 = 1 << 62, "int";
     }

@@ -46,6 +46,12 @@ def test_apply_changes_by_path():
         studies.apply_changes(base, {"contact.mu": 0.3})
     with pytest.raises(ValueError, match="stabilizers\\[3\\]"):
         studies.apply_changes(base, {"stabilizers[3].od": 0.2})
+    # Validated together, whatever the order: h_min above today's h_max is
+    # fine when h_max rises in the same change set.
+    steps = studies.apply_changes(base, {"numerics.h_min": 2e-3, "numerics.h_max": 1e-2})
+    assert (steps.numerics.h_min, steps.numerics.h_max) == (2e-3, 1e-2)
+    with pytest.raises(ValueError, match="h_min"):
+        studies.apply_changes(base, {"numerics.h_min": 2e-3})
 
 
 def test_every_preset_builds_its_cases():

@@ -52,20 +52,36 @@ INDEX = "index.csv"
 # Changing a case by path
 
 
-def _set(obj: Any, path: list[str | int], value: Any) -> Any:
-    """A copy of `obj` with the field at `path` replaced (frozen dataclasses, tuples)."""
-    head, rest = path[0], path[1:]
-    if isinstance(head, int):
+def _set(obj: Any, changes: list[tuple[list[str | int], Any]]) -> Any:
+    """A copy of `obj` with each (path, value) applied (frozen dataclasses,
+    tuples). Each dataclass on the way is replaced once, with all its
+    changes, so that its validation sees them together (h_min and h_max,
+    say, whatever their order)."""
+    direct: dict[str | int, Any] = {}
+    nested: dict[str | int, list[tuple[list[str | int], Any]]] = {}
+    for path, value in changes:
+        if len(path) == 1:
+            direct[path[0]] = value
+        else:
+            nested.setdefault(path[0], []).append((path[1:], value))
+    heads = list(dict.fromkeys([*direct, *nested]))
+    if isinstance(obj, tuple):
         items = list(obj)
-        if not -len(items) <= head < len(items):
-            raise ValueError(f"index [{head}] is out of range (there are {len(items)})")
-        items[head] = _set(items[head], rest, value) if rest else value
+        for head in heads:
+            if not isinstance(head, int) or not -len(items) <= head < len(items):
+                raise ValueError(f"index [{head}] is out of range (there are {len(items)})")
+            item = direct.get(head, items[head])
+            items[head] = _set(item, nested[head]) if head in nested else item
         return tuple(items)
-    if not dataclasses.is_dataclass(obj) or head not in {f.name for f in dataclasses.fields(obj)}:
-        names = [f.name for f in dataclasses.fields(obj)] if dataclasses.is_dataclass(obj) else []
-        raise ValueError(f"'{head}' is not a field of {type(obj).__name__} (fields: {', '.join(names)})")
-    new = _set(getattr(obj, head), rest, value) if rest else value
-    return dataclasses.replace(obj, **{head: new})
+    names = [f.name for f in dataclasses.fields(obj)] if dataclasses.is_dataclass(obj) else []
+    for head in heads:
+        if head not in names:
+            raise ValueError(f"'{head}' is not a field of {type(obj).__name__} (fields: {', '.join(names)})")
+    updates = {}
+    for head in heads:
+        item = direct.get(head, getattr(obj, head))
+        updates[head] = _set(item, nested[head]) if head in nested else item
+    return dataclasses.replace(obj, **updates)
 
 
 def _parse_path(path: str) -> list[str | int]:
@@ -94,18 +110,23 @@ def apply_changes(case: Case, changes: dict[str, Any]) -> Case:
     from .casefile import _CASE_TO_FILE
 
     from_file = {file_path: name for name, file_path in _CASE_TO_FILE.items()}
+    parsed: list[tuple[list[str | int], Any]] = []
     for path, value in changes.items():
         try:
             path = from_file.get(path, path)  # case-file paths: operating.rpm → rpm
             if path == "stabilizer":
                 if isinstance(value, dict):
                     value = Stabilizer(**value)
-                case = dataclasses.replace(case, stabilizers=() if value is None else (value,))
+                parsed.append((["stabilizers"], () if value is None else (value,)))
             else:
-                case = _set(case, _parse_path(path), value)
+                parsed.append((_parse_path(path), value))
         except (ValueError, TypeError) as e:
             raise ValueError(f"change {path} = {value!r}: {e}") from None
-    return case
+    try:
+        return _set(case, parsed)
+    except (ValueError, TypeError) as e:
+        shown = ", ".join(f"{k} = {v!r}" for k, v in changes.items())
+        raise ValueError(f"changes {shown}: {e}") from None
 
 
 def _slug(changes: dict[str, Any]) -> str:
