@@ -101,6 +101,42 @@ def test_axial_compression_lowers_the_lateral_frequencies_as_for_a_beam_column()
         assert near.size == 2, (f, lateral)  # one in each plane
 
 
+def test_hanging_collar_in_tension_has_the_tensioned_beam_frequencies():
+    """Gravity on, no weight on the bit: the collar hangs in tension, from the
+    bit's buoyed weight at the bottom to 40.9 kN at the top, T(x) = w(L − x) + W_bit.
+    Its lateral frequencies are those of EI φ⁗ − (T φ′)′ = ρA ω² φ, clamped at
+    the top and pinned at the bit, found here by shooting (DOP853 at 10⁻¹¹):
+    tension raises the first from 0.664 to 0.687 Hz (+3.4 %). 0.5 % as for the
+    unloaded beam (measured within 0.1 %)."""
+    from scipy.integrate import solve_ivp
+    from scipy.optimize import brentq
+
+    case = dataclasses.replace(collar_case(0.0), physics=Physics(gravity=True, fluid_torque=False, contact=False))
+    buoyancy = (1 - case.fluid.density / RHO) * case.physics.g
+    bit = ds.presets.BIT
+    w, w_bit = buoyancy * RHO_A, buoyancy * RHO * math.pi / 4 * bit.od**2 * bit.length
+
+    def det(omega: float) -> float:
+        def rhs(x: float, y: np.ndarray) -> list[float]:
+            tension = w * (COLLAR.length - x) + w_bit
+            return [y[1], y[2], y[3], (RHO_A * omega**2 * y[0] - w * y[1] + tension * y[2]) / EI]
+
+        a, b = (solve_ivp(rhs, (0.0, LENGTH), y0, rtol=1e-11, atol=1e-14, method="DOP853").y[:, -1]
+                for y0 in ([0, 0, 1, 0], [0, 0, 0, 1]))
+        return a[0] * b[2] - a[2] * b[0]  # φ(L) = φ″(L) = 0
+
+    grid = np.linspace(0.5, 30.0, 150)
+    values = [det(x) for x in grid]
+    reference = [brentq(det, grid[i], grid[i + 1], xtol=1e-12) / (2 * math.pi)
+                 for i in range(len(grid) - 1) if values[i] * values[i + 1] < 0][:3]
+    assert reference[0] / clamped_pinned(0) - 1 > 0.03, "tension must stiffen the first mode"
+    result = modal.modes(case, state="static", count=12)
+    lateral = np.sort(result.frequency.values[result.family.values == "lateral"])
+    for f in reference:
+        near = lateral[np.abs(lateral / f - 1) < 0.005]
+        assert near.size == 2, (f, lateral)
+
+
 def _first_mode(result, f1: float, whirl: str | None = None) -> float:
     """Growth rate (1/s) of the lateral mode near f1 Hz (of one whirl sense)."""
     pick = (result.family.values == "lateral") & (np.abs(result.frequency.values / f1 - 1) < 0.005)
