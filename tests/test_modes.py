@@ -395,3 +395,17 @@ def test_gyroscopic_split_of_forward_and_backward_whirl():
         backward = spun.frequency.values[near & (spun.whirl.values == "backward")]
         assert forward.size == 1 and backward.size == 1, (rpm, spun.frequency.values, spun.whirl.values)
         assert forward[0] - backward[0] == pytest.approx(predicted, rel=1e-3), rpm
+
+
+def test_stability_map_and_its_figure(tmp_path):
+    """Over rpm × WOB the largest growth rate of the collar is negative at
+    20 rpm (below the first critical speed, 39.9 rpm: all modes decay) and
+    positive at 100 rpm (forward whirl grows, the Jeffcott law above); the
+    figure draws it with the zero contour. (Its default search targets sit
+    on the kinematic eigenvalues 0 and ±iΩ: with the shift exactly there the
+    solve was singular and gave spurious modes growing at ~1 1/s.)"""
+    grid = modal.stability_map(collar_case(), [20.0, 100.0], [0.0, 20.0], count=8)
+    rate = grid.max_growth_rate.values
+    assert np.all(rate[0] < 0) and np.all(rate[1] > 0), rate
+    fig = ds.plots.stability_map(grid, path=tmp_path / "map.png")
+    assert fig.axes and (tmp_path / "map.png").stat().st_size > 0

@@ -294,7 +294,10 @@ def modes(case: Case, rpm: float | None = None, count: int = 20, around_hz: floa
     found: list[tuple[complex, np.ndarray]] = []
     k = min(count, a.shape[0] - 2)
     for f in targets:
-        sigma = complex(0.0, 2 * math.pi * f)
+        # A shift exactly on an eigenvalue makes A − σI singular and the solve
+        # garbage; the kinematic eigenvalues sit exactly at 0 and ±iΩ, where
+        # the default targets point. A small real offset keeps it regular.
+        sigma = complex(1e-3 * max(1.0, 2 * math.pi * f), 2 * math.pi * f)
         vals, vecs = scipy.sparse.linalg.eigs(a.astype(complex), k=k, sigma=sigma, which="LM")
         earlier = list(found)  # the same mode found again near another target
         for lam, vec in zip(vals, vecs.T):

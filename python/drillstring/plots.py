@@ -47,6 +47,7 @@ __all__ = [
     "esd_plot",
     "centerline_3d",
     "campbell",
+    "stability_map",
     "probe_orbits",
     "grms_table",
     "neutral_point",
@@ -939,4 +940,29 @@ def campbell(diagram: xr.Dataset, *, fmax: float | None = None,
     ax.set_title("Campbell diagram")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7, loc="upper left")
+    return _finish(fig, path)
+
+
+def stability_map(grid: xr.Dataset, *, path: str | os.PathLike[str] | None = None) -> Figure:
+    """Largest growth rate of :func:`drillstring.modal.stability_map` over
+    rotary speed × weight on bit (1/s), with the zero contour that parts the
+    operating points where some mode grows (red) from those where all decay
+    (blue); colours symmetric about zero.
+
+    Args:
+        grid: the Dataset of ``modal.stability_map``.
+        path: save the figure here.
+    """
+    rpm, wob = grid.rpm.values, grid.wob_kN.values
+    rate = grid.max_growth_rate.values
+    fig = _figure((6.5, 4.8))
+    ax = fig.add_subplot()
+    bound = float(np.nanmax(np.abs(rate))) if np.isfinite(rate).any() else 1.0
+    mesh = ax.pcolormesh(wob, rpm, rate, cmap="RdBu_r", vmin=-bound, vmax=bound, shading="nearest")
+    if rate.shape[0] > 1 and rate.shape[1] > 1 and np.nanmin(rate) < 0 < np.nanmax(rate):
+        ax.contour(wob, rpm, rate, levels=[0.0], colors="k", linewidths=1.0)
+    fig.colorbar(mesh, ax=ax, label="largest growth rate (1/s), > 0 unstable")
+    ax.set_xlabel("weight on bit (kN)")
+    ax.set_ylabel("rotary speed (rpm)")
+    ax.set_title("linear stability of the spinning string")
     return _finish(fig, path)
