@@ -409,3 +409,16 @@ def test_stability_map_and_its_figure(tmp_path):
     assert np.all(rate[0] < 0) and np.all(rate[1] > 0), rate
     fig = ds.plots.stability_map(grid, path=tmp_path / "map.png")
     assert fig.axes and (tmp_path / "map.png").stat().st_size > 0
+
+
+def test_critical_speed_of_the_collar_is_sixty_times_its_first_frequency():
+    """The synchronous-whirl criterion (formulas.critical_rotary_speeds: N = 60 f₁,
+    Vandiver et al. 1990): the Campbell sweep's lowest forward lateral mode
+    crosses the 1× line where the rotary speed equals its frequency, 60 × 0.664
+    = 39.9 rpm for the clamped–pinned collar. 0.5 %: the frequency itself
+    (0.1 %, above) and the linear interpolation between the 10-rpm steps of a
+    nearly flat line (the gyroscopic split is 10⁻⁴)."""
+    diagram = modal.campbell(collar_case(), [30.0, 40.0, 50.0], count=8, around_hz=[0.1, 0.66, 2.2])
+    forward = [speed for whirl, speed in modal.critical_speeds(diagram) if whirl == "forward"]
+    assert len(forward) == 1
+    assert forward[0] == pytest.approx(60.0 * clamped_pinned(0), rel=0.005)
