@@ -20,15 +20,23 @@ BEGIN = "<!-- parameters: generated from _core.parameters() by tests/test_core_i
 END = "<!-- end of generated parameters -->"
 
 
+def _shown(default: object) -> str:
+    """A default as the table writes it (TOML-like)."""
+    if isinstance(default, str):
+        return f'"{default}"'
+    if isinstance(default, bool):
+        return str(default).lower()
+    if isinstance(default, float):
+        return f"{default:g}"
+    return str(default)
+
+
 def table() -> str:
     """The Markdown table of the core's settings."""
     rows = ["| key | unit | default | meaning |", "|---|---|---|---|"]
     for p in _core.parameters():
-        default = p["default"]
-        shown = f'"{default}"' if isinstance(default, str) else str(default).lower() if isinstance(default, bool) \
-            else f"{default:g}" if isinstance(default, float) else str(default)
         unit = "–" if p["unit"] == "" else p["unit"]
-        rows.append(f"| `{p['key']}` | {unit} | {shown} | {p['doc']} |")
+        rows.append(f"| `{p['key']}` | {unit} | {_shown(p['default'])} | {p['doc']} |")
     return "\n".join(rows)
 
 

@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -33,6 +35,16 @@ def clamped_pinned(n: int) -> float:
     """Euler–Bernoulli clamped–pinned beam: tan βL = tanh βL, f = (βL)²/(2πL²)·√(EI/ρA), Hz."""
     beta_l = [3.926602, 7.068583, 10.210176][n]
     return beta_l**2 / (2 * math.pi * LENGTH**2) * math.sqrt(EI / RHO_A)
+
+
+def _modes_command(tmp_path, *options: str) -> subprocess.CompletedProcess:
+    """`drillstring modes COLLAR.toml OPTIONS` in a fresh interpreter; asserts it succeeds."""
+    path = tmp_path / "collar.toml"
+    ds.save_case(collar_case(), path)
+    out = subprocess.run([sys.executable, "-m", "drillstring", "modes", str(path), *options],
+                         capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr
+    return out
 
 
 def test_jacobian_is_sparse_and_square():
@@ -279,14 +291,7 @@ def test_campbell_and_the_command_line(tmp_path):
     assert {"forward", "backward"} <= set(np.ravel(diagram.whirl.values))
     fig = ds.plots.campbell(diagram)
     assert fig.axes
-    import subprocess
-    import sys
-
-    path = tmp_path / "collar.toml"
-    ds.save_case(collar_case(), path)
-    out = subprocess.run([sys.executable, "-m", "drillstring", "modes", str(path), "--count", "6"],
-                         capture_output=True, text=True, timeout=300)
-    assert out.returncode == 0, out.stderr
+    out = _modes_command(tmp_path, "--count", "6")
     assert "growth" in out.stdout and "lateral" in out.stdout
     with pytest.raises(ValueError, match="state"):
         modal.modes(collar_case(), state="wobbly")
@@ -341,14 +346,7 @@ def test_rightmost_finds_the_least_stable_modes():
 def test_rightmost_on_the_command_line(tmp_path):
     """drillstring modes --rightmost LOW:HIGH prints the least stable modes,
     the growing forward mode first."""
-    import subprocess
-    import sys
-
-    path = tmp_path / "collar.toml"
-    ds.save_case(collar_case(), path)
-    out = subprocess.run([sys.executable, "-m", "drillstring", "modes", str(path), "--rightmost", "0.1:10",
-                          "--count", "2"], capture_output=True, text=True, timeout=300)
-    assert out.returncode == 0, out.stderr
+    out = _modes_command(tmp_path, "--rightmost", "0.1:10", "--count", "2")
     first = [line for line in out.stdout.splitlines() if line.strip().startswith("0 ")][0]
     assert "forward" in first and "lateral" in first, out.stdout
 
