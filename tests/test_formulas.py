@@ -247,3 +247,48 @@ def test_neutral_point_of_case_without_gravity():
     case = replace(case, physics=replace(case.physics, gravity=False))
     with pytest.raises(ValueError, match="gravity"):
         formulas.neutral_point_of_case(case)
+
+
+def test_rod_frequencies_of_a_uniform_rod_are_odd_quarter_waves():
+    """One uniform section held at the top and free at the bit: f_n =
+    (2n − 1) c/(4L), c = √(E/ρ) axial, √(G/ρ) torsional (Graff 1975); the
+    root finder's xtol is 10⁻¹⁴ Hz, so 10⁻¹⁰."""
+    for motion, modulus in (("axial", 2.1e11), ("torsional", 7.84e10)):
+        f = formulas.rod_natural_frequencies([1000.0], [0.127], [0.109], motion=motion, modes=4)
+        c = math.sqrt(modulus / 7850.0)
+        assert np.allclose(f, (2 * np.arange(1, 5) - 1) * c / 4000.0, rtol=1e-10)
+
+
+def test_rod_frequencies_of_two_sections_solve_the_joint_condition():
+    """Two sections (top 1, bottom 2), held top, free bit: the exact frequency
+    equation S1 cos k1 ℓ1 cos k2 ℓ2 − S2 sin k1 ℓ1 sin k2 ℓ2 = 0 (u = A sin k x
+    in the top one, B cos k(x − L) in the bottom one, u and S u' continuous
+    at the joint); each returned root satisfies it to 10⁻⁹ of its terms."""
+    lengths, ods, ids = [800.0, 200.0], [0.127, 0.1778], [0.109, 0.0714]
+    f = formulas.rod_natural_frequencies(lengths, ods, ids, modes=5)
+    s1, s2 = (2.1e11 * math.pi / 4 * (od**2 - id**2) for od, id in zip(ods, ids))
+    k = 2 * math.pi * f / math.sqrt(2.1e11 / 7850.0)
+    residual = s1 * np.cos(k * 800) * np.cos(k * 200) - s2 * np.sin(k * 800) * np.sin(k * 200)
+    assert np.all(np.abs(residual) < 1e-9 * (s1 + s2))
+    assert np.all(np.diff(f) > 0)
+
+
+def test_lateral_mode_spacing_of_an_unloaded_beam_and_a_taut_string():
+    """WKB spacing Δf = 1/(2∫∂k/∂ω dx) in its two limits: no tension (g = 0,
+    no WOB), E I k⁴ = m ω², gives Δf = √(E I/m) k/L — the asymptotic spacing of
+    beam frequencies ω_n = √(E I/m) ((n + ½)π/L)²; a pipe so light in bending
+    that tension rules (E I → tiny, weight on) gives 1/(2∫dx/c), c = √(T/m)
+    the string's wave speed (T = w (L − x), ∫ = 2√(m L/w)). The beam to 10⁻⁶
+    (a smooth integrand); the string to 10⁻²: with no bending left to
+    regularise it, ∫du/√u is singular at the bit, where the midpoint rule on
+    0.5 m cells misses (2 − √2)√0.5 m of the 2√L — at most 6.5·10⁻³
+    (measured 1.2·10⁻³)."""
+    f, length, od, id = 1.0, 1000.0, 0.127, 0.109
+    ei = formulas.bending_stiffness(od, id)
+    m = formulas.lateral_mass_per_length(od, id)
+    k = (m * (2 * math.pi * f) ** 2 / ei) ** 0.25
+    beam = formulas.lateral_mode_spacing(f, [length], [od], [id], wob=0.0, g=0.0)
+    assert beam == pytest.approx(math.sqrt(ei / m) * k / length / (2 * math.pi) * (2 * math.pi), rel=1e-6)
+    w = formulas.buoyed_weight_per_length(od, id)
+    string = formulas.lateral_mode_spacing(f, [length], [od], [id], wob=0.0, youngs_modulus=1e-3)
+    assert string == pytest.approx(1 / (2 * 2 * math.sqrt(m * length / w)), rel=1e-2)

@@ -420,3 +420,152 @@ def test_critical_speed_of_the_collar_is_sixty_times_its_first_frequency():
     forward = [speed for whirl, speed in modal.critical_speeds(diagram) if whirl == "forward"]
     assert len(forward) == 1
     assert forward[0] == pytest.approx(60.0 * clamped_pinned(0), rel=0.005)
+
+
+# --------------------------------------------------------------------------
+# The paper's string (Table 2): buckling, axial and torsional modes, the
+# pipe's lateral spectrum and its Campbell diagram.
+
+PAPER_SECTIONS = (ds.presets.DRILL_PIPE_1, ds.presets.DRILL_PIPE_2, ds.presets.DRILL_COLLAR, ds.presets.BIT)
+
+
+def heavy_string_buckling_load(case: ds.Case) -> float:
+    """Reference: the critical WOB (N) of a vertical heavy Euler–Bernoulli
+    string, its own sections and buoyed weight, bit pinned, top clamped —
+    K_e + K_g(T_w) − W K_g(1) singular, Hermite-cubic beam elements (exact
+    stiffness, consistent geometric stiffness with each element's mean
+    axial force; Przemieniecki 1968, *Theory of Matrix Structural
+    Analysis*), solved as a generalised eigenproblem in W."""
+    import scipy.linalg
+
+    e, rho = case.material.youngs_modulus, case.material.rho
+    buoy = (1 - case.fluid.density / rho) * case.physics.g
+    elements = []  # from the bit up: (h, EI, w)
+    for sec in reversed(case.sections):
+        n = max(1, round(sec.length / sec.element_length))
+        elements += [(sec.length / n, e * math.pi / 64 * (sec.od**4 - sec.id**4),
+                      buoy * rho * math.pi / 4 * (sec.od**2 - sec.id**2))] * n
+    dof = 2 * (len(elements) + 1)
+    k_total, k_unit = np.zeros((dof, dof)), np.zeros((dof, dof))
+    tension = 0.0
+    for j, (h, ei, w) in enumerate(elements):
+        ke = ei / h**3 * np.array([[12, 6 * h, -12, 6 * h], [6 * h, 4 * h * h, -6 * h, 2 * h * h],
+                                   [-12, -6 * h, 12, -6 * h], [6 * h, 2 * h * h, -6 * h, 4 * h * h]])
+        kg = np.array([[36, 3 * h, -36, 3 * h], [3 * h, 4 * h * h, -3 * h, -h * h],
+                       [-36, -3 * h, 36, -3 * h], [3 * h, -h * h, -3 * h, 4 * h * h]]) / (30 * h)
+        block = slice(2 * j, 2 * j + 4)
+        k_total[block, block] += ke + (tension + w * h / 2) * kg
+        k_unit[block, block] += kg
+        tension += w * h
+    keep = np.arange(1, dof - 2)  # bit displacement, top displacement and slope held
+    loads = scipy.linalg.eigvals(k_total[np.ix_(keep, keep)], k_unit[np.ix_(keep, keep)])
+    loads = loads[np.isfinite(loads)]
+    return float(np.min(loads.real[(loads.real > 0) & (np.abs(loads.imag) < 1e-6 * np.abs(loads))]))
+
+
+def test_buckling_load_of_collars_under_drill_pipe_is_the_heavy_string_load():
+    """modal.buckling_load: the WOB at which the straight string's lowest
+    lateral mode reaches zero frequency, against the heavy-string reference
+    above for the Table 2 collar under 500 m of drill pipe #2 (39.9 kN). The
+    collar alone, clamped 220 m up, buckles at 48.8 kN (≈ Lubinski's
+    50.8 kN); the tensioned pipe above holds the collar's top only as a taut
+    cable does, which lowers the load by a fifth — for the whole Table 2
+    string to 31.0 kN (docs/modal.md). Tolerance 0.5 %: the two
+    discretisations (the model's 1 m Cosserat elements, 5 m in the pipe)
+    agree to 0.1 % for the collar's buckle length of tens of metres; the
+    bisection stops at 0.1 %."""
+    case = ds.presets.paper_bha(wob_kN=10.0)
+    case = dataclasses.replace(case, sections=(dataclasses.replace(ds.presets.DRILL_PIPE_2, length=500.0),
+                                               ds.presets.DRILL_COLLAR, ds.presets.BIT))
+    reference = heavy_string_buckling_load(case) / 1e3
+    assert 38.0 < reference < 42.0
+    assert modal.buckling_load(case) == pytest.approx(reference, rel=5e-3)
+
+
+def test_axial_and_torsional_modes_of_the_paper_string_are_those_of_the_stepped_rod():
+    """About the spinning Table 2 string (100 rpm, 20 kN) the axial and
+    torsional modes are the stepped rod's of formulas.rod_natural_frequencies
+    (top held, bit free, impedance jumps at the joints), compared as
+    |λ|/2π, the undamped frequency when damping is proportional to stiffness.
+    It is not quite here: the Kelvin–Voigt coefficients (Table 1) are the
+    same for every section while the stiffness of the collar is 8× the
+    pipe's, and the fluid torque damps torsion viscously; for a
+    non-proportionally damped mode |λ| moves by O(ζ²). So axial within 10⁻⁴
+    (ζ ≈ 2·10⁻⁴, and the 5 m elements resolve these kilometre waves to
+    (kΔs)²/24 < 10⁻⁵; measured ≤ 1.3·10⁻⁵), torsional within 2ζ² + 10⁻⁴ of
+    each mode's own ζ (ζ ≈ 0.02 per Hz; measured ≤ 1.4 ζ²)."""
+    from drillstring import formulas
+
+    case = ds.presets.paper_bha(wob_kN=20.0)
+    found = modal.modes(case, rpm=100.0, count=40, around_hz=[1.2], motion="axial-torsional")
+    assert set(found.family.values) <= {"axial", "torsional"}
+    magnitude = np.hypot(found.growth_rate.values, 2 * math.pi * found.frequency.values) / (2 * math.pi)
+    for family in ("axial", "torsional"):
+        reference = formulas.rod_natural_frequencies_of_case(case, family, 16)
+        reference = reference[(reference > 0.3) & (reference < 2.5)]
+        assert reference.size >= 7
+        sel = found.family.values == family
+        mine, zeta = magnitude[sel], found.damping_ratio.values[sel]
+        for f in reference:
+            k = int(np.argmin(np.abs(mine / f - 1)))
+            tol = 1e-4 if family == "axial" else 2 * zeta[k] ** 2 + 1e-4
+            assert abs(mine[k] / f - 1) < tol, (family, f, mine[k], zeta[k])
+
+
+def test_pipe_lateral_modes_are_spaced_by_the_lateral_wave_travel_time():
+    """The drill pipe's lateral modes near 1.67 Hz (the 1× line at 100 rpm)
+    are spaced 1/(2 ∫ ∂k/∂ω dx) apart (formulas.lateral_mode_spacing, the WKB
+    eigenvalue condition; 9.4 mHz for Table 2 at 20 kN): the mean spacing of
+    the model's modes per plane over 1.40–1.94 Hz within 3 %. Why 3 %: the
+    phase-integral count is exact only up to the phases at the ends and at the
+    joints, ± one mode over the ≈ 58 in the band (1.7 %), and Δf itself grows
+    by ±1.2 % across the band."""
+    from drillstring import formulas
+
+    case = ds.presets.paper_bha(wob_kN=20.0)
+    found = modal.modes(case, state="static", count=120, around_hz=[1.667], motion="lateral")
+    f = np.sort(found.frequency.values)
+    f = f[(f > 1.40) & (f < 1.94)]
+    per_plane = f[::2]  # the two planes of the resting string pair every frequency
+    assert np.allclose(f[1::2], f[: f.size // 2 * 2 : 2], rtol=1e-6)
+    spacing = (per_plane[-1] - per_plane[0]) / (per_plane.size - 1)
+    assert spacing == pytest.approx(formulas.lateral_mode_spacing_of_case(case, 1.667), rel=0.03)
+
+
+def test_campbell_of_the_paper_string(tmp_path):
+    """A Campbell diagram of the Table 2 string, 20–160 rpm (20 kN, below its
+    31.0 kN buckling load): the axial and torsional critical speeds
+    (modal.critical_speeds, N = 60 f) are 60 × the stepped rod's frequencies
+    — axial within 10⁻⁴ (as above), torsional within 1 % with the fluid
+    torque on (its non-proportional damping, ζ ≤ 0.06, shifts them by O(ζ²));
+    each rod frequency with 20 < 60 f < 160 is found once. The lateral
+    diagram at three speeds renders (its pipe modes are 9 mHz apart, a
+    synchronous critical speed every ≈ 0.56 rpm: test above)."""
+    from drillstring import formulas
+
+    case = ds.presets.paper_bha(wob_kN=20.0)
+    diagram = modal.campbell(case, range(20, 161, 20), motion="axial-torsional")
+    speeds = modal.critical_speeds(diagram)
+    for family, tol in (("axial", 1e-4), ("torsional", 1e-2)):
+        reference = 60 * formulas.rod_natural_frequencies_of_case(case, family, 20)
+        reference = reference[(reference > 20) & (reference < 160)]
+        mine = np.array([n for kind, n in speeds if kind == family])
+        assert mine.size == reference.size, (family, mine, reference)
+        assert np.allclose(mine, reference, rtol=tol), (family, mine, reference)
+    fig = ds.plots.campbell(diagram, path=tmp_path / "campbell_at.png")
+    assert fig.axes and (tmp_path / "campbell_at.png").stat().st_size > 0
+    lateral = modal.campbell(case, [40, 100, 160], count=8, motion="lateral")
+    assert set(lateral.family.values[lateral.family.values != ""]) == {"lateral"}
+    fig = ds.plots.campbell(lateral, path=tmp_path / "campbell.png")
+    assert fig.axes and (tmp_path / "campbell.png").stat().st_size > 0
+
+
+def test_buckling_load_of_the_weightless_collar_is_eulers_clamped_pinned_load(tmp_path):
+    """`drillstring modes --buckling` on the collar without gravity: the
+    Euler load of a clamped–pinned column, P = (4.4934/L)² E I (tan βL = βL;
+    Timoshenko & Gere 1961, *Theory of Elastic Stability*, §2.4), 221 kN;
+    within 0.5 % (shear deformation lowers it by P/(k G A) ≈ 2·10⁻⁴, the 0.5 m
+    elements by < 10⁻³, the bisection stops at 10⁻³)."""
+    out = _modes_command(tmp_path, "--buckling")
+    load = float(out.stdout.split("WOB ≈")[1].split("kN")[0])
+    assert load == pytest.approx((4.493409 / LENGTH) ** 2 * EI / 1e3, rel=5e-3)

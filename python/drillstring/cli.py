@@ -170,9 +170,10 @@ def _modes(args: argparse.Namespace) -> int:
         if len(parts) != 3 or not parts[2] > 0 or not parts[1] >= parts[0]:
             raise ValueError(f"--campbell {args.campbell!r} must be START:STOP:STEP in rpm, e.g. 20:160:10")
         rpms = np.arange(parts[0], parts[1] + 0.5 * parts[2], parts[2])
-        diagram = modal.campbell(case, rpms, count=args.count, around_hz=around)
-        for whirl, speed in modal.critical_speeds(diagram):
-            print(f"{whirl} whirl critical speed ≈ {speed:.1f} rpm")
+        diagram = modal.campbell(case, rpms, count=args.count, around_hz=around, motion=args.motion)
+        for kind, speed in modal.critical_speeds(diagram):
+            what = f"{kind} whirl" if kind in ("forward", "backward") else kind
+            print(f"{what} critical speed ≈ {speed:.1f} rpm")
         if args.figure:
             from .plots import campbell
 
@@ -183,12 +184,18 @@ def _modes(args: argparse.Namespace) -> int:
         parts = [float(p) for p in args.rightmost.split(":")]
         if len(parts) != 2:
             raise ValueError(f"--rightmost {args.rightmost!r} must be LOW:HIGH in Hz, e.g. 0.005:50")
-        result = modal.rightmost(case, rpm=args.rpm, count=args.count, band_hz=(parts[0], parts[1]), state=args.state)
+        result = modal.rightmost(case, rpm=args.rpm, count=args.count, band_hz=(parts[0], parts[1]), state=args.state,
+                                 motion=args.motion)
         print(f"least stable of {result.attrs['examined']} modes found over {parts[0]:g}–{parts[1]:g} Hz "
               "(body frame), largest growth first:")
         print(modal.format_modes(result))
         return 0
-    result = modal.modes(case, rpm=args.rpm, count=args.count, around_hz=around, state=args.state)
+    if args.buckling:
+        load = modal.buckling_load(case)
+        print(f"the straight string, at rest, buckles at WOB ≈ {load:.2f} kN (no wall; docs/modal.md)")
+        return 0
+    result = modal.modes(case, rpm=args.rpm, count=args.count, around_hz=around, state=args.state,
+                         motion=args.motion)
     print(modal.format_modes(result))
     return 0
 
@@ -442,6 +449,10 @@ def _parser() -> argparse.ArgumentParser:
     mo.add_argument("--count", type=int, default=20, help="modes sought near each search frequency (default 20)")
     mo.add_argument("--around", help="comma-separated body-frame frequencies to search near, Hz")
     mo.add_argument("--state", choices=("spinning", "static"), default="spinning", help="reference state")
+    mo.add_argument("--motion", choices=("all", "lateral", "axial-torsional"), default="all",
+                    help="only lateral, or only axial and torsional modes (they do not couple; default all)")
+    mo.add_argument("--buckling", action="store_true",
+                    help="print the WOB at which the straight string buckles, kN (modal.buckling_load)")
     mo.add_argument("--campbell", metavar="START:STOP:STEP", help="sweep the rotary speed, rpm (e.g. 20:160:10)")
     mo.add_argument("--figure", help="with --campbell: write the diagram to this image")
     mo.add_argument("--rightmost", metavar="LOW:HIGH",

@@ -14,7 +14,11 @@ Contents:
   :func:`critical_buckling_load_inclined` (inclined or horizontal hole);
 - frequencies: :func:`backward_whirl_frequency` (pure rolling),
   :func:`span_natural_frequencies` (pinned–pinned span under axial force) and
-  :func:`critical_rotary_speeds` (synchronous-whirl criterion).
+  :func:`critical_rotary_speeds` (synchronous-whirl criterion);
+- a whole string's axial and torsional modes, :func:`rod_natural_frequencies`
+  and :func:`rod_natural_frequencies_of_case` (piecewise-uniform rod), and the
+  spacing of its lateral modes, :func:`lateral_mode_spacing` and
+  :func:`lateral_mode_spacing_of_case` (phase-integral estimate).
 
 docs/formulas.md lists them with their sources.
 """
@@ -43,6 +47,10 @@ __all__ = [
     "backward_whirl_frequency",
     "span_natural_frequencies",
     "critical_rotary_speeds",
+    "rod_natural_frequencies",
+    "rod_natural_frequencies_of_case",
+    "lateral_mode_spacing",
+    "lateral_mode_spacing_of_case",
 ]
 
 # Coefficients c of F = c (E I w²)^(1/3) for a vertical string loaded by its
@@ -469,3 +477,176 @@ def critical_rotary_speeds(ei: float, mass_per_length: float, span: float,
         N_1 … N_modes, rev/min, a float array.
     """
     return 60.0 * span_natural_frequencies(ei, mass_per_length, span, axial_force, modes)
+
+
+# --------------------------------------------------------------------------
+# Whole-string modes
+
+
+def _sections(lengths: Sequence[float], ods: Sequence[float], ids: Sequence[float]) -> list[tuple[float, float, float]]:
+    """(length, od, id) per section, checked; lists of one length each."""
+    lengths, ods, ids = list(lengths), list(ods), list(ids)
+    if not lengths or len(ods) != len(lengths) or len(ids) != len(lengths):
+        raise ValueError(f"lengths, ods and ids must be non-empty and of one length "
+                         f"(got {len(lengths)}, {len(ods)}, {len(ids)})")
+    out = []
+    for k, (length, od, id) in enumerate(zip(lengths, ods, ids)):
+        out.append((_positive(f"lengths[{k}]", length, "m"), *_tube(od, id)))
+    return out
+
+
+def rod_natural_frequencies(lengths: Sequence[float], ods: Sequence[float], ids: Sequence[float],
+                            motion: str = "axial", modes: int = 5, youngs_modulus: float = 2.10e11,
+                            shear_modulus: float = 7.84e10, steel_density: float = 7850.0) -> np.ndarray:
+    """Axial or torsional natural frequencies of a string of uniform sections, Hz.
+
+    Each section is a rod, u_tt = c² u_xx with c = √(E/ρ) (axial) or √(G/ρ)
+    (torsion), stiffness S = E A or G J (J = π(od⁴ − id⁴)/32); displacement (or
+    twist) and force (or torque) are continuous at each joint. The top is held
+    (the top drive prescribes the speed and the hook the axial position) and
+    the bit end is free (a constant weight on bit and a bit torque that does
+    not change with speed add no stiffness). Across a section of length ℓ,
+    going up from its lower end, (u, F) ← (u cos kℓ − F sin kℓ/(S k),
+    u S k sin kℓ + F cos kℓ), k = ω/c; the frequencies are the roots of u at
+    the top for u = 1, F = 0 at the bit — the transfer-matrix method of wave
+    propagation in rods (Graff 1975, *Wave Motion in Elastic Solids*, ch. 2)
+    used for drill pipe with collars by Dareing (1984), "Drill collar length
+    is a major factor in vibration control", JPT 36(4), 637–644 (SPE-11228).
+    Dareing's bit-bounce critical speeds follow as N = 60 f / n for a bit
+    exciting at n × the rotary speed (n = 3 for a tricone bit).
+
+    Damping moves the simulator's frequencies from these by O(ζ²): its
+    Kelvin–Voigt coefficients are the same for every section, so in a stepped
+    string the damping is not proportional to the stiffness, and the fluid
+    torque damps torsion viscously. Axial modes of the Table 2 string have
+    ζ ≈ 2·10⁻⁴ (no visible shift), torsional ones ζ ≈ 0.02 per Hz (shifts
+    up to 0.6 % at 3 Hz).
+
+    Args:
+        lengths, ods, ids: per section from the **top** down to the bit (the
+            bit included as a section), m; id = 0 for a solid section.
+        motion: ``"axial"`` or ``"torsional"``.
+        modes: how many frequencies, the lowest first.
+        youngs_modulus, shear_modulus: E, G, Pa.
+        steel_density: ρ, kg/m³.
+
+    Returns:
+        f_1 … f_modes, Hz.
+    """
+    secs = _sections(lengths, ods, ids)
+    if motion not in ("axial", "torsional"):
+        raise ValueError(f"motion = {motion!r} must be 'axial' or 'torsional'")
+    if isinstance(modes, bool) or not isinstance(modes, numbers.Integral) or modes < 1:
+        raise ValueError(f"modes = {modes!r} must be a whole number of at least 1")
+    rho = _positive("steel_density", steel_density, "kg/m³")
+    if motion == "axial":
+        modulus = _positive("youngs_modulus", youngs_modulus, "Pa")
+        stiffness = [modulus * math.pi / 4 * (od**2 - id**2) for _, od, id in secs]
+    else:
+        modulus = _positive("shear_modulus", shear_modulus, "Pa")
+        stiffness = [modulus * math.pi / 32 * (od**4 - id**4) for _, od, id in secs]
+    speed = math.sqrt(modulus / rho)
+    transit = sum(length for length, _, _ in secs) / speed  # one-way travel time, s
+
+    def top_displacement(f: float) -> float:
+        k = 2 * math.pi * f / speed
+        u, force = 1.0, 0.0
+        for (length, _, _), s in zip(reversed(secs), reversed(stiffness)):
+            c, sn = math.cos(k * length), math.sin(k * length)
+            u, force = u * c - force * sn / (s * k), u * s * k * sn + force * c
+        return u
+
+    # Roots are 1/(2 τ) apart on average; impedance jumps move them closer
+    # only by a fraction of that, so a grid of 1/(40 τ) brackets each once.
+    step = 1.0 / (40.0 * transit)
+    found: list[float] = []
+    lo, u_lo = 1e-6 * step, top_displacement(1e-6 * step)
+    while len(found) < modes:
+        hi = lo + step
+        u_hi = top_displacement(hi)
+        if u_lo * u_hi < 0:
+            found.append(_brentq(top_displacement, lo, hi))
+        lo, u_lo = hi, u_hi
+    return np.array(found)
+
+
+def _brentq(f: Any, a: float, b: float) -> float:
+    from scipy.optimize import brentq
+
+    return float(brentq(f, a, b, xtol=1e-14, rtol=1e-13))
+
+
+def _case_sections(case: Any) -> tuple[list[float], list[float], list[float]]:
+    sections = list(case.sections)
+    return [s.length for s in sections], [s.od for s in sections], [s.id for s in sections]
+
+
+def rod_natural_frequencies_of_case(case: Any, motion: str = "axial", modes: int = 5) -> np.ndarray:
+    """:func:`rod_natural_frequencies` for a ``Case``'s sections and steel, Hz."""
+    m = case.material
+    return rod_natural_frequencies(*_case_sections(case), motion=motion, modes=modes,
+                                   youngs_modulus=m.youngs_modulus, shear_modulus=m.shear_modulus,
+                                   steel_density=m.rho)
+
+
+def lateral_mode_spacing(frequency: float, lengths: Sequence[float], ods: Sequence[float],
+                         ids: Sequence[float], wob: float, fluid_density: float = 1300.0,
+                         youngs_modulus: float = 2.10e11, steel_density: float = 7850.0,
+                         g: float = G) -> float:
+    """Spacing of a long string's lateral natural frequencies near ``frequency``, Hz.
+
+    A hanging string carries its effective tension T(x) (the buoyed weight
+    below x less the WOB); locally its lateral waves obey E I k⁴ + T k² = m ω²
+    (m the steel mass per length, as in the simulator). In the phase-integral
+    (WKB) approximation the n-th mode satisfies ∫ k(x, ω) dx = nπ + a phase
+    that the ends and joints fix, so neighbouring modes are
+
+        Δf = 1 / (2 ∫ ∂k/∂ω dx),   ∂k/∂ω = 2 m ω / (4 E I k³ + 2 T k),
+
+    apart — one over twice the travel time of a lateral wave packet from top
+    to bit (Bender & Orszag 1978, *Advanced Mathematical Methods for
+    Scientists and Engineers*, ch. 10, the WKB eigenvalue condition). The
+    joints and the compressed part near the bit shift individual modes by a
+    fraction of Δf, so it is the mean spacing over several modes. For a drill
+    pipe in kilometres of tension it is ≈ 1/(2 ∫ dx/√(T/m)): the pipe's
+    modes lie ≈ 0.01 Hz apart, and its synchronous critical speeds
+    (:func:`critical_rotary_speeds`) 60 Δf ≈ 0.5 rpm apart — every rotary
+    speed is near one.
+
+    Args:
+        frequency: f, Hz (> 0).
+        lengths, ods, ids: per section from the **top** down to the bit, m.
+        wob: weight on bit, N (≥ 0; the string below the neutral point is in
+            compression, where the formula holds as long as it is not buckled).
+        fluid_density, steel_density: kg/m³ (buoyancy as :func:`buoyed_weight_per_length`).
+        youngs_modulus: E, Pa.
+        g: m/s².
+
+    Returns:
+        Δf, Hz.
+    """
+    f = _positive("frequency", frequency, "Hz")
+    secs = _sections(lengths, ods, ids)
+    wob = _non_negative("wob", wob, "N")
+    e = _positive("youngs_modulus", youngs_modulus, "Pa")
+    rho = _positive("steel_density", steel_density, "kg/m³")
+    omega = 2 * math.pi * f
+    tension, delay = -wob, 0.0
+    for length, od, id in reversed(secs):  # from the bit up, integrating T(x)
+        mass = rho * math.pi / 4 * (od**2 - id**2)
+        ei = e * math.pi / 64 * (od**4 - id**4)
+        w = buoyed_weight_per_length(od, id, fluid_density, rho, g)
+        n = max(16, int(math.ceil(length / 0.5)))  # midpoint rule on ≤ 0.5 m cells
+        t = tension + w * length * (np.arange(n) + 0.5) / n
+        k = np.sqrt((-t + np.sqrt(t * t + 4 * ei * mass * omega**2)) / (2 * ei))
+        delay += float(np.sum(2 * mass * omega / (4 * ei * k**3 + 2 * t * k))) * length / n
+        tension += w * length
+    return 1.0 / (2.0 * delay)
+
+
+def lateral_mode_spacing_of_case(case: Any, frequency: float) -> float:
+    """:func:`lateral_mode_spacing` for a ``Case`` (sections, WOB, fluid, steel, g), Hz."""
+    m = case.material
+    return lateral_mode_spacing(frequency, *_case_sections(case), wob=case.wob, fluid_density=case.fluid.density,
+                                youngs_modulus=m.youngs_modulus, steel_density=m.rho,
+                                g=case.physics.g if case.physics.gravity else 0.0)

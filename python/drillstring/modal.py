@@ -29,6 +29,11 @@ in the frame of the section at t = 0) with signed rate s·ω revolves in the
 inertial frame at s·ω − Ω: backward whirl (counter-clockwise from above,
 against the clockwise spin) when positive, forward when negative. Growth
 rates are the same in both frames.
+
+Both reference states are straight and axisymmetric, so to first order the
+lateral motion (v_⊥, Ω_⊥, tilts, Γ_⊥) and the axial–torsional motion (v_z,
+Ω_z, κ_z, Γ_z) do not couple (the Jacobian's cross blocks are exactly zero):
+``motion`` restricts a search to one of them.
 """
 
 from __future__ import annotations
@@ -47,11 +52,31 @@ from .case import Case
 from .solver import Solver
 
 __all__ = ["reference_state", "reduced_jacobian", "modes", "rightmost", "campbell", "stability_map", "format_modes",
-           "critical_speeds"]
+           "critical_speeds", "buckling_load"]
 
 # The state layout (rust/model/state.rs): a station is node k then element k.
 _STATION, _NODE = 19, 13
 _Q, _X, _KAPPA = 6, 10, 13  # offsets of q and X in the node, κ in the station
+# The reduced unknowns of axial and torsional motion; all others are lateral.
+_AXIAL_TORSIONAL = ("v_z", "omega_z", "kappa_z", "gamma_z")
+MOTIONS = ("all", "lateral", "axial-torsional")
+# Shifts (1/s) of buckling_load's search for the softest or buckled mode.
+_BUCKLING_SHIFTS = (1e-3, 0.03, 0.1, 0.3)
+
+
+def _restrict(a: scipy.sparse.csr_matrix, index: dict[str, np.ndarray],
+              motion: str) -> tuple[scipy.sparse.csr_matrix, dict[str, np.ndarray]]:
+    """The reduced Jacobian and index of one uncoupled subspace (module docstring)."""
+    if motion not in MOTIONS:
+        raise ValueError(f"motion = {motion!r} must be one of {', '.join(MOTIONS)}")
+    if motion == "all":
+        return a, index
+    keep = np.isin(index["field"], _AXIAL_TORSIONAL)
+    if motion == "lateral":
+        keep = ~keep
+    sub = np.flatnonzero(keep)
+    return (a[sub][:, sub].tocsr(),
+            {"node": index["node"][sub], "field": index["field"][sub], "to_state": index["to_state"][:, sub]})
 
 
 def _case_at(case: Case, rpm: float | None, state: str) -> Case:
@@ -259,7 +284,7 @@ def _classify(vec: np.ndarray, lam: complex, index: dict[str, np.ndarray], props
 
 
 def modes(case: Case, rpm: float | None = None, count: int = 20, around_hz: float | Sequence[float] | None = None,
-          state: str = "spinning", threads: int | None = 1) -> xr.Dataset:
+          state: str = "spinning", threads: int | None = 1, motion: str = "all") -> xr.Dataset:
     """Modes of the string about a reference state (module docstring).
 
     Args:
@@ -271,6 +296,10 @@ def modes(case: Case, rpm: float | None = None, count: int = 20, around_hz: floa
             sees a mode at inertial f near f_rot ± f, so search near f_rot too).
         state: ``"static"`` or ``"spinning"``.
         threads: solver threads.
+        motion: ``"all"``, or only ``"lateral"`` or ``"axial-torsional"``
+            modes (they do not couple about a straight state; a long string's
+            dense lateral spectrum otherwise crowds the others out of
+            ``count``).
 
     Returns:
         A Dataset on dim ``mode`` (sorted by inertial frequency): ``frequency``
@@ -286,7 +315,7 @@ def modes(case: Case, rpm: float | None = None, count: int = 20, around_hz: floa
         raise ValueError(f"count = {count!r} must be a positive integer")
     solver = reference_state(case, rpm, state, threads)
     spin = float(solver.state()["omega"][-1, 2])
-    a, index = reduced_jacobian(solver)
+    a, index = _restrict(*reduced_jacobian(solver), motion)
     if around_hz is None:
         targets = [0.01] if spin == 0 else [0.01, spin / (2 * math.pi)]
     else:
@@ -327,12 +356,13 @@ def modes(case: Case, rpm: float | None = None, count: int = 20, around_hz: floa
         peak = np.max(shapes, axis=1, keepdims=True)
         data[key] = (("mode", "s"), shapes / np.where(peak > 0, peak, 1.0))
     return xr.Dataset(data, coords={"mode": np.arange(len(rows)), "s": ("s", s, {"units": "m"})},
-                      attrs={"rpm": spin * 30 / math.pi, "state": state, "wob_kN": float(case.wob_kN)})
+                      attrs={"rpm": spin * 30 / math.pi, "state": state, "wob_kN": float(case.wob_kN),
+                             "motion": motion})
 
 
 def rightmost(case: Case, rpm: float | None = None, count: int = 4, band_hz: tuple[float, float] = (0.005, 50.0),
               per_octave: float = 2.0, per_target: int = 12, state: str = "spinning",
-              threads: int | None = 1) -> xr.Dataset:
+              threads: int | None = 1, motion: str = "all") -> xr.Dataset:
     """The least stable modes in a frequency band: the ``count`` largest
     growth rates among the eigenvalues found near targets spread
     geometrically over ``band_hz`` (body frame, ``per_octave`` targets per
@@ -346,7 +376,7 @@ def rightmost(case: Case, rpm: float | None = None, count: int = 4, band_hz: tup
     pipe modes need a low band edge and more per target).
 
     Args:
-        case, rpm, state, threads: as for :func:`modes`.
+        case, rpm, state, threads, motion: as for :func:`modes`.
         count: modes returned.
         band_hz: lowest and highest body-frame frequency scanned, Hz.
         per_octave: targets per octave of the band.
@@ -364,7 +394,7 @@ def rightmost(case: Case, rpm: float | None = None, count: int = 4, band_hz: tup
     if not (isinstance(count, int) and count >= 1):
         raise ValueError(f"count = {count!r} must be a positive integer")
     targets = np.geomspace(low, high, max(2, int(math.ceil(math.log2(high / low) * per_octave)) + 1))
-    found = modes(case, rpm=rpm, count=per_target, around_hz=targets, state=state, threads=threads)
+    found = modes(case, rpm=rpm, count=per_target, around_hz=targets, state=state, threads=threads, motion=motion)
     order = np.argsort(-found.growth_rate.values, kind="stable")[:count]
     out = found.isel(mode=order).assign_coords(mode=np.arange(order.size))
     out.attrs.update(band_hz=[low, high], examined=int(found.sizes["mode"]))
@@ -372,8 +402,9 @@ def rightmost(case: Case, rpm: float | None = None, count: int = 4, band_hz: tup
 
 
 def campbell(case: Case, rpms: Sequence[float], count: int = 12, around_hz: float | Sequence[float] | None = None,
-             threads: int | None = 1) -> xr.Dataset:
-    """Modes of the spinning string at each rotary speed: a Campbell diagram.
+             threads: int | None = 1, motion: str = "all") -> xr.Dataset:
+    """Modes of the spinning string at each rotary speed: a Campbell diagram
+    (``count``, ``around_hz``, ``threads`` and ``motion`` as for :func:`modes`).
 
     Returns:
         A Dataset on (``rpm``, ``mode``) with ``frequency`` (Hz, inertial),
@@ -381,7 +412,8 @@ def campbell(case: Case, rpms: Sequence[float], count: int = 12, around_hz: floa
         modes were found), and attribute-free helpers for
         :func:`drillstring.plots.campbell`.
     """
-    results = [modes(case, rpm=float(r), count=count, around_hz=around_hz, threads=threads) for r in rpms]
+    results = [modes(case, rpm=float(r), count=count, around_hz=around_hz, threads=threads, motion=motion)
+               for r in rpms]
     width = max(r.sizes["mode"] for r in results)
 
     def pad(name: str, fill: Any, dtype: Any) -> np.ndarray:
@@ -427,9 +459,20 @@ def format_modes(result: xr.Dataset, limit: int = 30) -> str:
 
 
 def critical_speeds(diagram: xr.Dataset) -> list[tuple[str, float]]:
-    """Rotary speeds (rpm) where the lowest forward and the lowest backward
-    lateral mode of a :func:`campbell` diagram cross the 1× line f = rpm/60,
-    by linear interpolation between the computed speeds."""
+    """Rotary speeds (rpm) where modes of a :func:`campbell` diagram cross the
+    1× line f = rpm/60:
+
+    - ``"forward"`` and ``"backward"``: the lowest forward and the lowest
+      backward lateral mode, by linear interpolation between the computed
+      speeds;
+    - ``"axial"`` and ``"torsional"``: 60 f of each such mode whose crossing
+      lies within the diagram's speeds. Their frequencies do not depend on the
+      speed (about a straight state they do not couple to whirl), so each is
+      taken from the computed speed nearest its crossing — where the search
+      around f_rot finds it.
+
+    Sorted by speed within each kind.
+    """
     rpm = diagram.rpm.values
     out = []
     for whirl in ("forward", "backward"):
@@ -443,4 +486,81 @@ def critical_speeds(diagram: xr.Dataset) -> list[tuple[str, float]]:
             a, b = gap[i], gap[i + 1]
             if np.isfinite(a) and np.isfinite(b) and a * b < 0:
                 out.append((whirl, float(rpm[i] + (rpm[i + 1] - rpm[i]) * a / (a - b))))
+    order = np.argsort(rpm)
+    edges = np.concatenate([[rpm[order[0]]], 0.5 * (rpm[order[1:]] + rpm[order[:-1]]), [rpm[order[-1]]]])
+    for family in ("axial", "torsional"):
+        speeds = []
+        for k, i in enumerate(order):
+            f = diagram.frequency.values[i][diagram.family.values[i] == family]
+            crossing = 60.0 * f[np.isfinite(f)]
+            speeds += [float(c) for c in crossing if edges[k] <= c < edges[k + 1] or (k == order.size - 1 and c == edges[-1])]
+        out += [(family, c) for c in sorted(speeds)]
     return out
+
+
+def buckling_load(case: Case, start_kN: float = 10.0, rtol: float = 1e-3, threads: int | None = 1) -> float:
+    """The weight on bit at which the straight, resting string buckles, kN.
+
+    The lowest lateral mode of the static state (lateral motion of
+    :func:`reduced_jacobian` at ``state="static"``) softens as the WOB grows:
+    its ω² falls linearly through zero at the buckling load (the geometric
+    stiffness is linear in the axial force), where the straight state
+    acquires a real positive eigenvalue. The load is bracketed upwards from
+    ``start_kN`` in steps of ×1.5, then found by bisection on "some lateral
+    mode grows", refined by regula falsi on s = ω² (−λ² once buckled) when
+    the bracket is within 5 %, to a relative width ``rtol``.
+
+    This is the load of the model's string as it is: its sections, its weight,
+    its bit pinned to the hole axis and its top clamped — and no wall, so a
+    long string in tension above the collars supports them laterally only as a
+    taut cable does (docs/modal.md: for Table 2, 31.0 kN against Lubinski's
+    50.8 kN, which assumes a string held on the axis above the buckle).
+
+    Args:
+        case: the string (its own WOB is ignored).
+        start_kN: first load tried, kN (the string must not be buckled there).
+        rtol: relative width of the final bracket.
+        threads: solver threads.
+    """
+    if not (isinstance(start_kN, (int, float)) and 0 < start_kN < 1e4):
+        raise ValueError(f"start_kN = {start_kN!r} must be a positive load below 10 000 kN")
+    if not (isinstance(rtol, (int, float)) and 0 < rtol < 1):
+        raise ValueError(f"rtol = {rtol!r} must lie in (0, 1)")
+
+    def softness(w: float) -> float:
+        """ω² of the softest lateral mode, (rad/s)², −λ² when one grows."""
+        solver = reference_state(replace(case, wob_kN=w), state="static", threads=threads)
+        a, _ = _restrict(*reduced_jacobian(solver), "lateral")
+        a = a.astype(complex)
+        # A buckled mode is a real pair ±λ, a soft one ±iω near 0: look near
+        # 0 and along the positive real axis, where λ moves as the load grows.
+        found = np.concatenate([scipy.sparse.linalg.eigs(a, k=6, sigma=shift, which="LM", return_eigenvectors=False)
+                                for shift in _BUCKLING_SHIFTS])
+        found = found[np.abs(found) > 1e-8]  # kinematic eigenvalues (see modes)
+        real = found[np.abs(found.imag) <= 1e-6 * np.abs(found)].real
+        if real.size and real.max() > 0:
+            return -float(real.max()) ** 2
+        return float(np.min(np.abs(found.imag))) ** 2
+
+    low, s_low = float(start_kN), softness(float(start_kN))
+    if s_low <= 0:
+        raise ValueError(f"the straight string already buckles at start_kN = {start_kN:g}: start lower")
+    high, s_high = low, s_low
+    while s_high > 0:
+        low, s_low = high, s_high
+        high *= 1.5
+        if high > 1e4:
+            raise ValueError("the straight string does not buckle below 10 000 kN")
+        s_high = softness(high)
+    while high - low > rtol * high:
+        if high - low > 0.05 * high:
+            guess = 0.5 * (low + high)
+        else:  # ω² is nearly linear in the load here; kept off the ends so the bracket shrinks
+            guess = low + (high - low) * s_low / (s_low - s_high)
+            guess = min(max(guess, low + 0.1 * (high - low)), high - 0.1 * (high - low))
+        s = softness(guess)
+        if s > 0:
+            low, s_low = guess, s
+        else:
+            high, s_high = guess, s
+    return 0.5 * (low + high)

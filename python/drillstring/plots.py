@@ -899,8 +899,10 @@ def campbell(diagram: xr.Dataset, *, fmax: float | None = None,
     """Campbell diagram of :func:`drillstring.modal.campbell`: inertial mode
     frequencies against rotary speed, forward and backward lateral whirl,
     axial and torsional modes in their own markers, unstable modes (growth
-    rate > 0) filled red, the 1× line f = rpm/60 and the critical speeds
-    where the lowest forward and backward lateral modes cross it.
+    rate > 0) circled red, the 1× line f = rpm/60, the critical speeds
+    where the lowest forward and backward lateral modes cross it (dotted
+    lines) and those of axial and torsional modes (crosses on the 1× line;
+    :func:`drillstring.modal.critical_speeds`).
 
     Args:
         diagram: the Dataset of ``modal.campbell``.
@@ -929,10 +931,16 @@ def campbell(diagram: xr.Dataset, *, fmax: float | None = None,
         ax.scatter(r, diagram.frequency.values[grow], s=40, facecolor="none", edgecolor="red", lw=1.2,
                    label="unstable (growth > 0)")
     ax.plot(rpm, rpm / 60.0, "k--", lw=1, label="1× (f = rpm/60)")
-    for whirl, speed in critical_speeds(diagram):
+    rod = [speed for kind, speed in critical_speeds(diagram) if kind in ("axial", "torsional")]
+    for kind, speed in critical_speeds(diagram):
+        if kind in ("axial", "torsional"):
+            continue
         ax.axvline(speed, color="0.5", lw=0.8, ls=":")
-        ax.annotate(f"{whirl} critical {speed:.0f} rpm", (speed, 0), xytext=(3, 5), textcoords="offset points",
+        ax.annotate(f"{kind} critical {speed:.0f} rpm", (speed, 0), xytext=(3, 5), textcoords="offset points",
                     rotation=90, fontsize=7, va="bottom")
+    if rod:  # axial and torsional modes cross 1× where they are drawn: mark the crossings only
+        ax.scatter(rod, np.asarray(rod) / 60.0, s=30, marker="x", color="k", zorder=3,
+                   label="axial/torsional critical speeds")
     top = fmax if fmax is not None else float(np.nanmax(diagram.frequency.values)) * 1.05
     ax.set_ylim(0, top)
     ax.set_xlabel("rotary speed (rpm)")
