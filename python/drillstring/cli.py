@@ -68,6 +68,12 @@ def _case_of(args: argparse.Namespace) -> tuple[Case, str]:
         case = presets.PRESETS[name]()
         if getattr(args, "preset", None) is None:  # the built-in default run
             case = replace(case, run=replace(case.run, duration=DEFAULT_DURATION))
+    if getattr(args, "bha", None):
+        from . import bha
+
+        case = bha.read_csv(args.bha, base=case)
+        if args.case is None and getattr(args, "preset", None) is None:
+            name = Path(args.bha).stem
     if getattr(args, "set", None):
         case = with_settings(case, args.set)
     changes = {}
@@ -386,6 +392,9 @@ def _case_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("case", nargs="?", help="case file (TOML); default: the built-in default run")
     parser.add_argument("--preset", choices=sorted(presets.PRESETS),
                         help="built-in case instead of a file (drillstring presets lists them)")
+    parser.add_argument("--bha", metavar="FILE.csv",
+                        help="the string from a tally-sheet CSV, bit first (docs/case-files.md); the case or preset "
+                        "gives everything else")
     parser.add_argument("--set", action="append", metavar="KEY=VALUE",
                         help="change one case-file key, e.g. --set contact.mu_d=0.3 --set sections[2].length=200 "
                         "(repeatable; keys and units as in case files, docs/case-files.md)")
