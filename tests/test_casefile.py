@@ -232,7 +232,7 @@ def test_run_defaults_and_tuples():
         60.0, (3.0, 10.0), 1000.0, 20.0, 60.0)
     assert Run(probes=[1.0, 2.0]).probes == (1.0, 2.0)
     case = Case(presets.paper_bha().sections, (), 0.2413, 100.0, 70.0)
-    assert case.run == Run() and [f.name for f in fields(Case)][-2:] == ["run", "disturbances"]
+    assert case.run == Run() and [f.name for f in fields(Case)][-3:] == ["run", "disturbances", "well"]
 
 
 def test_run_rule_in_python():

@@ -135,8 +135,11 @@ def test_presets_and_info_of_a_preset():
 
 def test_info_warns_of_a_very_long_run():
     """info extrapolates its measured cost to the run's duration and warns
-    when the run may take more than an hour (600 s of the paper's string
-    spend ≳ 1 h on the wall at the measured ≈ 15–25 s per simulated second)."""
-    out = drillstring("info", "--preset", "paper-bha", "--duration", "600", "--threads", "1")
+    when the run may take more than an hour: 3000 s of the paper's string
+    spend ≈ 6 h on the wall at the measured ≈ 7 s per simulated second of the
+    estimate's bowed state — far enough above the hour that the estimate's
+    timing noise cannot decide the test (600 s sat at 1.2 h, and fell below
+    the hour on a busy run)."""
+    out = drillstring("info", "--preset", "paper-bha", "--duration", "3000", "--threads", "1")
     assert out.returncode == 0, out.stderr
     assert "may take up to" in out.stdout

@@ -31,6 +31,7 @@ from typing import Any
 import numpy as np
 
 from . import _core, formulas
+from .well import Trajectory, Well, survey_problems
 
 __all__ = [
     "Section",
@@ -463,6 +464,11 @@ class Case:
         run: duration and sampling of a simulation (:class:`Run`).
         disturbances: :class:`Kick` and :class:`Push` items applied during
             the run (none: the quiet start); see docs/whirl.md.
+        well: the well path (:class:`drillstring.well.Well`; no survey: the
+            vertical hole). Deviated wells are described, checked and used by
+            ``drillstring info`` and the soft-string formulas; the simulator
+            itself runs vertical holes only so far (:meth:`to_core` refuses
+            a deviated one).
 
     Lists given for ``sections``, ``stabilizers`` and ``disturbances`` are
     stored as tuples.
@@ -484,6 +490,7 @@ class Case:
     physics: Physics = field(default_factory=Physics)
     run: Run = field(default_factory=Run)
     disturbances: tuple[Kick | Push, ...] = ()
+    well: Well = field(default_factory=Well)
 
     def __post_init__(self) -> None:
         for name in ("sections", "stabilizers", "disturbances"):
@@ -567,6 +574,10 @@ class Case:
         Returns:
             (grid, params) for ``drillstring._core.Solver(grid, params)``.
         """
+        if not self.well.is_vertical:
+            raise ValueError("well.survey: the simulator does not run deviated wells yet (its contact is "
+                             "measured from the vertical axis); drillstring info and "
+                             "formulas.soft_string_torque_drag take the survey")
         sections, stabilizers = self.sections, self.stabilizers
         n, c, p, f = self.numerics, self.contact, self.physics, self.fluid
         m = self.material
@@ -743,7 +754,59 @@ def _validate_case(case: Case) -> list[str]:
         length = float(sum(s.length for s in sections)) if sections is not None else None
         for k, item in enumerate(case.disturbances):
             _validate_disturbance(item, k, length, problems)
+    _validate_well(case.well, sections, hole, problems)
     return problems
+
+
+def _validate_well(well: Any, sections: list[Section] | None, hole: float | None, problems: list[str]) -> None:
+    """The survey's own rules, its reach, and whether the grid can follow its bends."""
+    if not isinstance(well, Well):
+        problems.append(f"well = {well!r} must be a Well")
+        return
+    if not well.survey:
+        return
+    bad = [k for k, row in enumerate(well.survey)
+           if not (isinstance(row, tuple) and len(row) == 3 and all(_is_real(v) for v in row))]
+    for k in bad:
+        problems.append(f"well.survey[{k}] = {well.survey[k]!r} must be [MD m, inclination deg, azimuth deg]")
+    if bad:
+        return
+    stations = well.stations()
+    found = survey_problems(stations)
+    problems += found
+    if found or sections is None:
+        return
+    traj = Trajectory(stations)
+    length = float(sum(s.length for s in sections))
+    if traj.total_depth < length - 1e-9:
+        problems.append(f"well.survey: the last station is at MD {traj.total_depth:.10g} m, above the bit at "
+                        f"{length:.10g} m (the string's length): the survey must reach the bit")
+        return
+    if hole is None:
+        return
+    # An element is a straight chord of the bent hole; its middle leaves the
+    # axis by the sagitta Δs²κ/8, which must stay within a quarter of the
+    # section's radial clearance for the grid to follow the hole.
+    top = 0.0
+    curvature = traj.curvature()
+    for i, sec in enumerate(sections):
+        clearance = (hole - sec.od) / 2
+        bottom = top + sec.length
+        if clearance > 0 and _is_real(sec.element_length) and sec.element_length > 0:
+            for k in range(curvature.size):
+                if traj.md[k + 1] <= top or traj.md[k] >= bottom:
+                    continue
+                sagitta = sec.element_length**2 * curvature[k] / 8
+                if sagitta > clearance / 4:
+                    dls = traj.dogleg_severity()[k]
+                    problems.append(
+                        f"well.survey[{k}]–[{k + 1}]: a dogleg of {dls:.3g}°/30 m bends sections[{i}] "
+                        f"({sec.name})'s {sec.element_length:g} m elements off the hole axis by "
+                        f"{sagitta * 1e3:.3g} mm, more than a quarter of its {clearance * 1e3:.3g} mm clearance: "
+                        f"the grid cannot follow the hole; use sections[{i}].element_length ≤ "
+                        f"{math.sqrt(2 * clearance / curvature[k]):.3g} m")
+                    break
+        top = bottom
 
 
 def _validate_sections(

@@ -6,6 +6,8 @@ unit, default and meaning)::
     [hole]            diameter
     [[sections]]      name, length, od, id, eccentricity_ratio, element_length
     [[stabilizers]]   distance_from_bit, length, od
+    [well]            survey = [[MD, inclination, azimuth], ...] (m, deg, deg),
+                      or survey_file = "survey.csv" (read on loading)
     [operating]       rpm, wob_kN, bit_torque
     [material]  [fluid]  [contact]  [numerics]  [physics]  [run]
                       the fields of the parameter groups of the same name
@@ -51,6 +53,7 @@ from .case import (
     Stabilizer,
     _fmt,
 )
+from .well import Well
 
 __all__ = ["CaseFileError", "loads_case", "load_case", "dumps_case", "save_case", "case_from_tables",
            "with_settings"]
@@ -83,6 +86,7 @@ _TABLES: dict[str, tuple[type, dict[str, str]]] = {
     "hole": (Case, {"diameter": "hole_diameter"}),
     "sections": (Section, _same_names(Section)),
     "stabilizers": (Stabilizer, _same_names(Stabilizer)),
+    "well": (Well, _same_names(Well)),
     "operating": (Case, {"rpm": "rpm", "wob_kN": "wob_kN", "bit_torque": "bit_torque"}),
     "material": (Material, _same_names(Material)),
     "fluid": (Fluid, _same_names(Fluid)),
@@ -120,6 +124,7 @@ HELP: dict[str, str] = {
     "stabilizers.distance_from_bit": "centre of the blades above the bit end",
     "stabilizers.length": "blade length",
     "stabilizers.od": "blade outer diameter (smaller than the hole)",
+    "well.survey": "directional survey [[MD, inclination, azimuth], ...], MD increasing; [] = vertical hole",
     "operating.rpm": "top-drive speed after the ramp (clockwise from above)",
     "operating.wob_kN": "weight on bit (compressive)",
     "operating.bit_torque": "magnitude of the bit reactive torque",
@@ -244,15 +249,17 @@ def load_case(path: str | os.PathLike[str]) -> Case:
     except UnicodeDecodeError as error:
         message = f"{source}: not UTF-8 text ({error.reason} at byte {error.start})"
         raise CaseFileError(source, [message]) from None
-    return loads_case(text, source=source)
+    return loads_case(text, source=source, base=Path(path).parent)
 
 
-def loads_case(text: str, source: str = "<string>") -> Case:
+def loads_case(text: str, source: str = "<string>", base: str | os.PathLike[str] | None = None) -> Case:
     """Build a Case from the text of a case file.
 
     Args:
         text: TOML text (units SI, rpm and kN; see the module docstring).
         source: file name used in messages.
+        base: directory that a relative ``well.survey_file`` is read from
+            (default: the working directory).
 
     Returns:
         The validated Case.
@@ -265,17 +272,20 @@ def loads_case(text: str, source: str = "<string>") -> Case:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:
         raise CaseFileError(source, [_syntax_message(error, text, source)]) from None
-    return case_from_tables(data, source)
+    return case_from_tables(data, source, base)
 
 
-def case_from_tables(data: dict[str, Any], source: str = "<tables>") -> Case:
+def case_from_tables(data: dict[str, Any], source: str = "<tables>",
+                     base: str | os.PathLike[str] | None = None) -> Case:
     """Build a Case from parsed case-file tables (what ``tomllib`` gives for a
-    case file), with the same collected, path-naming errors as a file.
+    case file), with the same collected, path-naming errors as a file;
+    ``base`` as for :func:`loads_case`.
 
     Raises:
         CaseFileError: listing every problem, one a line.
     """
     problems: list[tuple[str, str]] = []  # (path in the file, message)
+    data = _survey_from_file(data, base, problems)
     arguments = _case_arguments(data, problems)
     case = None
     try:
@@ -289,6 +299,30 @@ def case_from_tables(data: dict[str, Any], source: str = "<tables>") -> Case:
     if problems or case is None:
         raise CaseFileError(source, [message for _, message in problems])
     return case
+
+
+def _survey_from_file(data: dict[str, Any], base: str | os.PathLike[str] | None,
+                      problems: list[tuple[str, str]]) -> dict[str, Any]:
+    """``[well] survey_file = "x.csv"`` read into ``survey`` (relative to ``base``)."""
+    well = data.get("well")
+    if not (isinstance(well, dict) and "survey_file" in well):
+        return data
+    well = dict(well)
+    name = well.pop("survey_file")
+    data = {**data, "well": well}
+    if not isinstance(name, str):
+        problems.append(("well.survey_file", f"well.survey_file = {_fmt(name)} must be a file name (text)"))
+    elif "survey" in well:
+        problems.append(("well.survey_file", "well: give survey or survey_file, not both"))
+    else:
+        path = Path(name)
+        if not path.is_absolute() and base is not None:
+            path = Path(base) / path
+        try:
+            well["survey"] = Well.from_csv(path).survey
+        except ValueError as error:
+            problems.append(("well.survey_file", f"well.survey_file = {name!r}: {error}"))
+    return data
 
 
 def _syntax_message(error: Exception, text: str, source: str) -> str:
@@ -411,6 +445,8 @@ def _from_toml(value: Any, kind: str) -> Any:
         return number(value)
     if kind in ("list", "names") and isinstance(value, list):
         return tuple(number(v) for v in value)
+    if kind == "stations" and isinstance(value, list):
+        return tuple(tuple(number(x) for x in row) if isinstance(row, list) else row for row in value)
     return value
 
 
@@ -552,6 +588,8 @@ def _toml_value(value: Any, kind: str) -> str:
         return "[" + ", ".join(_toml_float(float(v)) for v in value) + "]"
     if kind == "names":
         return "[" + ", ".join(_toml_string(str(v)) for v in value) + "]"
+    if kind == "stations":
+        return "[" + ", ".join("[" + ", ".join(_toml_float(float(x)) for x in row) + "]" for row in value) + "]"
     return _toml_string(str(value))
 
 

@@ -261,31 +261,39 @@ def _make_report(args: argparse.Namespace) -> int:
 
 def _info(args: argparse.Namespace) -> int:
     case, name = _case_of(args)
-    solver = Solver(case, threads=args.threads)
-    node, el = solver.node_properties(), solver.element_properties()
+    hole = case.hole_diameter
     g = case.physics.g if case.physics.gravity else 0.0
     buoyancy = formulas.buoyancy_factor(case.fluid.density, case.material.rho)
-    ell = node["control_length"]
-    weight_air = float(np.sum(ell * node["rho_area"]) * g)
-    weight = weight_air * buoyancy
-    hook = solver.hook_load()
-    fz = solver.forces()["F"][:, 2]
-    from .plots import neutral_point
+    lines = [f"{args.case or name}: {len(case.sections)} sections, {len(case.stabilizers)} stabilizers, "
+             f"length {case.length:.2f} m, hole {hole * 1e3:.1f} mm"]
+    solver = None
+    if case.well.is_vertical:
+        solver = Solver(case, threads=args.threads)
+        node, el = solver.node_properties(), solver.element_properties()
+        ell = node["control_length"]
+        weight_air = float(np.sum(ell * node["rho_area"]) * g)
+        weight = weight_air * buoyancy
+        hook = solver.hook_load()
+        fz = solver.forces()["F"][:, 2]
+        from .plots import neutral_point
 
-    s_neutral = neutral_point(case)
-    hole = case.hole_diameter
-    lines = [
-        f"{args.case or name}: {len(case.sections)} sections, {len(case.stabilizers)} stabilizers, "
-        f"length {case.length:.2f} m, hole {hole * 1e3:.1f} mm",
-        f"grid: {solver.n_nodes} nodes, {solver.n_elements} elements "
-        f"({el['length'].min():.3g}–{el['length'].max():.3g} m), "
-        f"{19 * solver.n_elements + 13} unknowns",
-        f"weight: {weight_air / 1e3:.1f} kN in air, {weight / 1e3:.1f} kN buoyed "
-        f"(factor {buoyancy:.4f})",
-        f"operating point: {case.rpm:g} rpm, WOB {case.wob_kN:g} kN, bit torque {case.bit_torque:g} N·m",
-        f"hook load at rest: {hook / 1e3:.1f} kN; neutral point "
-        + (f"{case.length - s_neutral:.1f} m above the bit" if s_neutral is not None
-           else ("none: the whole string is in compression" if fz[0] < 0 else "none: the whole string is in tension")),
+        s_neutral = neutral_point(case)
+        lines += [
+            f"grid: {solver.n_nodes} nodes, {solver.n_elements} elements "
+            f"({el['length'].min():.3g}–{el['length'].max():.3g} m), "
+            f"{19 * solver.n_elements + 13} unknowns",
+            f"weight: {weight_air / 1e3:.1f} kN in air, {weight / 1e3:.1f} kN buoyed "
+            f"(factor {buoyancy:.4f})",
+            f"operating point: {case.rpm:g} rpm, WOB {case.wob_kN:g} kN, bit torque {case.bit_torque:g} N·m",
+            f"hook load at rest: {hook / 1e3:.1f} kN; neutral point "
+            + (f"{case.length - s_neutral:.1f} m above the bit" if s_neutral is not None
+               else ("none: the whole string is in compression" if fz[0] < 0
+                     else "none: the whole string is in tension")),
+        ]
+    else:
+        lines.append(f"operating point: {case.rpm:g} rpm, WOB {case.wob_kN:g} kN, bit torque {case.bit_torque:g} N·m")
+    lines += _well_lines(case, g)
+    lines += [
         "",
         f"{'section':<16}{'length m':>10}{'OD mm':>8}{'ID mm':>8}{'clear. mm':>10}"
         f"{'F_cr kN (Lub/sin/hel)':>24}{'f_bw Hz':>9}",
@@ -307,11 +315,33 @@ def _info(args: argparse.Namespace) -> int:
         lines.append(f"stabilizer {k}: centre {st.distance_from_bit:g} m above the bit, {st.length:g} m long, "
                      f"OD {st.od * 1e3:.1f} mm, clearance {(hole - st.od) / 2 * 1e3:.2f} mm, "
                      f"f_bw {formulas.backward_whirl_frequency(case.rpm, st.od, hole):.2f} Hz")
-    lines += ["", _cost_estimate(solver, case)]
+    if solver is not None:
+        lines += ["", _cost_estimate(solver, case)]
+    else:
+        lines += ["", "the simulator does not run deviated wells yet: the trajectory and soft-string figures "
+                  "above are what it can say about this case"]
     for warning in case.warnings():
         lines.append(f"warning: {warning}")
     print("\n".join(lines))
     return 0
+
+
+def _well_lines(case: Case, g: float) -> list[str]:
+    """The trajectory summary and the soft-string hook load and surface torque
+    (rotating on bottom, μ = contact.mu_d) of the case's well."""
+    traj = case.well.trajectory(case.length)
+    summary = traj.summary()
+    kind = "vertical hole" if case.well.is_vertical else f"survey of {traj.md.size} stations"
+    cols = ([s.length for s in case.sections], [s.od for s in case.sections], [s.id for s in case.sections])
+    td = formulas.soft_string_torque_drag(traj, *cols, wob=case.wob, bit_torque=case.bit_torque,
+                                          friction=case.contact.mu_d, fluid_density=case.fluid.density,
+                                          steel_density=case.material.rho, g=g)
+    return [f"well: {kind}, TD {summary['total_depth']:.1f} m MD, TVD {summary['tvd']:.1f} m, "
+            f"horizontal displacement {summary['horizontal_displacement']:.1f} m, "
+            f"max inclination {summary['max_inclination']:.1f}°, "
+            f"max dogleg {summary['max_dogleg_severity']:.2f}°/30 m",
+            f"soft string, rotating on bottom (μ = {case.contact.mu_d:g}, no fluid torque): hook load {td['tension'][0] / 1e3:.1f} kN "
+            f"(less blocks), surface torque {td['torque'][0] / 1e3:.2f} kN·m"]
 
 
 def _cost_estimate(solver: Solver, case: Case) -> str:

@@ -18,7 +18,9 @@ Contents:
 - a whole string's axial and torsional modes, :func:`rod_natural_frequencies`
   and :func:`rod_natural_frequencies_of_case` (piecewise-uniform rod), and the
   spacing of its lateral modes, :func:`lateral_mode_spacing` and
-  :func:`lateral_mode_spacing_of_case` (phase-integral estimate).
+  :func:`lateral_mode_spacing_of_case` (phase-integral estimate);
+- torque and drag in a well path, :func:`soft_string_torque_drag`
+  (soft-string model).
 
 docs/formulas.md lists them with their sources.
 """
@@ -51,6 +53,7 @@ __all__ = [
     "rod_natural_frequencies_of_case",
     "lateral_mode_spacing",
     "lateral_mode_spacing_of_case",
+    "soft_string_torque_drag",
 ]
 
 # Coefficients c of F = c (E I w²)^(1/3) for a vertical string loaded by its
@@ -650,3 +653,91 @@ def lateral_mode_spacing_of_case(case: Any, frequency: float) -> float:
     return lateral_mode_spacing(frequency, *_case_sections(case), wob=case.wob, fluid_density=case.fluid.density,
                                 youngs_modulus=m.youngs_modulus, steel_density=m.rho,
                                 g=case.physics.g if case.physics.gravity else 0.0)
+
+
+# --------------------------------------------------------------------------
+# Soft-string torque and drag
+
+
+_TD_MODES = {"rotating": 0.0, "tripping-out": 1.0, "tripping-in": -1.0}
+
+
+def soft_string_torque_drag(trajectory: Any, lengths: Sequence[float], ods: Sequence[float],
+                            ids: Sequence[float], wob: float = 0.0, bit_torque: float = 0.0,
+                            friction: float = 0.25, mode: str = "rotating", fluid_density: float = 1300.0,
+                            steel_density: float = 7850.0, g: float = G, step: float = 1.0) -> dict[str, np.ndarray]:
+    """Axial force, torque and contact force along a string in a well path:
+    the soft-string model, N, N·m, N/m.
+
+    The string is a cable lying on the wall of the hole axis (no bending
+    stiffness), marched from the bit up in elements of ``step`` m
+    (Johancsik, Friesen & Dawson 1984, "Torque and drag in directional wells —
+    prediction and measurement", JPT 36(6), 987–992, SPE-11380-PA; here in
+    the vector form of Aadnøy, Fazaelizadeh & Hareland 2010, "A 3D analytical
+    model for wellbore friction", JCPT 49(10), 25–36). With t the unit
+    tangent down the hole at the element's ends and ĝ = (0, 0, −1), the wall
+    carries the lateral part of the other loads,
+
+        N = |T (t_low − t_up) + w Δs ĝ_⊥|,    T_up = T_low + w Δs (ĝ·(−t̄)) ± μ N,
+        M_up = M_low + μ N r_o (rotating),
+
+    T the effective tension (buoyed weight w; T = −WOB at the bit), + μN
+    pulling out of the hole, − μN running in, 0 rotating (all friction then
+    goes into torque — the model's usual assumption for rotation).
+
+    Args:
+        trajectory: a :class:`drillstring.well.Trajectory` at least as long as
+            the string (its top at MD 0).
+        lengths, ods, ids: sections from the **top** down to the bit, m.
+        wob: weight on bit, N (negative: a pull at the bit).
+        bit_torque: N·m (rotating).
+        friction: μ, the sliding friction coefficient.
+        mode: ``"rotating"``, ``"tripping-out"`` or ``"tripping-in"``.
+        fluid_density, steel_density: kg/m³; g: m/s².
+        step: element length, m.
+
+    Returns:
+        dict of arrays from the surface (index 0) to the bit: ``md`` (m),
+        ``tension`` (N; ``tension[0]`` is the hook load less the blocks'),
+        ``torque`` (N·m; ``torque[0]`` the surface torque), ``normal_force``
+        (N/m, per element, between md[k] and md[k+1]).
+    """
+    secs = _sections(lengths, ods, ids)
+    if mode not in _TD_MODES:
+        raise ValueError(f"mode = {mode!r} must be one of {', '.join(_TD_MODES)}")
+    mu = _non_negative("friction", friction)
+    wob = _real("wob", wob, "N")
+    torque0 = _non_negative("bit_torque", bit_torque, "N·m")
+    h = _positive("step", step, "m")
+    total = sum(length for length, _, _ in secs)
+    if trajectory.total_depth < total * (1 - 1e-12):
+        raise ValueError(f"the trajectory ({trajectory.total_depth:g} m) is shorter than the string ({total:g} m)")
+    # Element boundaries: every section joint, and steps of ≤ h within.
+    edges, props = [0.0], []
+    top = 0.0
+    for length, od, id in secs:
+        n = max(1, int(math.ceil(length / h - 1e-9)))
+        w = buoyed_weight_per_length(od, id, fluid_density, steel_density, g)
+        edges += list(top + length * np.arange(1, n + 1) / n)
+        props += [(w, od / 2.0)] * n
+        top += length
+    md = np.array(edges)
+    _, tangent, _ = trajectory.at(np.minimum(md, trajectory.total_depth))
+    sign = _TD_MODES[mode]
+    n_el = md.size - 1
+    tension, torque, normal = np.zeros(md.size), np.zeros(md.size), np.zeros(n_el)
+    tension[-1], torque[-1] = -wob, torque0 if mode == "rotating" else 0.0
+    down = np.array([0.0, 0.0, -1.0])
+    for k in range(n_el - 1, -1, -1):
+        w, r_o = props[k]
+        ds = md[k + 1] - md[k]
+        t_up, t_low = tangent[k], tangent[k + 1]
+        mean = t_up + t_low
+        mean /= np.linalg.norm(mean)
+        weight = w * ds * down
+        lateral = tension[k + 1] * (t_low - t_up) + weight - np.dot(weight, mean) * mean
+        nk = float(np.linalg.norm(lateral))
+        normal[k] = nk / ds
+        tension[k] = tension[k + 1] + float(np.dot(weight, mean)) + sign * mu * nk
+        torque[k] = torque[k + 1] + (mu * nk * r_o if mode == "rotating" else 0.0)
+    return {"md": md, "tension": tension, "torque": torque, "normal_force": normal}

@@ -1,0 +1,219 @@
+"""Well paths (drillstring.well) and the soft-string torque and drag model
+(formulas.soft_string_torque_drag) against closed-form results."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import dataclasses
+import subprocess
+import sys
+
+import drillstring as ds
+from drillstring import formulas
+from drillstring.casefile import CaseFileError, dumps_case, load_case, loads_case
+from drillstring.well import Trajectory, Well, read_survey_csv, survey_problems
+
+# A build-and-hold well with a turn: vertical to 1000 m, build to 60° while
+# turning from north to 120°, hold, then a drop.
+SURVEY = np.array([[0, 0, 0], [1000, 0, 0], [1500, 30, 45], [2000, 60, 120], [3500, 60, 120], [4000, 40, 130]],
+                  dtype=float)
+
+
+def test_station_positions_agree_with_wellpathpy():
+    """Minimum curvature at the stations (Sawaryn & Thorogood 2005) against
+    an independent implementation, wellpathpy's minimum_curvature (TVD,
+    northing, easting); both exact formulas, so to 10⁻⁹ m."""
+    wellpathpy = pytest.importorskip("wellpathpy")
+    tvd, north, east, _ = wellpathpy.mincurve.minimum_curvature(SURVEY[:, 0], SURVEY[:, 1], SURVEY[:, 2])
+    traj = Trajectory(SURVEY)
+    assert np.allclose(traj.position[:, 0], east, atol=1e-9)
+    assert np.allclose(traj.position[:, 1], north, atol=1e-9)
+    assert np.allclose(-traj.position[:, 2], tvd, atol=1e-9)
+
+
+def test_the_axis_between_stations_is_the_circular_arc():
+    """Between two stations the axis is an arc of radius ΔMD/β: every
+    interpolated point is R from the arc's centre, the tangent is the
+    derivative of the position (central differences, 10⁻⁸ for a 1 mm
+    step), the curvature vector has magnitude β/ΔMD and is the derivative of
+    the tangent; the ends meet the stations' positions and tangents."""
+    traj = Trajectory(SURVEY)
+    k = 2  # 1500 → 2000 m: build and turn
+    beta, length = traj.dogleg[k], SURVEY[k + 1, 0] - SURVEY[k, 0]
+    md = np.linspace(SURVEY[k, 0], SURVEY[k + 1, 0], 41)
+    pos, tan, curv = traj.at(md)
+    radius = length / beta
+    centre = pos[0] + radius * curv[0] / np.linalg.norm(curv[0])
+    assert np.allclose(np.linalg.norm(pos - centre, axis=1), radius, rtol=1e-12)
+    # The curvature jumps at a station; there it is the next interval's.
+    assert np.allclose(np.linalg.norm(curv[:-1], axis=1), beta / length, rtol=1e-12)
+    h = 1e-3
+    p_plus, t_plus, _ = traj.at(md[1:-1] + h)
+    p_minus, t_minus, _ = traj.at(md[1:-1] - h)
+    assert np.allclose((p_plus - p_minus) / (2 * h), tan[1:-1], atol=1e-8)
+    assert np.allclose((t_plus - t_minus) / (2 * h), curv[1:-1], atol=1e-8)
+    end_pos, end_tan, _ = traj.at(SURVEY[k + 1, 0])
+    assert np.allclose(end_pos[0], traj.position[k + 1], atol=1e-9)
+    i, a = np.radians(SURVEY[k + 1, 1:])
+    assert np.allclose(end_tan[0], [math.sin(i) * math.sin(a), math.sin(i) * math.cos(a), -math.cos(i)], atol=1e-12)
+
+
+def test_vertical_survey_and_the_summary():
+    """A vertical survey is the Z axis; the summary of the build well gives
+    its TD, largest inclination and dogleg severity (°/30 m) by hand: the
+    drop 60° → 40° with a 10° turn over 500 m."""
+    pos, tan, curv = Trajectory([[0, 0, 0], [5000, 0, 0]]).at([0, 2500, 5000])
+    assert np.allclose(pos, [[0, 0, 0], [0, 0, -2500], [0, 0, -5000]])
+    assert np.allclose(tan, [0, 0, -1]) and np.allclose(curv, 0)
+    summary = Trajectory(SURVEY).summary()
+    assert summary["total_depth"] == 4000 and summary["max_inclination"] == 60
+    i1, i2, da = math.radians(60), math.radians(40), math.radians(10)
+    drop = math.degrees(math.acos(math.cos(i2 - i1) - math.sin(i1) * math.sin(i2) * (1 - math.cos(da)))) * 30 / 500
+    build = Trajectory(SURVEY).dogleg_severity()
+    assert build[-1] == pytest.approx(drop, rel=1e-12)
+    assert summary["max_dogleg_severity"] == pytest.approx(build.max())
+
+
+def test_bad_surveys_are_collected_and_named(tmp_path):
+    bad = np.array([[0, 0, 0], [1000, -5, 0], [900, 30, 400], [900, 190, 10]], dtype=float)
+    text = "\n".join(survey_problems(bad))
+    for expected in ("well.survey[1]: inclination = -5° must lie in 0–180°",
+                     "well.survey[2]: azimuth = 400° must lie in 0–360°",
+                     "well.survey[2]: MD = 900 m must exceed the previous station's 1000 m",
+                     "well.survey[3]: inclination = 190°", "well.survey[3]: MD = 900 m must exceed"):
+        assert expected in text, text
+    with pytest.raises(ValueError, match="inclination = -5°"):
+        Trajectory(bad)
+    path = tmp_path / "survey.csv"
+    path.write_text("# a survey\nMD_m,Inc_deg,Azi_deg\n0,0,0\n1000,0,0\n1500,30,45\n")
+    assert np.array_equal(read_survey_csv(path), SURVEY[:3])
+    assert np.array_equal(Well.from_csv(path).stations(), SURVEY[:3])
+    path.write_text("MD_m,Inc_deg,Azi_deg\n0,0,0\n10,x,0\n")
+    with pytest.raises(ValueError, match="line 3 of the data"):
+        read_survey_csv(path)
+
+
+# --------------------------------------------------------------------------
+# Soft string
+
+PIPE = ([3000.0], [0.127], [0.109])
+
+
+def test_soft_string_in_a_straight_inclined_hole():
+    """A straight hole inclined at θ = 50°: contact force per length
+    w sin θ, axial force gradient w cos θ (rotating: no axial friction) and
+    torque gradient μ w sin θ r_o; pulling out, w (cos θ + μ sin θ); running
+    in, w (cos θ − μ sin θ). Exact for the method (no bends): 10⁻⁹."""
+    theta, mu = math.radians(50.0), 0.3
+    traj = Trajectory([[0, 50, 30], [4000, 50, 30]])
+    w = formulas.buoyed_weight_per_length(0.127, 0.109)
+    out = formulas.soft_string_torque_drag(traj, *PIPE, wob=20e3, bit_torque=2e3, friction=mu)
+    assert np.allclose(out["normal_force"], w * math.sin(theta), rtol=1e-9)
+    assert out["tension"][0] == pytest.approx(-20e3 + 3000 * w * math.cos(theta), rel=1e-9)
+    assert out["torque"][0] == pytest.approx(2e3 + 3000 * mu * w * math.sin(theta) * 0.127 / 2, rel=1e-9)
+    for mode, sign in (("tripping-out", 1), ("tripping-in", -1)):
+        trip = formulas.soft_string_torque_drag(traj, *PIPE, friction=mu, mode=mode)
+        assert trip["tension"][0] == pytest.approx(3000 * w * (math.cos(theta) + sign * mu * math.sin(theta)),
+                                                   rel=1e-9)
+        assert trip["torque"][0] == 0.0
+
+
+def test_soft_string_capstan_in_a_weightless_bend():
+    """Weightless (g = 0) string pulled through a 90° bend with 10 kN at the
+    bit: the capstan equation T_top = T_bit e^{μβ} pulling out (Euler–
+    Eytelwein), and rotating, T constant with torque μ T β r_o. The
+    explicit march over 1 m elements of a 500 m arc gives (1 + μΔβ)^n,
+    off e^{μβ} by ≈ μ²βΔβ/2 ≈ 10⁻⁴: tolerance 5·10⁻⁴."""
+    mu, beta = 0.25, math.pi / 2
+    traj = Trajectory([[0, 0, 0], [100, 0, 0], [600, 90, 0], [2000, 90, 0]])
+    lengths = [1200.0]
+    pulled = formulas.soft_string_torque_drag(traj, lengths, [0.127], [0.109], wob=-10e3, friction=mu,
+                                              mode="tripping-out", g=0.0)
+    assert pulled["tension"][0] == pytest.approx(10e3 * math.exp(mu * beta), rel=5e-4)
+    turned = formulas.soft_string_torque_drag(traj, lengths, [0.127], [0.109], wob=-10e3, friction=mu, g=0.0)
+    assert np.allclose(turned["tension"], 10e3, rtol=1e-12)
+    assert turned["torque"][0] == pytest.approx(mu * 10e3 * beta * 0.127 / 2, rel=5e-4)
+
+
+def test_soft_string_input_errors_name_the_argument():
+    traj = Trajectory([[0, 0, 0], [1000, 0, 0]])
+    with pytest.raises(ValueError, match="shorter than the string"):
+        formulas.soft_string_torque_drag(traj, *PIPE)
+    with pytest.raises(ValueError, match="mode = 'sliding'"):
+        formulas.soft_string_torque_drag(Trajectory([[0, 0, 0], [4000, 0, 0]]), *PIPE, mode="sliding")
+    with pytest.raises(ValueError, match="friction"):
+        formulas.soft_string_torque_drag(Trajectory([[0, 0, 0], [4000, 0, 0]]), *PIPE, friction=-0.1)
+
+
+# --------------------------------------------------------------------------
+# The well in a case
+
+J_WELL = ((0.0, 0.0, 0.0), (3000.0, 0.0, 0.0), (4000.0, 30.0, 120.0), (11000.0, 30.0, 120.0))
+
+
+def test_a_case_file_carries_the_survey_inline_or_from_a_csv(tmp_path):
+    """[well] survey = [[MD, I, A], ...] round-trips exactly; survey_file
+    is read relative to the case file; errors name the station."""
+    case = dataclasses.replace(ds.presets.paper_bha(), well=Well(J_WELL))
+    assert loads_case(dumps_case(case)) == case
+    (tmp_path / "j.csv").write_text("md,inc,azi\n" + "\n".join(",".join(str(v) for v in row) for row in J_WELL))
+    text = dumps_case(ds.presets.paper_bha()).replace("survey = []", 'survey_file = "j.csv"')
+    (tmp_path / "j.toml").write_text(text)
+    assert load_case(tmp_path / "j.toml").well == case.well
+    bad = dumps_case(case).replace("[4000.0, 30.0, 120.0]", "[2500.0, 190.0, 120.0]")
+    with pytest.raises(CaseFileError) as err:
+        loads_case(bad)
+    assert "well.survey[2]: inclination = 190°" in str(err.value)
+    assert "well.survey[2]: MD = 2500 m must exceed the previous station's 3000 m" in str(err.value)
+
+
+def test_a_survey_must_reach_the_bit_and_bend_no_sharper_than_the_grid_follows():
+    """The survey must reach the string's length; and an element is a chord
+    of the bent hole whose middle leaves the axis by Δs²κ/8: more than a
+    quarter of the section's clearance is an error naming the interval, the
+    section and the element length that would do (here 13.5°/30 m on 5 m
+    pipe elements: 24.5 mm against 46 mm)."""
+    paper = ds.presets.paper_bha()
+    with pytest.raises(ValueError, match="the last station is at MD 9000 m, above the bit at 10000.25 m"):
+        dataclasses.replace(paper, well=Well(((0, 0, 0), (9000, 20, 0))))
+    with pytest.raises(ValueError) as err:
+        dataclasses.replace(paper, well=Well(((0, 0, 0), (3000, 0, 0), (3100, 45, 120), (11000, 45, 120))))
+    text = str(err.value)
+    assert "well.survey[1]–[2]: a dogleg of 13.5°/30 m bends sections[0] (drill pipe #1)'s 5 m elements" in text
+    assert "24.5 mm, more than a quarter of its 46 mm clearance" in text
+    assert "sections[0].element_length ≤ 3.42 m" in text
+
+
+def test_a_vertical_survey_is_todays_vertical_hole():
+    """A survey of inclination 0 hands the core exactly what no survey
+    does, so every result is bit for bit today's; a deviated survey is
+    refused by the core hand-over, with a message naming well.survey."""
+    paper = ds.presets.paper_bha()
+    vertical = dataclasses.replace(paper, well=Well(((0, 0, 0), (12000, 0, 0))))
+    for a, b in zip(vertical.to_core(), paper.to_core()):
+        assert a.keys() == b.keys()
+        for key in a:
+            assert np.array_equal(np.asarray(a[key]), np.asarray(b[key])), key
+    with pytest.raises(ValueError, match="well.survey: the simulator does not run deviated wells yet"):
+        dataclasses.replace(paper, well=Well(J_WELL)).to_core()
+
+
+def test_info_prints_the_trajectory_and_the_soft_string_loads(tmp_path):
+    """`drillstring info` on the J well: TD, TVD, displacement, largest
+    inclination and dogleg, and the soft-string hook load, equal to
+    formulas.soft_string_torque_drag's (printed to 0.1 kN)."""
+    case = dataclasses.replace(ds.presets.paper_bha(), well=Well(J_WELL))
+    ds.save_case(case, tmp_path / "j.toml")
+    out = subprocess.run([sys.executable, "-m", "drillstring", "info", str(tmp_path / "j.toml")],
+                         capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    traj = Trajectory(J_WELL)
+    td = formulas.soft_string_torque_drag(traj, [s.length for s in case.sections], [s.od for s in case.sections],
+                                          [s.id for s in case.sections], wob=case.wob, bit_torque=case.bit_torque,
+                                          friction=case.contact.mu_d)
+    assert f"hook load {td['tension'][0] / 1e3:.1f} kN" in out.stdout, out.stdout
+    assert "max inclination 30.0°" in out.stdout and "survey of 4 stations" in out.stdout
