@@ -3,14 +3,13 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
+import subprocess
+import sys
 
 import numpy as np
 import pytest
-
-import dataclasses
-import subprocess
-import sys
 
 import drillstring as ds
 from drillstring import formulas
