@@ -216,3 +216,19 @@ def test_info_prints_the_trajectory_and_the_soft_string_loads(tmp_path):
                                           friction=case.contact.mu_d)
     assert f"hook load {td['tension'][0] / 1e3:.1f} kN" in out.stdout, out.stdout
     assert "max inclination 30.0°" in out.stdout and "survey of 4 stations" in out.stdout
+
+
+def test_trajectory_plot_of_a_j_well(tmp_path):
+    """plots.trajectory draws the J well's vertical section, plan and
+    soft-string loads; its colours are the soft-string contact forces (zero
+    in the vertical part above the kick-off at 3000 m, w sin θ-like on the
+    30° hold)."""
+    case = dataclasses.replace(ds.presets.paper_bha(), well=Well(J_WELL))
+    fig = ds.plots.trajectory(case, path=tmp_path / "j.png")
+    assert (tmp_path / "j.png").stat().st_size > 0
+    colours = fig.axes[0].collections[0].get_array()
+    md = formulas.soft_string_torque_drag(Trajectory(J_WELL), [s.length for s in case.sections],
+                                          [s.od for s in case.sections], [s.id for s in case.sections],
+                                          wob=case.wob, bit_torque=case.bit_torque, friction=case.contact.mu_d)
+    assert np.allclose(colours, md["normal_force"])
+    assert np.all(colours[md["md"][1:] < 3000.0] < 1e-9)

@@ -38,6 +38,7 @@ from matplotlib.patches import Circle
 from .case import Case
 
 __all__ = [
+    "trajectory",
     "vt_map",
     "ar_map",
     "sigma_b_map",
@@ -973,4 +974,71 @@ def stability_map(grid: xr.Dataset, *, path: str | os.PathLike[str] | None = Non
     ax.set_xlabel("weight on bit (kN)")
     ax.set_ylabel("rotary speed (rpm)")
     ax.set_title("linear stability of the spinning string")
+    return _finish(fig, path)
+
+
+def trajectory(case: Case, *, friction: float | None = None, path: str | os.PathLike[str] | None = None) -> Figure:
+    """The case's well path with its string, coloured by the soft-string
+    contact force per length (rotating on bottom at the case's WOB and bit
+    torque, μ = ``friction`` or ``contact.mu_d``;
+    :func:`drillstring.formulas.soft_string_torque_drag`): the vertical
+    section (TVD against horizontal displacement along the bit's azimuth,
+    m), the plan view (east, north, m) and the axial force and torque
+    against MD.
+
+    Args:
+        case: a :class:`~drillstring.case.Case` (a vertical hole draws a line).
+        friction: μ for the soft-string loads (default ``case.contact.mu_d``).
+        path: save the figure here.
+    """
+    from matplotlib.collections import LineCollection
+
+    from . import formulas
+
+    traj = case.well.trajectory(case.length)
+    g = case.physics.g if case.physics.gravity else 0.0
+    mu = case.contact.mu_d if friction is None else friction
+    sections = case.sections
+    td = formulas.soft_string_torque_drag(traj, [s.length for s in sections], [s.od for s in sections],
+                                          [s.id for s in sections], wob=case.wob, bit_torque=case.bit_torque,
+                                          friction=mu, fluid_density=case.fluid.density,
+                                          steel_density=case.material.rho, g=g)
+    md = td["md"]
+    pos, _, _ = traj.at(np.minimum(md, traj.total_depth))
+    end = pos[-1]
+    heading = np.array([end[0], end[1]]) / max(math.hypot(end[0], end[1]), 1e-12)
+    along = pos[:, :2] @ heading if math.hypot(end[0], end[1]) > 0 else np.zeros(md.size)
+    tvd = -pos[:, 2]
+    force = td["normal_force"]
+    fig = _figure((11.0, 4.2))
+    axes = fig.subplots(1, 3)
+    norm = Normalize(vmin=0.0, vmax=max(float(force.max()), 1e-9))
+    for ax, (x, y) in zip(axes[:2], ((along, tvd), (pos[:, 0], pos[:, 1]))):
+        points = np.stack([x, y], axis=1)
+        segments = np.stack([points[:-1], points[1:]], axis=1)
+        lines = LineCollection(segments, cmap="viridis", norm=norm, linewidths=2.5)
+        lines.set_array(force)
+        ax.add_collection(lines)
+        ax.autoscale()
+        ax.grid(alpha=0.3)
+    axes[0].invert_yaxis()
+    axes[0].set_xlabel("horizontal displacement (m)")
+    axes[0].set_ylabel("TVD (m)")
+    axes[0].set_title("vertical section")
+    axes[1].set_xlabel("east (m)")
+    axes[1].set_ylabel("north (m)")
+    axes[1].set_title("plan")
+    axes[1].set_aspect("equal", adjustable="datalim")
+    fig.colorbar(matplotlib.cm.ScalarMappable(norm=norm, cmap="viridis"), ax=axes[:2],
+                 label=f"soft-string contact force (N/m), μ = {mu:g}")
+    ax = axes[2]
+    ax.plot(td["tension"] / 1e3, md, color="C0")
+    ax.set_xlabel("axial force, tension > 0 (kN)", color="C0")
+    ax.set_ylabel("MD (m)")
+    ax.set_title("soft string, rotating on bottom")
+    ax.grid(alpha=0.3)
+    twin = ax.twiny()  # torque is a thousand times smaller in these units
+    twin.plot(td["torque"] / 1e3, md, color="C1")
+    twin.set_xlabel("torque (kN·m)", color="C1")
+    ax.invert_yaxis()
     return _finish(fig, path)
