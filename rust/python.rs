@@ -5,7 +5,9 @@
 use crate::error::{Error, IntegrationError};
 use crate::integrate::{Stats, StepperCheckpoint};
 use crate::model::state::{elem_offset, node_offset, state_len, GAMMA, KAPPA, OMEGA, Q, V, X};
-use crate::model::{Disturbances, GridSpec, Kick, KickDirection, KickSpeed, Params, Push, SectionSpec, StabilizerSpec};
+use crate::model::{
+    Disturbances, GridSpec, HoleInterval, Kick, KickDirection, KickSpeed, Params, Push, SectionSpec, StabilizerSpec,
+};
 use crate::settings::Value;
 use crate::simulation::{Checkpoint, Numerics, Simulation, Stop};
 use numpy::{PyArray1, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
@@ -78,12 +80,23 @@ fn grid_spec(grid: &Bound<'_, PyDict>, hole_diameter: f64) -> PyResult<GridSpec>
         return Err(PyValueError::new_err("stabilizer arrays must all have the same length"));
     }
     let stabilizers = (0..c.len()).map(|k| StabilizerSpec { center_from_bit: c[k], length: l[k], od: o[k] }).collect();
+    let (top, bottom, diameter) = (
+        vec_of(grid, "hole_interval_top")?,
+        vec_of(grid, "hole_interval_bottom")?,
+        vec_of(grid, "hole_interval_diameter")?,
+    );
+    if bottom.len() != top.len() || diameter.len() != top.len() {
+        return Err(PyValueError::new_err("hole interval arrays must all have the same length"));
+    }
+    let hole_intervals =
+        (0..top.len()).map(|k| HoleInterval { top: top[k], bottom: bottom[k], diameter: diameter[k] }).collect();
     Ok(GridSpec {
         sections,
         stabilizers,
         stabilizer_element_length: f64_of(grid, "stabilizer_element_length")?,
         grading: f64_of(grid, "grading")?,
         hole_diameter,
+        hole_intervals,
     })
 }
 
@@ -321,6 +334,7 @@ impl PySolver {
         let nn = m.n_nodes();
         d.set_item("contact_radius", PyArray1::from_vec(py, g.node_r_contact.clone()))?;
         d.set_item("clearance", PyArray1::from_vec(py, g.node_clearance.clone()))?;
+        d.set_item("hole_radius", PyArray1::from_vec(py, g.node_hole_radius.clone()))?;
         d.set_item("rho_area", PyArray1::from_vec(py, (0..nn).map(|i| m.node_mass(i).0).collect()))?;
         d.set_item("inertia", PyArray1::from_vec(py, (0..nn).map(|i| m.node_mass(i).1).collect()))?;
         d.set_item("eccentricity", PyArray1::from_vec(py, (0..nn).map(|i| g.node_mean(&g.elem_ecc, i)).collect()))?;

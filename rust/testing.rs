@@ -23,6 +23,7 @@ pub fn table2_spec(stabilizer: Option<StabilizerSpec>) -> GridSpec {
         stabilizer_element_length: 0.5,
         grading: 2.0,
         hole_diameter: 0.2413,
+        hole_intervals: vec![],
     }
 }
 

@@ -320,6 +320,7 @@ GRID_KEYS = {
     "section_length", "section_od", "section_id", "section_eccentricity_ratio",
     "section_element_length", "stabilizer_center_from_bit", "stabilizer_length",
     "stabilizer_od", "stabilizer_element_length", "grading",
+    "hole_interval_top", "hole_interval_bottom", "hole_interval_diameter",
 }
 # The core's settings (declared once, in the core) plus the grid-side hole
 # diameter and the disturbance lists.

@@ -232,3 +232,51 @@ def test_trajectory_plot_of_a_j_well(tmp_path):
                                           wob=case.wob, bit_torque=case.bit_torque, friction=case.contact.mu_d)
     assert np.allclose(colours, md["normal_force"])
     assert np.all(colours[md["md"][1:] < 3000.0] < 1e-9)
+
+
+# --------------------------------------------------------------------------
+# Hole diameter by interval
+
+
+def test_hole_intervals_give_their_nodes_their_own_clearance():
+    """well.hole = [[0, 250, 0.30]]: the short string's pipe runs in a
+    0.30 m casing down to 250 m and in the 0.2413 m open hole below; each
+    node's clearance is (D_local − od)/2 (Solver.node_properties), the node
+    on the interval's end takes the smaller hole, and info names the interval."""
+    case = ds.presets.short_string(well=Well(hole=((0.0, 250.0, 0.30),)))
+    props = ds.Solver(case).node_properties()
+    s = ds.Solver(case).s_nodes
+    pipe = s < 300.0 - 1e-9
+    inside, below = pipe & (s < 250.0 - 1e-9), pipe & (s > 250.0 - 1e-9)
+    assert np.allclose(props["clearance"][inside], (0.30 - 0.127) / 2, rtol=1e-12)
+    assert np.allclose(props["clearance"][below], (0.2413 - 0.127) / 2, rtol=1e-12)
+    assert np.allclose(props["hole_radius"][inside], 0.15)
+    assert loads_case(dumps_case(case)) == case
+
+
+def test_a_pushed_pipe_lies_on_the_casing_wall_not_the_open_holes():
+    """A lateral push of 2000 N/m on 80 m of the pipe inside the 0.30 m
+    casing (MD 120–200 m), not turning: in the flat middle of the span the
+    wall balances the push, so the pipe lies at the casing's clearance plus
+    the penalty's give, d = r_c + f/k_p = 86.5 mm + 0.02 mm (R = 1.0002),
+    not at the open hole's 57.2 mm. Within 2 µm (a tenth of the give: what
+    is left of the landing's ringing after 2 s)."""
+    f = 2000.0
+    case = ds.presets.short_string(rpm=0.0, wob_kN=20.0, well=Well(hole=((0.0, 250.0, 0.30),)),
+                                   disturbances=(ds.Push(t=0.0, force=f, from_bit=200.25, to_bit=280.25),))
+    case = dataclasses.replace(case, numerics=dataclasses.replace(case.numerics, t_ramp=0.5))
+    result = ds.simulate(case, 2.0, probes=[240.25], progress=False, threads=1)
+    clearance = (0.30 - 0.127) / 2
+    distance = float(np.hypot(result.probe_x.values[-1, 0], result.probe_y.values[-1, 0]))
+    assert distance == pytest.approx(clearance + f / case.contact.kp, abs=2e-6)
+    assert float(result.probe_R.values[-1, 0]) == pytest.approx(1 + f / case.contact.kp / clearance, abs=1e-4)
+
+
+def test_bad_hole_intervals_are_named():
+    with pytest.raises(ValueError) as err:
+        ds.presets.short_string(well=Well(hole=((0.0, 250.0, 0.30), (200.0, 100.0, 0.1), (390.0, 400.2, 0.2))))
+    text = str(err.value)
+    assert "well.hole[1]: bottom = 100.0 m must exceed top = 200.0 m" in text
+    assert "well.hole[1]: top = 200.0 m lies above the previous interval's bottom 250.0 m" in text
+    assert "well.hole[1]: diameter = 0.1 m is smaller than sections[0]" in text
+    assert "well.hole[2]: diameter = 0.2 m is smaller than sections[2] (bit, od 0.2413 m)" in text

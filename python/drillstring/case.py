@@ -596,6 +596,9 @@ class Case:
             "stabilizer_od": column(stabilizers, "od"),
             "stabilizer_element_length": float(n.stabilizer_element_length),
             "grading": float(n.grading),
+            "hole_interval_top": np.array([h[0] for h in self.well.hole], dtype=np.float64),
+            "hole_interval_bottom": np.array([h[1] for h in self.well.hole], dtype=np.float64),
+            "hole_interval_diameter": np.array([h[2] for h in self.well.hole], dtype=np.float64),
         }
         # Every field marked core= goes over under that name; rpm and kN are
         # converted to SI here, at the user boundary.
@@ -758,11 +761,43 @@ def _validate_case(case: Case) -> list[str]:
     return problems
 
 
+def _validate_hole_intervals(well: Well, sections: list[Section] | None, hole: float | None,
+                             problems: list[str]) -> None:
+    """Each interval's own rules, their order, and the string fitting in each."""
+    previous = -math.inf
+    for k, row in enumerate(well.hole):
+        where = f"well.hole[{k}]"
+        if not (isinstance(row, tuple) and len(row) == 3 and all(_is_real(v) for v in row)):
+            problems.append(f"{where} = {row!r} must be [top MD m, bottom MD m, diameter m]")
+            continue
+        top, bottom, diameter = row
+        if not top >= 0:
+            problems.append(f"{where}: top = {_fmt(top, 'm')} must not be negative")
+        if not bottom > top:
+            problems.append(f"{where}: bottom = {_fmt(bottom, 'm')} must exceed top = {_fmt(top, 'm')}")
+        if not diameter > 0:
+            problems.append(f"{where}: diameter = {_fmt(diameter, 'm')} must be positive")
+        if top < previous:
+            problems.append(f"{where}: top = {_fmt(top, 'm')} lies above the previous interval's bottom "
+                            f"{_fmt(previous, 'm')} (intervals in order, not overlapping)")
+        previous = max(previous, bottom)
+        if sections is None or not diameter > 0:
+            continue
+        start = 0.0
+        for i, sec in enumerate(sections):
+            end = start + sec.length
+            if _is_real(sec.od) and start < bottom and end > top and sec.od > diameter:
+                problems.append(f"{where}: diameter = {_fmt(diameter, 'm')} is smaller than sections[{i}] "
+                                f"({sec.name}, od {_fmt(sec.od, 'm')}) that runs through it")
+            start = end
+
+
 def _validate_well(well: Any, sections: list[Section] | None, hole: float | None, problems: list[str]) -> None:
     """The survey's own rules, its reach, and whether the grid can follow its bends."""
     if not isinstance(well, Well):
         problems.append(f"well = {well!r} must be a Well")
         return
+    _validate_hole_intervals(well, sections, hole, problems)
     if not well.survey:
         return
     bad = [k for k, row in enumerate(well.survey)

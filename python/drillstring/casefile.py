@@ -125,6 +125,7 @@ HELP: dict[str, str] = {
     "stabilizers.length": "blade length",
     "stabilizers.od": "blade outer diameter (smaller than the hole)",
     "well.survey": "directional survey [[MD, inclination, azimuth], ...], MD increasing; [] = vertical hole",
+    "well.hole": "hole diameter by interval [[top MD, bottom MD, diameter], ...]; elsewhere hole.diameter",
     "operating.rpm": "top-drive speed after the ramp (clockwise from above)",
     "operating.wob_kN": "weight on bit (compressive)",
     "operating.bit_torque": "magnitude of the bit reactive torque",

@@ -265,7 +265,8 @@ def _info(args: argparse.Namespace) -> int:
     g = case.physics.g if case.physics.gravity else 0.0
     buoyancy = formulas.buoyancy_factor(case.fluid.density, case.material.rho)
     lines = [f"{args.case or name}: {len(case.sections)} sections, {len(case.stabilizers)} stabilizers, "
-             f"length {case.length:.2f} m, hole {hole * 1e3:.1f} mm"]
+             f"length {case.length:.2f} m, hole {hole * 1e3:.1f} mm"
+             + "".join(f"; {d * 1e3:.1f} mm from {a:g} to {b:g} m" for a, b, d in case.well.hole)]
     solver = None
     if case.well.is_vertical:
         solver = Solver(case, threads=args.threads)
@@ -298,8 +299,12 @@ def _info(args: argparse.Namespace) -> int:
         f"{'section':<16}{'length m':>10}{'OD mm':>8}{'ID mm':>8}{'clear. mm':>10}"
         f"{'F_cr kN (Lub/sin/hel)':>24}{'f_bw Hz':>9}",
     ]
+    top = 0.0
     for s in case.sections:
-        clearance = (hole - s.od) / 2
+        # The tightest hole the section runs through (well.hole intervals).
+        local = min(case.well.diameters_over(top, top + s.length, hole))
+        top += s.length
+        clearance = (local - s.od) / 2
         w = formulas.buoyed_weight_per_length(s.od, s.id, case.fluid.density, case.material.rho, g) if g else 0.0
         ei = formulas.bending_stiffness(s.od, s.id, case.material.youngs_modulus)
         if w > 0:
@@ -307,7 +312,7 @@ def _info(args: argparse.Namespace) -> int:
                              for m in ("lubinski", "sinusoidal", "helical"))
         else:
             loads = "–"
-        fbw = (f"{formulas.backward_whirl_frequency(case.rpm, s.od, hole):.2f}"
+        fbw = (f"{formulas.backward_whirl_frequency(case.rpm, s.od, local):.2f}"
                if clearance > case.contact.min_clearance else "–")
         lines.append(f"{s.name:<16}{s.length:>10.2f}{s.od * 1e3:>8.1f}{s.id * 1e3:>8.1f}"
                      f"{clearance * 1e3:>10.2f}{loads:>24}{fbw:>9}")

@@ -228,6 +228,21 @@ def _section_at(case: Case, above_bit: float) -> Any:
     return case.sections[0]
 
 
+def _hole_at(case: Case, above_bit: float) -> float:
+    """Hole diameter (m) at ``above_bit`` m above the bit (``well.hole``)."""
+    return float(case.well.hole_diameter_at(case.length - above_bit, case.hole_diameter))
+
+
+def _section_hole(case: Case, section: Any) -> float:
+    """The tightest hole diameter (m) that ``section`` runs through."""
+    top = 0.0
+    for s in case.sections:
+        if s is section:
+            return min(case.well.diameters_over(top, top + s.length, case.hole_diameter))
+        top += s.length
+    return case.hole_diameter
+
+
 def theoretical_frequencies(case: Case, probe: float | None = None) -> list[tuple[str, float]]:
     """Reference frequencies of a case, Hz, as (label, value) pairs.
 
@@ -242,19 +257,19 @@ def theoretical_frequencies(case: Case, probe: float | None = None) -> list[tupl
     out = [("f_rot", case.rpm / 60.0)]
     if case.rpm <= 0:
         return out
-    hole = case.hole_diameter
     sections = [s for s in case.sections if "collar" in s.name.lower()]
     if probe is not None:
         here = _section_at(case, probe)
         if here not in sections:
             sections.insert(0, here)
     for section in sections:
-        if (hole - section.od) / 2 > case.contact.min_clearance:
-            out.append((f"f_bw {section.name}", formulas.backward_whirl_frequency(case.rpm, section.od, hole)))
+        local = _section_hole(case, section)
+        if (local - section.od) / 2 > case.contact.min_clearance:
+            out.append((f"f_bw {section.name}", formulas.backward_whirl_frequency(case.rpm, section.od, local)))
     for k, st in enumerate(case.stabilizers):
         label = f"f_bw stabilizer {k + 1} ({st.od * 1e3:.0f} mm)" if len(case.stabilizers) > 1 \
             else f"f_bw stabilizer ({st.od * 1e3:.0f} mm)"
-        out.append((label, formulas.backward_whirl_frequency(case.rpm, st.od, hole)))
+        out.append((label, formulas.backward_whirl_frequency(case.rpm, st.od, _hole_at(case, st.distance_from_bit))))
     return out
 
 
@@ -705,7 +720,7 @@ def centerline_3d(result: Any, time: float | None = None, *, lower: float | None
         x = ds["x"].values[i, keep] * 1e3
         yv = ds["y"].values[i, keep] * 1e3
         z = -s[keep]
-        r_w = result_case(ds).hole_diameter / 2 * 1e3
+        r_w = result_case(ds).hole_diameter / 2 * 1e3  # the open hole (well.hole intervals not drawn)
         fig = _figure(figsize)
         ax = fig.add_subplot(projection="3d")
         theta = np.linspace(0, 2 * np.pi, 49)
@@ -873,7 +888,7 @@ def probe_orbits(probe: xr.Dataset, at: float | None = None, *,
 
     case = loads_case(str(probe.attrs["case_toml"]))
     section = _section_at(case, float(probe.probe.values[k]))
-    clearance_mm = (case.hole_diameter - section.od) / 2 * 1e3
+    clearance_mm = (_hole_at(case, float(probe.probe.values[k])) - section.od) / 2 * 1e3
     fig = _figure((3.2 * len(starts) + 0.6, 3.8))
     axes = fig.subplots(1, len(starts), squeeze=False)[0]
     for s, (ax, name) in enumerate(zip(axes, starts)):

@@ -44,21 +44,53 @@ class Well:
     Attributes:
         survey: stations (MD m, inclination deg, azimuth deg), MD increasing;
             ``()`` is the vertical hole.
+        hole: stretches of hole of their own diameter (a casing above the
+            open hole, a washout, an under-reamed part): (top MD m, bottom MD
+            m, diameter m) each, in order, not overlapping, MD along the
+            undeformed string from the surface; elsewhere the case's
+            ``hole_diameter`` applies.
     """
 
     survey: tuple[tuple[float, float, float], ...] = field(
         default=(), metadata={"kind": "stations", "unit": "m, deg, deg"})
+    hole: tuple[tuple[float, float, float], ...] = field(
+        default=(), metadata={"kind": "stations", "unit": "m, m, m"})
 
     def __post_init__(self) -> None:
-        if isinstance(self.survey, (list, tuple, np.ndarray)):
-            rows = [tuple(float(v) if _is_number(v) else v for v in s) if isinstance(s, (list, tuple, np.ndarray))
-                    else s for s in self.survey]
-            object.__setattr__(self, "survey", tuple(rows))
+        for name in ("survey", "hole"):
+            value = getattr(self, name)
+            if isinstance(value, (list, tuple, np.ndarray)):
+                rows = [tuple(float(v) if _is_number(v) else v for v in s) if isinstance(s, (list, tuple, np.ndarray))
+                        else s for s in value]
+                object.__setattr__(self, name, tuple(rows))
 
     @classmethod
     def from_csv(cls, path: str | Path) -> Well:
         """A Well from a survey CSV (:func:`read_survey_csv`)."""
         return cls(tuple(tuple(row) for row in read_survey_csv(path).tolist()))
+
+    def hole_diameter_at(self, md: Any, default: float) -> np.ndarray:
+        """Hole diameter (m) at measured depths ``md`` (m along the string from
+        the surface): the interval's inside one, ``default`` elsewhere."""
+        md = np.asarray(md, dtype=float)
+        out = np.full(md.shape, float(default))
+        for top, bottom, diameter in self.hole:
+            out[(md > top) & (md < bottom)] = diameter
+        return out
+
+    def diameters_over(self, top: float, bottom: float, default: float) -> list[float]:
+        """The hole diameters (m) that apply somewhere between MD ``top`` and
+        ``bottom`` (m): those of the intervals overlapping it, and ``default``
+        unless the intervals cover all of it."""
+        found, covered = [], 0.0
+        for a, b, diameter in self.hole:
+            overlap = min(b, bottom) - max(a, top)
+            if overlap > 0:
+                found.append(float(diameter))
+                covered += overlap
+        if covered < (bottom - top) * (1 - 1e-12):
+            found.append(float(default))
+        return found
 
     def stations(self) -> np.ndarray:
         """The survey as an (n, 3) array (MD m, I deg, A deg)."""

@@ -27,6 +27,16 @@ pub struct StabilizerSpec {
     pub od: f64,
 }
 
+/// A stretch of hole of its own diameter (a casing, a washout, an under-reamed
+/// section), between measured depths `top` and `bottom` along the undeformed
+/// string from the surface, m.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HoleInterval {
+    pub top: f64,
+    pub bottom: f64,
+    pub diameter: f64,
+}
+
 /// What the grid is built from.
 #[derive(Debug, Clone, PartialEq)]
 pub struct GridSpec {
@@ -36,8 +46,10 @@ pub struct GridSpec {
     pub stabilizer_element_length: f64,
     /// Largest ratio of adjacent element lengths (≥ 1).
     pub grading: f64,
-    /// Borehole diameter, m.
+    /// Borehole diameter, m, wherever no interval of `hole_intervals` applies.
     pub hole_diameter: f64,
+    /// Stretches of other diameter (non-overlapping).
+    pub hole_intervals: Vec<HoleInterval>,
 }
 
 /// Grid and geometric properties. Element j lies between nodes j and j+1.
@@ -65,8 +77,8 @@ pub struct Grid {
     pub node_r_contact: Vec<f64>,
     /// Node clearance r_c = r_w − r_o, m.
     pub node_clearance: Vec<f64>,
-    /// Borehole radius r_w, m.
-    pub hole_radius: f64,
+    /// Borehole radius r_w at the node, m: the smaller of its two elements'.
+    pub node_hole_radius: Vec<f64>,
 }
 
 impl Grid {
@@ -102,7 +114,10 @@ impl Grid {
     /// Builds the grid. Errors name the offending field.
     pub fn build(spec: &GridSpec) -> Result<Grid, Error> {
         validate(spec)?;
-        let hole_radius = 0.5 * spec.hole_diameter;
+        let hole_radius_at = |s: f64| -> f64 {
+            let inside = spec.hole_intervals.iter().find(|h| s > h.top && s < h.bottom);
+            0.5 * inside.map_or(spec.hole_diameter, |h| h.diameter)
+        };
         let length: f64 = spec.sections.iter().map(|s| s.length).sum();
 
         // Section boundaries, from the surface.
@@ -137,7 +152,9 @@ impl Grid {
             spec.sections[k].element_length.min(spec.stabilizer_element_length)
         };
         let mut breaks: Vec<f64> = sec_top.clone();
+        // Stabilizer edges and the ends of hole intervals inside the string.
         let mut edges: Vec<f64> = stab_span.iter().flat_map(|&(a, b)| [a, b]).collect();
+        edges.extend(spec.hole_intervals.iter().flat_map(|h| [h.top, h.bottom]).filter(|&e| e > 0.0 && e < length));
         edges.sort_by(|a, b| a.total_cmp(b));
         for e in edges {
             let near = breaks.iter().any(|&b| (b - e).abs() < 0.25 * local_h(e).min(local_h(b)));
@@ -223,8 +240,9 @@ impl Grid {
             node_ctrl_len: Vec::new(),
             node_r_contact: Vec::new(),
             node_clearance: Vec::new(),
-            hole_radius,
+            node_hole_radius: Vec::new(),
         };
+        let mut elem_hole = Vec::with_capacity(n);
         for j in 0..n {
             let mid = 0.5 * (g.s_nodes[j] + g.s_nodes[j + 1]);
             let k = section_at(mid);
@@ -241,6 +259,23 @@ impl Grid {
             g.elem_area.push(PI * (ro * ro - ri * ri));
             g.elem_inertia.push(0.25 * PI * (ro.powi(4) - ri.powi(4)));
             g.elem_ecc.push(sec.eccentricity_ratio * ro);
+            let rw = hole_radius_at(mid);
+            let rc = *g.elem_r_contact.last().unwrap();
+            if rc > rw {
+                let what = match spec.hole_intervals.iter().position(|h| mid > h.top && mid < h.bottom) {
+                    Some(h) => format!("hole_intervals[{h}].diameter"),
+                    None => "hole_diameter".to_string(),
+                };
+                return Err(Error::invalid(
+                    what,
+                    2.0 * rw,
+                    format!(
+                        "is smaller than the string there (contact diameter {} m at {mid:.3} m from the top)",
+                        2.0 * rc
+                    ),
+                ));
+            }
+            elem_hole.push(rw);
         }
         for i in 0..=n {
             let left = if i > 0 { g.ds[i - 1] } else { 0.0 };
@@ -249,8 +284,12 @@ impl Grid {
             let rl = if i > 0 { g.elem_r_contact[i - 1] } else { 0.0 };
             let rr = if i < n { g.elem_r_contact[i] } else { 0.0 };
             let r = rl.max(rr);
+            let wl = if i > 0 { elem_hole[i - 1] } else { f64::INFINITY };
+            let wr = if i < n { elem_hole[i] } else { f64::INFINITY };
+            let rw = wl.min(wr);
             g.node_r_contact.push(r);
-            g.node_clearance.push(hole_radius - r);
+            g.node_hole_radius.push(rw);
+            g.node_clearance.push(rw - r);
         }
         Ok(g)
     }
@@ -291,7 +330,6 @@ fn validate(spec: &GridSpec) -> Result<(), Error> {
         let f = |name: &str| format!("sections[{k}].{name}");
         check(&f("length"), s.length, s.length > 0.0, "must be positive (m)")?;
         check(&f("od"), s.od, s.od > 0.0, "must be positive (m)")?;
-        check(&f("od"), s.od, s.od <= dw, &format!("must not exceed the hole diameter {dw} m"))?;
         check(&f("id"), s.id, s.id >= 0.0, "must be non-negative (m)")?;
         check(&f("id"), s.id, s.id < s.od, &format!("must be smaller than od = {} m", s.od))?;
         check(
@@ -303,6 +341,20 @@ fn validate(spec: &GridSpec) -> Result<(), Error> {
         check(&f("element_length"), s.element_length, s.element_length > 0.0, "must be positive (m)")?;
     }
     let length: f64 = spec.sections.iter().map(|s| s.length).sum();
+    let mut previous_bottom = f64::NEG_INFINITY;
+    for (k, h) in spec.hole_intervals.iter().enumerate() {
+        let f = |name: &str| format!("hole_intervals[{k}].{name}");
+        check(&f("top"), h.top, h.top >= 0.0, "must be non-negative (m)")?;
+        check(&f("bottom"), h.bottom, h.bottom > h.top, &format!("must exceed top = {} m", h.top))?;
+        check(&f("diameter"), h.diameter, h.diameter > 0.0, "must be positive (m)")?;
+        check(
+            &f("top"),
+            h.top,
+            h.top >= previous_bottom,
+            &format!("must not lie above the previous interval's bottom {previous_bottom} m (intervals in order, not overlapping)"),
+        )?;
+        previous_bottom = h.bottom;
+    }
     let elements: f64 = spec.sections.iter().map(|s| s.length / s.element_length).sum();
     if elements > MAX_ELEMENTS {
         let k = (0..spec.sections.len())
@@ -323,8 +375,8 @@ fn validate(spec: &GridSpec) -> Result<(), Error> {
         check(
             &f("od"),
             st.od,
-            st.od > 0.0 && st.od < dw,
-            &format!("must be positive and smaller than the hole diameter {dw} m"),
+            st.od > 0.0,
+            "must be positive (m; the build checks it against the hole where it sits)",
         )?;
         check(
             &f("distance_from_bit"),
@@ -398,6 +450,33 @@ mod tests {
                 assert!(w[0].max(w[1]) / w[0].min(w[1]) <= 2.0 * 1.1 * 1.25, "centre {centre}");
             }
         }
+    }
+
+    /// A hole interval (a casing above the open hole, here 0.3 m to 9000 m)
+    /// gives its nodes its own clearance, puts nodes on its ends, and takes
+    /// the smaller hole at the node on its end; a hole narrower than the
+    /// string, or intervals out of order, are errors naming the interval.
+    #[test]
+    fn hole_intervals_set_the_local_clearance() {
+        let mut spec = table2(None);
+        spec.hole_intervals = vec![HoleInterval { top: 0.0, bottom: 9000.0, diameter: 0.3 }];
+        let g = Grid::build(&spec).unwrap();
+        assert!(g.s_nodes.iter().any(|&s| (s - 9000.0).abs() < 1e-9), "no node at the interval's end");
+        for (i, &s) in g.s_nodes.iter().enumerate() {
+            let r = g.node_r_contact[i];
+            let expect = if s < 9000.0 - 1e-9 { 0.15 } else { 0.12065 };
+            assert!((g.node_clearance[i] - (expect - r)).abs() < 1e-12, "node {i} at {s}");
+            assert_eq!(g.node_hole_radius[i], expect);
+        }
+        spec.hole_intervals = vec![HoleInterval { top: 9900.0, bottom: 9990.0, diameter: 0.15 }];
+        let e = Grid::build(&spec).unwrap_err().to_string();
+        assert!(e.contains("hole_intervals[0].diameter") && e.contains("smaller than the string"), "{e}");
+        spec.hole_intervals = vec![
+            HoleInterval { top: 0.0, bottom: 500.0, diameter: 0.3 },
+            HoleInterval { top: 400.0, bottom: 900.0, diameter: 0.3 },
+        ];
+        let e = Grid::build(&spec).unwrap_err().to_string();
+        assert!(e.contains("hole_intervals[1].top"), "{e}");
     }
 
     /// Bad input is an error naming the field, never a panic.

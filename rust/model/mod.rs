@@ -13,6 +13,6 @@ pub mod rhs;
 pub mod state;
 
 pub use disturbance::{Disturbances, Kick, KickDirection, KickSpeed, Push};
-pub use grid::{Grid, GridSpec, SectionSpec, StabilizerSpec};
+pub use grid::{Grid, GridSpec, HoleInterval, SectionSpec, StabilizerSpec};
 pub use params::{BitTorqueLaw, Params};
 pub use rhs::{FrictionState, Model, NodeDiagnostics};

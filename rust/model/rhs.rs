@@ -103,14 +103,13 @@ impl Model {
         let rho_area: Vec<f64> = grid.elem_area.iter().map(|a| rho * a).collect();
         let rho_inertia: Vec<f64> = grid.elem_inertia.iter().map(|i| rho * i).collect();
         let buoyancy = if params.gravity_on { (1.0 - params.rho_m / rho) * params.g } else { 0.0 };
-        let r_w = grid.hole_radius;
         let node: Vec<NodeConst> = (0..=n)
             .map(|i| {
                 let rs = grid.node_mean(&rho_area, i);
                 let ji = grid.node_mean(&rho_inertia, i);
                 let ro = grid.node_r_contact[i];
                 let rc = grid.node_clearance[i];
-                let (lever, shear) = NodeConst::fluid_constants(ro, r_w);
+                let (lever, shear) = NodeConst::fluid_constants(ro, grid.node_hole_radius[i]);
                 NodeConst {
                     inv_ctrl: 1.0 / grid.node_ctrl_len[i],
                     rho_area: rs,
