@@ -108,9 +108,10 @@ def from_table(table: Any, base: Case | None = None, source: str = "table", **ov
     """
     if hasattr(table, "to_dict"):  # a pandas DataFrame
         table = table.to_dict("records")
-    rows = [dict(row) for row in table] if isinstance(table, Iterable) else None
-    if rows is None or not all(isinstance(r, Mapping) for r in table):
+    items = list(table) if isinstance(table, Iterable) and not isinstance(table, (str, bytes)) else None
+    if items is None or not all(isinstance(r, Mapping) for r in items):
         raise BhaError(f"{source}: must be a DataFrame or rows of column → value")
+    rows = [dict(row) for row in items]
     sections, stabilizers = _parse(rows, source)
     values: dict[str, Any] = {"sections": tuple(sections), "stabilizers": tuple(stabilizers)}
     values.update(overrides)
