@@ -506,6 +506,12 @@ class Case:
         """Total length of the string (sum of the sections), m."""
         return float(sum(section.length for section in self.sections))
 
+    def section_hole_diameter(self, index: int) -> float:
+        """The tightest hole diameter (m) that ``sections[index]`` runs
+        through: ``hole_diameter`` or a ``well.hole`` interval's."""
+        top = float(sum(s.length for s in self.sections[:index]))
+        return min(self.well.diameters_over(top, top + self.sections[index].length, self.hole_diameter))
+
     @property
     def rotary_speed(self) -> float:
         """Top-drive speed after the ramp, rad/s."""
@@ -823,7 +829,7 @@ def _validate_well(well: Any, sections: list[Section] | None, hole: float | None
     # axis by the sagitta Δs²κ/8, which must stay within a quarter of the
     # section's radial clearance for the grid to follow the hole.
     top = 0.0
-    curvature = traj.curvature()
+    curvature, severity = traj.curvature(), traj.dogleg_severity()
     for i, sec in enumerate(sections):
         clearance = (hole - sec.od) / 2
         bottom = top + sec.length
@@ -833,9 +839,8 @@ def _validate_well(well: Any, sections: list[Section] | None, hole: float | None
                     continue
                 sagitta = sec.element_length**2 * curvature[k] / 8
                 if sagitta > clearance / 4:
-                    dls = traj.dogleg_severity()[k]
                     problems.append(
-                        f"well.survey[{k}]–[{k + 1}]: a dogleg of {dls:.3g}°/30 m bends sections[{i}] "
+                        f"well.survey[{k}]–[{k + 1}]: a dogleg of {severity[k]:.3g}°/30 m bends sections[{i}] "
                         f"({sec.name})'s {sec.element_length:g} m elements off the hole axis by "
                         f"{sagitta * 1e3:.3g} mm, more than a quarter of its {clearance * 1e3:.3g} mm clearance: "
                         f"the grid cannot follow the hole; use sections[{i}].element_length ≤ "

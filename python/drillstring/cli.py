@@ -293,17 +293,14 @@ def _info(args: argparse.Namespace) -> int:
         ]
     else:
         lines.append(f"operating point: {case.rpm:g} rpm, WOB {case.wob_kN:g} kN, bit torque {case.bit_torque:g} N·m")
-    lines += _well_lines(case, g)
+    lines += _well_lines(case)
     lines += [
         "",
         f"{'section':<16}{'length m':>10}{'OD mm':>8}{'ID mm':>8}{'clear. mm':>10}"
         f"{'F_cr kN (Lub/sin/hel)':>24}{'f_bw Hz':>9}",
     ]
-    top = 0.0
-    for s in case.sections:
-        # The tightest hole the section runs through (well.hole intervals).
-        local = min(case.well.diameters_over(top, top + s.length, hole))
-        top += s.length
+    for k, s in enumerate(case.sections):
+        local = case.section_hole_diameter(k)
         clearance = (local - s.od) / 2
         w = formulas.buoyed_weight_per_length(s.od, s.id, case.fluid.density, case.material.rho, g) if g else 0.0
         ei = formulas.bending_stiffness(s.od, s.id, case.material.youngs_modulus)
@@ -331,16 +328,13 @@ def _info(args: argparse.Namespace) -> int:
     return 0
 
 
-def _well_lines(case: Case, g: float) -> list[str]:
+def _well_lines(case: Case) -> list[str]:
     """The trajectory summary and the soft-string hook load and surface torque
     (rotating on bottom, μ = contact.mu_d) of the case's well."""
     traj = case.well.trajectory(case.length)
     summary = traj.summary()
     kind = "vertical hole" if case.well.is_vertical else f"survey of {traj.md.size} stations"
-    cols = ([s.length for s in case.sections], [s.od for s in case.sections], [s.id for s in case.sections])
-    td = formulas.soft_string_torque_drag(traj, *cols, wob=case.wob, bit_torque=case.bit_torque,
-                                          friction=case.contact.mu_d, fluid_density=case.fluid.density,
-                                          steel_density=case.material.rho, g=g)
+    td = formulas.soft_string_torque_drag_of_case(case)
     return [f"well: {kind}, TD {summary['total_depth']:.1f} m MD, TVD {summary['tvd']:.1f} m, "
             f"horizontal displacement {summary['horizontal_displacement']:.1f} m, "
             f"max inclination {summary['max_inclination']:.1f}°, "

@@ -19,8 +19,8 @@ Contents:
   and :func:`rod_natural_frequencies_of_case` (piecewise-uniform rod), and the
   spacing of its lateral modes, :func:`lateral_mode_spacing` and
   :func:`lateral_mode_spacing_of_case` (phase-integral estimate);
-- torque and drag in a well path, :func:`soft_string_torque_drag`
-  (soft-string model).
+- torque and drag in a well path, :func:`soft_string_torque_drag` and
+  :func:`soft_string_torque_drag_of_case` (soft-string model).
 
 docs/formulas.md lists them with their sources.
 """
@@ -54,6 +54,7 @@ __all__ = [
     "lateral_mode_spacing",
     "lateral_mode_spacing_of_case",
     "soft_string_torque_drag",
+    "soft_string_torque_drag_of_case",
 ]
 
 # Coefficients c of F = c (E I w²)^(1/3) for a vertical string loaded by its
@@ -741,3 +742,15 @@ def soft_string_torque_drag(trajectory: Any, lengths: Sequence[float], ods: Sequ
         tension[k] = tension[k + 1] + float(np.dot(weight, mean)) + sign * mu * nk
         torque[k] = torque[k + 1] + (mu * nk * r_o if mode == "rotating" else 0.0)
     return {"md": md, "tension": tension, "torque": torque, "normal_force": normal}
+
+
+def soft_string_torque_drag_of_case(case: Any, friction: float | None = None, mode: str = "rotating",
+                                    step: float = 1.0) -> dict[str, np.ndarray]:
+    """:func:`soft_string_torque_drag` for a ``Case``: its well path, sections,
+    WOB, bit torque, fluid, steel and g; μ = ``friction`` or ``contact.mu_d``."""
+    g = case.physics.g if case.physics.gravity else 0.0
+    return soft_string_torque_drag(case.well.trajectory(case.length), *_case_sections(case), wob=case.wob,
+                                   bit_torque=case.bit_torque,
+                                   friction=case.contact.mu_d if friction is None else friction, mode=mode,
+                                   fluid_density=case.fluid.density, steel_density=case.material.rho, g=g,
+                                   step=step)

@@ -235,12 +235,7 @@ def _hole_at(case: Case, above_bit: float) -> float:
 
 def _section_hole(case: Case, section: Any) -> float:
     """The tightest hole diameter (m) that ``section`` runs through."""
-    top = 0.0
-    for s in case.sections:
-        if s is section:
-            return min(case.well.diameters_over(top, top + s.length, case.hole_diameter))
-        top += s.length
-    return case.hole_diameter
+    return case.section_hole_diameter(next(k for k, s in enumerate(case.sections) if s is section))
 
 
 def theoretical_frequencies(case: Case, probe: float | None = None) -> list[tuple[str, float]]:
@@ -1011,13 +1006,8 @@ def trajectory(case: Case, *, friction: float | None = None, path: str | os.Path
     from . import formulas
 
     traj = case.well.trajectory(case.length)
-    g = case.physics.g if case.physics.gravity else 0.0
     mu = case.contact.mu_d if friction is None else friction
-    sections = case.sections
-    td = formulas.soft_string_torque_drag(traj, [s.length for s in sections], [s.od for s in sections],
-                                          [s.id for s in sections], wob=case.wob, bit_torque=case.bit_torque,
-                                          friction=mu, fluid_density=case.fluid.density,
-                                          steel_density=case.material.rho, g=g)
+    td = formulas.soft_string_torque_drag_of_case(case, friction=mu)
     md = td["md"]
     pos, _, _ = traj.at(np.minimum(md, traj.total_depth))
     end = pos[-1]
