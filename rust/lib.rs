@@ -1,7 +1,7 @@
 //! drillstring — lateral vibration of ultra-deep drill strings.
 //!
 //! A Cosserat (geometrically exact) rod model of a drill string in a vertical
-//! borehole, after Yu et al., *Petroleum Science* (2026), Section 2, as settled
+//! or deviated borehole, after Yu et al., *Petroleum Science* (2026), Section 2, as settled
 //! by the project's model contract (docs/model.md): 19 unknowns per station on a
 //! staggered grid, Kelvin–Voigt material law, penalty wall contact, kinetic and
 //! static (rolling) friction, mass eccentricity, buoyed weight, drilling-fluid
@@ -15,6 +15,7 @@
 //!   implicit–explicit ARK3(2)4L[2]SA (default) with its block-tridiagonal
 //!   solver, and Dormand–Prince 5(4). Knows nothing of the model.
 //! - [`sample`]: probes and whole-string snapshots through dense output.
+//! - [`settle`]: the static settle of a string laid along a deviated hole.
 //! - [`simulation`]: model + stepper + sampler, driven in wall-clock chunks.
 //! - `python` (feature `python`): the pyo3 bindings, and nothing else.
 //!
@@ -25,6 +26,7 @@ pub mod integrate;
 pub mod model;
 pub mod sample;
 pub mod settings;
+pub mod settle;
 pub mod simulation;
 pub mod testing;
 

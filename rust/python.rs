@@ -7,6 +7,7 @@ use crate::integrate::{Stats, StepperCheckpoint};
 use crate::model::state::{elem_offset, node_offset, state_len, GAMMA, KAPPA, OMEGA, Q, V, X};
 use crate::model::{
     Disturbances, GridSpec, HoleInterval, Kick, KickDirection, KickSpeed, Params, Push, SectionSpec, StabilizerSpec,
+    SurveyStation,
 };
 use crate::settings::Value;
 use crate::simulation::{Checkpoint, Numerics, Simulation, Stop};
@@ -90,6 +91,13 @@ fn grid_spec(grid: &Bound<'_, PyDict>, hole_diameter: f64) -> PyResult<GridSpec>
     }
     let hole_intervals =
         (0..top.len()).map(|k| HoleInterval { top: top[k], bottom: bottom[k], diameter: diameter[k] }).collect();
+    // The survey is optional: without it the hole is vertical.
+    let optional = |key: &str| if grid.contains(key)? { vec_of(grid, key) } else { Ok(Vec::new()) };
+    let (md, inc, azi) = (optional("survey_md")?, optional("survey_inclination")?, optional("survey_azimuth")?);
+    if inc.len() != md.len() || azi.len() != md.len() {
+        return Err(PyValueError::new_err("survey arrays must all have the same length"));
+    }
+    let survey = (0..md.len()).map(|k| SurveyStation { md: md[k], inclination: inc[k], azimuth: azi[k] }).collect();
     Ok(GridSpec {
         sections,
         stabilizers,
@@ -97,6 +105,7 @@ fn grid_spec(grid: &Bound<'_, PyDict>, hole_diameter: f64) -> PyResult<GridSpec>
         grading: f64_of(grid, "grading")?,
         hole_diameter,
         hole_intervals,
+        survey,
     })
 }
 

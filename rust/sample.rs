@@ -45,12 +45,19 @@ pub fn node_sample(model: &Model, y: &[f64], dy: &[f64], i: usize) -> NodeSample
     let w = vec3(y, o + OMEGA);
     let x = vec3(y, o + X);
     let dv = vec3(dy, o + V);
-    let vin = rotation(&vec4(y, o + Q)) * v; // Eq. 32, inertial velocity
+    let rot = rotation(&vec4(y, o + Q));
+    // Lateral position and inertial velocity (Eq. 32) in the hole's local
+    // axes (e1, e2, up-hole): X, Y, Z in the vertical hole.
+    let frame = model.hole_frame(i, &x);
+    let (x, vin) = match &frame {
+        None => (x, rot * v),
+        Some(f) => (f.to_local(&f.offset(&x)), f.to_local(&(rot * v))),
+    };
+    let to_inertial = |a: nalgebra::Vector3<f64>| frame.as_ref().map_or(a, |f| f.to_inertial(&a));
     let d = x.x.hypot(x.y);
     let sensor = dv + w.cross(&v);
-    let rot = rotation(&vec4(y, o + Q));
     let slip = if d > 0.0 {
-        let u = rot.transpose() * nalgebra::Vector3::new(x.x / d, x.y / d, 0.0);
+        let u = rot.transpose() * to_inertial(nalgebra::Vector3::new(x.x / d, x.y / d, 0.0));
         let vc = v + model.grid.node_r_contact[i] * w.cross(&u);
         (vc - u.dot(&vc) * u).norm()
     } else {

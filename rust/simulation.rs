@@ -8,6 +8,7 @@ use crate::integrate::{
 use crate::model::{Disturbances, Grid, GridSpec, Model, Params};
 use crate::sample::Sampler;
 use crate::settings::{settings, text_setting};
+use crate::settle::{settle, SettleReport, SettleSettings};
 use std::time::Instant;
 
 /// Samples (f64 values) `advance` buffers before it returns early, ≈ 16 MB.
@@ -63,6 +64,12 @@ settings! {
         h_max: f64 = 1e-3, "s";
         /// Most steps (accepted and rejected) one `advance` call may take (2⁶² is no limit in practice, and fits a TOML integer).
         max_steps: u64 = 1 << 62, "int";
+        /// Deviated wells: damping rate of the static settle before the run (docs/model.md "Well paths").
+        settle_damping: f64 = 2.0, "1/s";
+        /// Deviated wells: static residual the settle must reach, largest node acceleration in g.
+        settle_residual: f64 = 1e-4, "";
+        /// Deviated wells: longest settle, simulated seconds.
+        settle_time: f64 = 120.0, "s";
     }
 }
 
@@ -85,6 +92,9 @@ impl Numerics {
         if self.max_steps == 0 {
             return Err(Error::invalid("max_steps", 0, "must be at least 1"));
         }
+        check("settle_damping", self.settle_damping, self.settle_damping > 0.0, "must be positive (1/s)")?;
+        check("settle_residual", self.settle_residual, self.settle_residual > 0.0, "must be positive (g)")?;
+        check("settle_time", self.settle_time, self.settle_time > 0.0, "must be positive (s)")?;
         Ok(())
     }
 }
@@ -121,6 +131,8 @@ pub struct Simulation {
     /// Sorted times of disturbance events, s, and how many are handled.
     events: Vec<f64>,
     events_done: usize,
+    /// What the static settle of a deviated well did (None: vertical hole).
+    pub settle_report: Option<SettleReport>,
 }
 
 impl Simulation {
@@ -138,13 +150,24 @@ impl Simulation {
         disturbances.validate(grid.length())?;
         let mut model = Model::new(grid, params)?;
         model.set_pushes(&disturbances.pushes);
-        let y0 = model.initial_state();
+        let mut y0 = model.initial_state();
         let tol = Tolerances { rtol: numerics.rtol, atol: model.atol_vector(numerics.atol()) };
         let limits = StepLimits { h_min: numerics.h_min, h_max: numerics.h_max, max_steps: numerics.max_steps };
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()
             .map_err(|e| Error::invalid("threads", threads, format!("cannot start the thread pool: {e}")))?;
+        // A deviated well starts from the string at rest on its walls.
+        let settle_report = if model.grid.hole.is_some() {
+            let settings = SettleSettings {
+                damping: numerics.settle_damping,
+                residual: numerics.settle_residual,
+                max_time: numerics.settle_time,
+            };
+            Some(pool.install(|| settle(&model, &mut y0, tol.clone(), limits, settings))?)
+        } else {
+            None
+        };
         let stepper = match numerics.integrator {
             Scheme::Dopri5 => Integrator::Dopri5(DormandPrince::new(y0.len(), tol, limits)),
             Scheme::Imex => {
@@ -165,6 +188,7 @@ impl Simulation {
             events: disturbances.event_times(),
             disturbances,
             events_done: 0,
+            settle_report,
         })
     }
 

@@ -24,6 +24,7 @@ pub fn table2_spec(stabilizer: Option<StabilizerSpec>) -> GridSpec {
         grading: 2.0,
         hole_diameter: 0.2413,
         hole_intervals: vec![],
+        survey: vec![],
     }
 }
 

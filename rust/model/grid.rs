@@ -2,6 +2,7 @@
 //! changes and stabilizers, and the per-element and per-node properties of
 //! model.md §2.
 
+use super::hole::{HolePath, SurveyStation};
 use crate::error::{check, Error};
 use std::f64::consts::PI;
 
@@ -50,6 +51,9 @@ pub struct GridSpec {
     pub hole_diameter: f64,
     /// Stretches of other diameter (non-overlapping).
     pub hole_intervals: Vec<HoleInterval>,
+    /// Directional survey of the hole axis; empty (or every station at
+    /// inclination 0) for the vertical hole.
+    pub survey: Vec<SurveyStation>,
 }
 
 /// Grid and geometric properties. Element j lies between nodes j and j+1.
@@ -79,6 +83,9 @@ pub struct Grid {
     pub node_clearance: Vec<f64>,
     /// Borehole radius r_w at the node, m: the smaller of its two elements'.
     pub node_hole_radius: Vec<f64>,
+    /// The hole axis of a deviated well; None for the vertical hole (the
+    /// −Z axis, handled without a path so that its results stay exact).
+    pub hole: Option<HolePath>,
 }
 
 impl Grid {
@@ -241,6 +248,7 @@ impl Grid {
             node_r_contact: Vec::new(),
             node_clearance: Vec::new(),
             node_hole_radius: Vec::new(),
+            hole: None,
         };
         let mut elem_hole = Vec::with_capacity(n);
         for j in 0..n {
@@ -290,6 +298,17 @@ impl Grid {
             g.node_r_contact.push(r);
             g.node_hole_radius.push(rw);
             g.node_clearance.push(rw - r);
+        }
+        if !HolePath::is_vertical(&spec.survey) {
+            let path = HolePath::new(&spec.survey)?;
+            let length = g.length();
+            check(
+                "survey",
+                path.total_depth(),
+                path.total_depth() >= length - 1e-6,
+                &format!("must reach the bit: its last station (MD, m) lies above the string's {length} m"),
+            )?;
+            g.hole = Some(path);
         }
         Ok(g)
     }

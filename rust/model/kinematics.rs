@@ -1,6 +1,6 @@
 //! Quaternion kinematics (Eqs. 1, 4m–4s).
 
-use nalgebra::{Matrix3, Vector3, Vector4};
+use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3, Vector4};
 
 /// Direction-cosine matrix of Eq. 1 for the unit quaternion q/|q|:
 /// maps body components to inertial ones, a_inertial = R a_body.
@@ -38,6 +38,14 @@ pub fn quaternion_rate(q: &Vector4<f64>, omega: &Vector3<f64>, lambda: f64) -> V
     )
 }
 
+/// The unit quaternion (q0, q1, q2, q3) of the rotation matrix `r` (the
+/// inverse of [`rotation`]; q0 ≥ 0).
+pub fn quaternion_of(r: &Matrix3<f64>) -> Vector4<f64> {
+    let u = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(*r));
+    let q = if u.w < 0.0 { -*u.quaternion() } else { *u.quaternion() };
+    Vector4::new(q.w, q.i, q.j, q.k)
+}
+
 /// The straight reference attitude of model.md §1: d3 points down-hole,
 /// R = diag(1, −1, −1), q = (0, 1, 0, 0).
 pub const Q_STRAIGHT: [f64; 4] = [0.0, 1.0, 0.0, 0.0];
@@ -60,6 +68,14 @@ mod tests {
         let r = rotation(&q);
         assert!((r.transpose() * r - Matrix3::identity()).norm() < 1e-14);
         assert!((r.determinant() - 1.0).abs() < 1e-14);
+    }
+
+    /// quaternion_of inverts Eq. 1.
+    #[test]
+    fn quaternion_of_inverts_rotation() {
+        let q = Vector4::new(0.3, -0.5, 0.7, 0.2).normalize();
+        assert!((quaternion_of(&rotation(&q)) - q).norm() < 1e-14);
+        assert!((quaternion_of(&rotation(&Vector4::from(Q_STRAIGHT))) - Vector4::from(Q_STRAIGHT)).norm() < 1e-15);
     }
 
     /// Eqs. 4m–4p: rotating about body z at rate w for time t about the

@@ -2,8 +2,8 @@
 //! time stepping (f(y) = L·y + N(y), L implicit).
 //!
 //! L is the Jacobian of the model's own right-hand side with respect to the
-//! (v, Ω, κ, Γ) unknowns at the static initial state (model.md §5: straight, at
-//! rest, with the axial prestress Γ_z = F_z/ES of buoyed weight and WOB),
+//! (v, Ω, κ, Γ) unknowns at the static initial state of the vertical hole
+//! (model.md §5: straight, at rest, with the axial prestress Γ_z = F_z/ES of buoyed weight and WOB),
 //! with contact, friction, fluid torque, eccentric load, bit torque and rotary
 //! speed switched off. It therefore holds exactly the terms of Eqs. 4a–4l
 //! that are linear about that state: the Timoshenko wave operator, the
@@ -56,6 +56,12 @@ impl Model {
         let dim = state_len(n);
         let mut reference = self.clone();
         reference.params = self.params.linear_reference();
+        // Always about the straight string: in a deviated hole the body-frame
+        // operator differs only by the prestress couplings of a weaker axial
+        // load and the hole's small curvature, which stay in the explicit
+        // remainder N = f − L·y.
+        reference.grid.hole = None;
+        reference.settle_damping = 0.0;
         let y0 = reference.initial_state();
         let exists = |station: usize, off: usize| station < n || off < NODE_DOF;
         let mut chains: Vec<Chain> = CHAINS

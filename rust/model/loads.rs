@@ -34,6 +34,9 @@ pub struct NodeConst {
     pub fluid_area_lever: f64,
     /// 1/(r_o²(1/r_o² − 1/r_w²)) = 1/(1 − r_o²/r_w²): shear rate per unit spin.
     pub fluid_shear_factor: f64,
+    /// Measured depth of the node in the initial state, m: where the search
+    /// for its foot point on a deviated hole's axis starts.
+    pub md: f64,
 }
 
 /// Friction state of a node.
@@ -77,22 +80,24 @@ pub struct WallContact {
     pub force: Vector3<f64>,
 }
 
-/// Penalty wall contact of Eqs. 10–13 for a vertical hole (foot point on the
-/// axis): f_n = −[k_p (d − r_c) + k_c (u·v)] u when d ≥ r_c (deviation 4:
-/// the damping acts on the normal velocity). `x` inertial position, m; `v` body velocity.
+/// Penalty wall contact of Eqs. 10–13: f_n = −[k_p (d − r_c) + k_c (u·v)] u
+/// when d ≥ r_c (deviation 4: the damping acts on the normal velocity).
+/// `offset` is the centroid's inertial offset from its foot point on the hole
+/// axis, in the plane normal to the axis (m), `d` its length (m; in the
+/// vertical hole offset = (X, Y, 0)); `v` body velocity.
 #[inline(always)]
 pub fn wall_contact(
     nc: &NodeConst,
     p: &Params,
-    x: &Vector3<f64>,
+    offset: &Vector3<f64>,
+    d: f64,
     rot: &Matrix3<f64>,
     v: &Vector3<f64>,
 ) -> Option<WallContact> {
-    let d = x.x.hypot(x.y);
     if d < nc.clearance {
         return None;
     }
-    let u_in = Vector3::new(x.x / d, x.y / d, 0.0);
+    let u_in = offset / d;
     let u = rot.transpose() * u_in;
     // The wall pushes, never pulls: while separating fast, damping could
     // otherwise outweigh the penalty term.

@@ -4,6 +4,7 @@
 pub mod boundary;
 pub mod disturbance;
 pub mod grid;
+pub mod hole;
 pub mod jacobian;
 pub mod kinematics;
 pub mod linear;
@@ -14,5 +15,6 @@ pub mod state;
 
 pub use disturbance::{Disturbances, Kick, KickDirection, KickSpeed, Push};
 pub use grid::{Grid, GridSpec, HoleInterval, SectionSpec, StabilizerSpec};
+pub use hole::{HoleFrame, HolePath, SurveyStation};
 pub use params::{BitTorqueLaw, Params};
 pub use rhs::{FrictionState, Model, NodeDiagnostics};

@@ -13,14 +13,15 @@
 use super::boundary::{ramp, smooth_sign};
 use super::disturbance::{kick_velocity, kicked_body_velocity, Kick, Push};
 use super::grid::Grid;
-use super::kinematics::{quaternion_rate, rotation, Q_STRAIGHT};
+use super::hole::{HoleFrame, HolePath};
+use super::kinematics::{quaternion_of, quaternion_rate, rotation, Q_STRAIGHT};
 pub use super::loads::FrictionState;
 use super::loads::{buoyed_weight, eccentric_load, fluid_torque, friction, wall_contact, NodeConst};
 use super::params::{BitTorqueLaw, Params};
 use super::state::*;
 use crate::error::{Error, Location};
 use crate::integrate::OdeSystem;
-use nalgebra::{Vector3, Vector4};
+use nalgebra::{Matrix3, UnitQuaternion, Vector3, Vector4};
 use rayon::prelude::*;
 
 /// Stations per parallel task; also the serial threshold (a string shorter
@@ -77,8 +78,12 @@ pub struct Model {
     /// Pushes with the node range [first, last] they act on.
     pushes: Vec<(Push, usize, usize)>,
     /// Workspace: the pushes active at the evaluated time, (first, last,
-    /// inertial force per length N/m); capacity reserved once.
+    /// force per length N/m in the hole's local (e1, e2, up-hole) axes, which
+    /// are (X, Y, Z) in the vertical hole); capacity reserved once.
     push_now: Vec<(usize, usize, Vector3<f64>)>,
+    /// Viscous damping rate added to every node's velocity and spin (1/s):
+    /// zero in a run, positive only in the static settle of a deviated well.
+    pub settle_damping: f64,
 }
 
 impl Model {
@@ -122,20 +127,30 @@ impl Model {
                     buoyed_weight: buoyancy * rs,
                     fluid_area_lever: lever,
                     fluid_shear_factor: shear,
+                    md: grid.s_nodes[i],
                 }
             })
             .collect();
-        Ok(Model {
+        let mut model = Model {
             work: vec![ElemWork::default(); n],
             diag: vec![NodeDiagnostics::default(); n + 1],
             surface: (0.0, 0.0),
             pushes: Vec::new(),
             push_now: Vec::new(),
+            settle_damping: 0.0,
             grid,
             params,
             elem,
             node,
-        })
+        };
+        // Foot-point searches start from the nodes' depths in the initial state.
+        if model.grid.hole.is_some() {
+            let md = model.initial_md(&model.initial_axial_strain());
+            for (nc, m) in model.node.iter_mut().zip(md) {
+                nc.md = m;
+            }
+        }
+        Ok(model)
     }
 
     pub fn n_elements(&self) -> usize {
@@ -151,30 +166,109 @@ impl Model {
         (self.params.rotary_speed * r, self.params.rotary_speed * dr)
     }
 
-    /// The discrete static initial state of model.md §5: straight, at rest on the
-    /// axis, Γ_z = F_z/(ES) from the discrete balance of buoyed weight with
-    /// F_z(L) = −W_b, so the right-hand side vanishes at zero rotary speed.
+    /// Axial strain Γ_z of each element in the initial state, from the
+    /// discrete balance F_{j−1} = F_j + w_j ℓ_j cos I_j from F(L) = −W_b up
+    /// (the weight's part along the hole; cos I = 1 in the vertical hole).
+    fn initial_axial_strain(&self) -> Vec<f64> {
+        let n = self.n_elements();
+        let mut gamma = vec![0.0; n];
+        let mut fz_below = -self.params.wob;
+        for i in (1..=n).rev() {
+            let mut weight = self.node[i].buoyed_weight / self.node[i].inv_ctrl;
+            if let Some(hole) = &self.grid.hole {
+                weight *= -hole.frame_at(self.grid.s_nodes[i]).tangent.z;
+            }
+            let fz = fz_below + weight;
+            gamma[i - 1] = fz / self.elem[i - 1].stiff_gamma.z;
+            fz_below = fz;
+        }
+        gamma
+    }
+
+    /// Measured depths of the nodes in the initial state: the stretched
+    /// string laid along the hole from the surface, m.
+    fn initial_md(&self, axial_strain: &[f64]) -> Vec<f64> {
+        let mut md = Vec::with_capacity(self.n_nodes());
+        let mut s = 0.0;
+        for (j, e) in self.elem.iter().enumerate() {
+            md.push(s);
+            s += (1.0 + axial_strain[j]) * e.ds;
+        }
+        md.push(s);
+        md
+    }
+
+    /// The discrete initial state of model.md §5, at rest. Vertical hole:
+    /// straight on the axis, Γ_z = F_z/(ES) from the discrete balance of
+    /// buoyed weight with F_z(L) = −W_b, so the right-hand side vanishes at
+    /// zero rotary speed. Deviated hole: the same axial strains (with the
+    /// weight's part along the hole) laid along the hole axis, attitudes from
+    /// the hole's transported frame (d1 = e1, d2 = −e2, d3 = tangent), κ and
+    /// the lateral Γ from the discrete kinematics of those nodes; not yet in
+    /// equilibrium (gravity's normal part and the bends still push it to the
+    /// wall): `crate::simulation` settles it before a run.
     pub fn initial_state(&self) -> Vec<f64> {
         let n = self.n_elements();
         let mut y = vec![0.0; state_len(n)];
-        // F_{j-1} = F_j + w_j ℓ_j, from the bit (node N) upwards.
-        let mut fz_below = -self.params.wob;
-        for i in (1..=n).rev() {
-            let fz = fz_below + self.node[i].buoyed_weight / self.node[i].inv_ctrl;
-            y[elem_offset(i - 1) + GAMMA + 2] = fz / self.elem[i - 1].stiff_gamma.z;
-            fz_below = fz;
-        }
-        let mut z = 0.0;
-        for i in 0..=n {
-            let o = node_offset(i);
-            y[o + Q..o + Q + 4].copy_from_slice(&Q_STRAIGHT);
-            y[o + X + 2] = z;
-            if i < n {
-                z -= (1.0 + y[elem_offset(i) + GAMMA + 2]) * self.elem[i].ds;
+        let gamma_z = self.initial_axial_strain();
+        match &self.grid.hole {
+            None => {
+                let mut z = 0.0;
+                for i in 0..=n {
+                    let o = node_offset(i);
+                    y[o + Q..o + Q + 4].copy_from_slice(&Q_STRAIGHT);
+                    y[o + X + 2] = z;
+                    if i < n {
+                        y[elem_offset(i) + GAMMA + 2] = gamma_z[i];
+                        z -= (1.0 + gamma_z[i]) * self.elem[i].ds;
+                    }
+                }
             }
+            Some(hole) => self.lay_along(hole, &gamma_z, &mut y),
         }
         y[node_offset(0) + OMEGA + 2] = self.rotary_speed(0.0).0;
         y
+    }
+
+    /// Positions, attitudes, κ and Γ of the string laid along a deviated
+    /// hole with axial strains `gamma_z` (see [`Model::initial_state`]).
+    fn lay_along(&self, hole: &HolePath, gamma_z: &[f64], y: &mut [f64]) {
+        let n = self.n_elements();
+        let md = self.initial_md(gamma_z);
+        let mut previous: Option<Vector4<f64>> = None;
+        for (i, &m) in md.iter().enumerate() {
+            let f = hole.frame_at(m);
+            let o = node_offset(i);
+            let mut q = frame_quaternion(&f);
+            // Adjacent nodes on the same hemisphere: q and −q are one
+            // attitude, but element means of q must not cancel.
+            if previous.is_some_and(|p| p.dot(&q) < 0.0) {
+                q = -q;
+            }
+            put4(y, o + Q, &q);
+            put3(y, o + X, &f.point);
+            previous = Some(q);
+        }
+        for j in 0..n {
+            let (a, b) = (node_offset(j), node_offset(j + 1));
+            let (qa, qb) = (vec4(y, a + Q), vec4(y, b + Q));
+            let to_unit =
+                |q: Vector4<f64>| UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(q.x, q.y, q.z, q.w));
+            // κ: the rotation from node j to node j+1 per undeformed length, in j's body axes.
+            let relative = to_unit(qa).inverse() * to_unit(qb);
+            let kappa = relative.scaled_axis() * self.elem[j].inv_ds;
+            // Γ as the drift monitor measures it: zero compatibility residual.
+            let chord = (vec3(y, b + X) - vec3(y, a + X)) * self.elem[j].inv_ds;
+            let gamma = rotation(&(qa + qb)).transpose() * chord - Vector3::z();
+            put3(y, elem_offset(j) + KAPPA, &kappa);
+            put3(y, elem_offset(j) + GAMMA, &gamma);
+        }
+    }
+
+    /// The hole frame at node i's foot point for inertial position `x` (m);
+    /// None in the vertical hole (whose frame is X, Y, Z at (0, 0, Z)).
+    pub fn hole_frame(&self, i: usize, x: &Vector3<f64>) -> Option<HoleFrame> {
+        self.grid.hole.as_ref().map(|h| h.project(x, self.node[i].md))
     }
 
     /// Nodes from `first` to `last` (inclusive) whose undeformed distance
@@ -212,8 +306,20 @@ impl Model {
             }
             let o = node_offset(i);
             let rot = rotation(&vec4(y, o + Q));
-            let dv = kick_velocity(kick, &vec3(y, o + X), nc.r_contact, nc.clearance, self.params.rotary_speed);
-            let v = kicked_body_velocity(&vec3(y, o + V), &rot, &dv, kick.replace);
+            let x = vec3(y, o + X);
+            let v = match self.hole_frame(i, &x) {
+                None => {
+                    let dv = kick_velocity(kick, &x, nc.r_contact, nc.clearance, self.params.rotary_speed);
+                    kicked_body_velocity(&vec3(y, o + V), &rot, &dv, kick.replace)
+                }
+                // The same kick in the hole's local axes (e1, e2, up-hole).
+                Some(f) => {
+                    let local = f.to_local(&f.offset(&x));
+                    let dv = kick_velocity(kick, &local, nc.r_contact, nc.clearance, self.params.rotary_speed);
+                    let to_local = Matrix3::from_rows(&[f.e1.transpose(), f.e2.transpose(), -f.tangent.transpose()]);
+                    kicked_body_velocity(&vec3(y, o + V), &(to_local * rot), &dv, kick.replace)
+                }
+            };
             put3(y, o + V, &v);
             count += 1;
         }
@@ -325,6 +431,8 @@ impl Model {
         }
         let pushes = &self.push_now;
         let work = &self.work;
+        let hole = self.grid.hole.as_ref();
+        let damping = self.settle_damping;
         dy.par_chunks_mut(CHUNK * STATION).zip(self.diag.par_chunks_mut(CHUNK)).enumerate().for_each(
             |(c, (out, diag))| {
                 for (k, d) in diag.iter_mut().enumerate() {
@@ -337,7 +445,8 @@ impl Model {
                     } else {
                         let left = &work[i - 1];
                         let right = if i < n { work[i] } else { bit_end(y, left, p, r, n) };
-                        *d = node_pass(&node[i], p, y, i, left, &right, i == n, pushes, out_node);
+                        let env = NodeEnv { hole, pushes, damping };
+                        *d = node_pass(&node[i], p, &env, y, i, left, &right, i == n, out_node);
                     }
                     if i < n {
                         put3(out, o + NODE_DOF + KAPPA, &work[i].dkappa);
@@ -356,6 +465,12 @@ impl Model {
             if kind == "node" { self.grid.s_nodes[i] } else { 0.5 * (self.grid.s_nodes[i] + self.grid.s_nodes[i + 1]) };
         Location { kind, index: i, field, s }
     }
+}
+
+/// The attitude whose directors are the hole frame: d1 = e1, d2 = −e2,
+/// d3 = tangent (in the vertical hole R = diag(1, −1, −1), model.md §1).
+fn frame_quaternion(f: &HoleFrame) -> Vector4<f64> {
+    quaternion_of(&Matrix3::from_columns(&[f.e1, -f.e2, f.tangent]))
 }
 
 /// Compatibility and constitutive law of element j (Eqs. 4a–4f, 5–6).
@@ -430,18 +545,28 @@ fn surface_reactions(nc: &NodeConst, p: &Params, y: &[f64], first: &ElemWork, om
     (torque, hook)
 }
 
+/// What a node's balance needs besides its own constants and the state.
+struct NodeEnv<'a> {
+    /// The deviated hole's axis (None: vertical).
+    hole: Option<&'a HolePath>,
+    /// Active pushes: (first, last node, force per length in local axes, N/m).
+    pushes: &'a [(usize, usize, Vector3<f64>)],
+    /// Settle damping rate, 1/s (0 in a run).
+    damping: f64,
+}
+
 /// Momentum balances, loads, attitude and position of node i ≥ 1.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn node_pass(
     nc: &NodeConst,
     p: &Params,
+    env: &NodeEnv,
     y: &[f64],
     i: usize,
     left: &ElemWork,
     right: &ElemWork,
     is_bit: bool,
-    pushes: &[(usize, usize, Vector3<f64>)],
     out: &mut [f64],
 ) -> NodeDiagnostics {
     let o = node_offset(i);
@@ -460,10 +585,24 @@ fn node_pass(
         + (left.couple_m + right.couple_m) * half_inv
         + nc.inertia.component_mul(&omega).cross(&omega);
     lin += buoyed_weight(nc, &rot);
-    for (a, b, f) in pushes {
-        if (*a..=*b).contains(&i) {
-            lin += rot.transpose() * f;
+    let pushed = env.pushes.iter().any(|(a, b, _)| (*a..=*b).contains(&i));
+    let wall = nc.touches_wall && p.contact_on;
+    // The hole axis at the node's foot point, where contact or a push needs it.
+    let frame = match env.hole {
+        Some(h) if wall || pushed => Some(h.project(&x, nc.md)),
+        _ => None,
+    };
+    if pushed {
+        for (a, b, f) in env.pushes {
+            if (*a..=*b).contains(&i) {
+                let f_in = frame.as_ref().map_or(*f, |fr| fr.to_inertial(f));
+                lin += rot.transpose() * f_in;
+            }
         }
+    }
+    if env.damping > 0.0 {
+        lin -= env.damping * nc.rho_area * v;
+        ang -= env.damping * nc.inertia.component_mul(&omega);
     }
     if p.eccentric_on {
         lin += eccentric_load(nc, omega.z);
@@ -472,8 +611,15 @@ fn node_pass(
     if p.fluid_torque_on && nc.has_clearance {
         ang.z += fluid_torque(nc, p, omega.z);
     }
-    if nc.touches_wall && p.contact_on {
-        if let Some(c) = wall_contact(nc, p, &x, &rot, &v) {
+    if wall {
+        let (offset, d) = match &frame {
+            Some(f) => {
+                let r = f.offset(&x);
+                (r, r.norm())
+            }
+            None => (Vector3::new(x.x, x.y, 0.0), x.x.hypot(x.y)),
+        };
+        if let Some(c) = wall_contact(nc, p, &offset, d, &rot, &v) {
             lin += c.force;
             diag.contact_force = c.force.norm();
             if p.friction_on {

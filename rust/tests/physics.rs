@@ -112,7 +112,7 @@ fn pressed_node_settles_at_f_over_kp() {
         fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) {
             let x = Vector3::new(y[0], 0.0, 0.0);
             let v = Vector3::new(y[1], 0.0, 0.0);
-            let f = wall_contact(&self.nc, &self.p, &x, &Matrix3::identity(), &v).map_or(0.0, |c| c.force.x);
+            let f = wall_contact(&self.nc, &self.p, &x, x.x.abs(), &Matrix3::identity(), &v).map_or(0.0, |c| c.force.x);
             dy[0] = y[1];
             dy[1] = (self.load + f) / self.nc.rho_area;
         }

@@ -1,0 +1,301 @@
+//! The hole axis of a deviated well: the minimum-curvature path of a
+//! directional survey, and at any measured depth its point, down-hole tangent
+//! and a frame of the normal plane transported along it (docs/model.md "Well
+//! paths").
+//!
+//! Between two survey stations the axis is the circular arc that leaves the
+//! upper station along its tangent and reaches the lower one along its own
+//! (Sawaryn & Thorogood 2005). Frame: inertial X east, Y north, Z up, the top
+//! of the string at the origin; a station of inclination I and azimuth A has
+//! the down-hole tangent t = (sin I sin A, sin I cos A, −cos I). The normal
+//! plane's axes (e1, e2, with e1 × e2 = −t) start as (X, Y) projected on the
+//! top's normal plane and are parallel-transported (no twist about t), so in
+//! a vertical hole they are X and Y everywhere: lateral positions, whirl
+//! directions and push azimuths mean what they mean in a vertical hole.
+
+use crate::error::{check, Error};
+use nalgebra::Vector3;
+
+/// One station of a directional survey: measured depth (m), inclination from
+/// vertical and azimuth from north, clockwise (rad).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SurveyStation {
+    pub md: f64,
+    pub inclination: f64,
+    pub azimuth: f64,
+}
+
+/// The hole axis at one measured depth.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HoleFrame {
+    /// Measured depth along the axis, m.
+    pub md: f64,
+    /// Point of the axis, inertial, m.
+    pub point: Vector3<f64>,
+    /// Unit down-hole tangent.
+    pub tangent: Vector3<f64>,
+    /// Transported axes of the normal plane (e1 × e2 = −tangent).
+    pub e1: Vector3<f64>,
+    pub e2: Vector3<f64>,
+    /// Curvature vector (towards the centre of the bend), 1/m.
+    pub curvature: Vector3<f64>,
+}
+
+impl HoleFrame {
+    /// Lateral offset of the inertial point `x` from the axis, in the normal
+    /// plane, inertial components (m).
+    #[inline(always)]
+    pub fn offset(&self, x: &Vector3<f64>) -> Vector3<f64> {
+        let r = x - self.point;
+        r - r.dot(&self.tangent) * self.tangent
+    }
+    /// Components of an inertial vector along (e1, e2, −tangent): for a
+    /// vertical hole its (X, Y, Z) components.
+    #[inline(always)]
+    pub fn to_local(&self, a: &Vector3<f64>) -> Vector3<f64> {
+        Vector3::new(self.e1.dot(a), self.e2.dot(a), -self.tangent.dot(a))
+    }
+    /// The inertial vector of local components (e1, e2, −tangent).
+    #[inline(always)]
+    pub fn to_inertial(&self, a: &Vector3<f64>) -> Vector3<f64> {
+        a.x * self.e1 + a.y * self.e2 - a.z * self.tangent
+    }
+}
+
+/// One arc of the path, from station k to k+1.
+#[derive(Debug, Clone, Copy)]
+struct Arc {
+    md: f64,
+    length: f64,
+    point: Vector3<f64>,
+    tangent: Vector3<f64>,
+    e1: Vector3<f64>,
+    /// Dogleg β, rad; normal n (⟂ tangent, in the bend's plane) and binormal
+    /// b = t × n (the axis the frame turns about); radius length/β.
+    dogleg: f64,
+    normal: Vector3<f64>,
+    binormal: Vector3<f64>,
+}
+
+/// Doglegs below this (rad) are straight: the arc formulas divide by β.
+const STRAIGHT: f64 = 1e-9;
+
+/// The minimum-curvature hole axis of a survey.
+#[derive(Debug, Clone)]
+pub struct HolePath {
+    arcs: Vec<Arc>,
+    /// The frame at the last station (straight beyond it).
+    end: HoleFrame,
+}
+
+fn station_tangent(s: &SurveyStation) -> Vector3<f64> {
+    let (si, ci) = s.inclination.sin_cos();
+    let (sa, ca) = s.azimuth.sin_cos();
+    Vector3::new(si * sa, si * ca, -ci)
+}
+
+/// Rodrigues rotation of `v` about the unit axis `b` by angle `phi`.
+#[inline(always)]
+fn rotate(v: &Vector3<f64>, b: &Vector3<f64>, phi: f64) -> Vector3<f64> {
+    let (s, c) = phi.sin_cos();
+    v * c + b.cross(v) * s + b * (b.dot(v) * (1.0 - c))
+}
+
+impl HolePath {
+    /// The path of `survey` (stations by increasing MD; a survey starting
+    /// below MD 0 is extended straight up to MD 0 along its first tangent).
+    /// Errors name the station and the field.
+    pub fn new(survey: &[SurveyStation]) -> Result<HolePath, Error> {
+        if survey.is_empty() {
+            return Err(Error::invalid("survey", 0, "must hold at least one station"));
+        }
+        for (k, s) in survey.iter().enumerate() {
+            let f = |name: &str| format!("survey[{k}].{name}");
+            check(&f("md"), s.md, s.md >= 0.0, "must be non-negative (m)")?;
+            if k > 0 {
+                let prev = survey[k - 1].md;
+                check(&f("md"), s.md, s.md > prev, &format!("must exceed the previous station's {prev} m"))?;
+            }
+            check(
+                &f("inclination"),
+                s.inclination,
+                (0.0..=std::f64::consts::PI).contains(&s.inclination),
+                "must lie in 0 … π rad",
+            )?;
+            check(&f("azimuth"), s.azimuth, s.azimuth.is_finite(), "must be finite (rad)")?;
+        }
+        let mut stations = survey.to_vec();
+        if stations[0].md > 0.0 {
+            stations.insert(0, SurveyStation { md: 0.0, ..stations[0] });
+        }
+        let t0 = station_tangent(&stations[0]);
+        // X projected on the top's normal plane (Y where the top is horizontal east–west).
+        let mut e1 = Vector3::x() - t0.dot(&Vector3::x()) * t0;
+        if e1.norm() < 1e-6 {
+            e1 = Vector3::y() - t0.dot(&Vector3::y()) * t0;
+        }
+        let mut e1 = e1.normalize();
+        let mut point = Vector3::zeros();
+        let mut arcs = Vec::with_capacity(stations.len());
+        for (k, w) in stations.windows(2).enumerate() {
+            let (ta, tb) = (station_tangent(&w[0]), station_tangent(&w[1]));
+            let length = w[1].md - w[0].md;
+            let dogleg = ta.dot(&tb).clamp(-1.0, 1.0).acos();
+            check(
+                &format!("survey[{}].inclination", k + 1),
+                dogleg,
+                dogleg < 3.0,
+                "turns the hole by a dogleg of ≥ 3 rad over one survey interval",
+            )?;
+            let (normal, binormal) = if dogleg < STRAIGHT {
+                (Vector3::zeros(), Vector3::zeros())
+            } else {
+                let n = (tb - dogleg.cos() * ta) / dogleg.sin();
+                (n, ta.cross(&n))
+            };
+            let arc = Arc { md: w[0].md, length, point, tangent: ta, e1, dogleg, normal, binormal };
+            let f = arc.frame(length);
+            point = f.point;
+            e1 = f.e1;
+            arcs.push(arc);
+        }
+        let last = stations.last().unwrap();
+        let tangent = station_tangent(last);
+        // Re-orthogonalise the transported e1 against the station's own tangent (round-off).
+        let e1 = (e1 - e1.dot(&tangent) * tangent).normalize();
+        let end = HoleFrame { md: last.md, point, tangent, e1, e2: (-tangent).cross(&e1), curvature: Vector3::zeros() };
+        Ok(HolePath { arcs, end })
+    }
+
+    /// Whether the path is the vertical hole (every station at inclination 0).
+    pub fn is_vertical(survey: &[SurveyStation]) -> bool {
+        survey.iter().all(|s| s.inclination == 0.0)
+    }
+
+    /// Measured depth of the last station, m.
+    pub fn total_depth(&self) -> f64 {
+        self.end.md
+    }
+
+    /// The frame at measured depth `md` (m); straight beyond the last station
+    /// (and above MD 0).
+    pub fn frame_at(&self, md: f64) -> HoleFrame {
+        let k = self.arcs.partition_point(|a| a.md + a.length <= md);
+        if k >= self.arcs.len() {
+            let e = &self.end;
+            return HoleFrame { md, point: e.point + (md - e.md) * e.tangent, ..*e };
+        }
+        let a = &self.arcs[k];
+        if md < a.md {
+            // Above the first station: straight along its tangent.
+            let f = a.frame(0.0);
+            return HoleFrame { md, point: f.point + (md - f.md) * f.tangent, curvature: Vector3::zeros(), ..f };
+        }
+        a.frame(md - a.md)
+    }
+
+    /// The frame at the foot point of `x` on the axis: the measured depth
+    /// where (x − axis)·tangent = 0, by Newton's iteration from `md_guess`
+    /// (m; the node's measured depth in the initial state). Each iteration
+    /// moves the foot by the axial offset, which converges at the rate
+    /// κ·|offset| per iteration (≈ 10⁻⁴ for any clearance and dogleg the grid
+    /// follows), so a few iterations reach 10⁻⁹ m from metres away.
+    #[inline]
+    pub fn project(&self, x: &Vector3<f64>, md_guess: f64) -> HoleFrame {
+        let mut md = md_guess;
+        let mut f = self.frame_at(md);
+        for _ in 0..8 {
+            let step = (x - f.point).dot(&f.tangent);
+            md += step;
+            f = self.frame_at(md);
+            if step.abs() < 1e-9 {
+                break;
+            }
+        }
+        f
+    }
+}
+
+impl Arc {
+    /// The frame at distance `u` (m) along the arc from its upper station.
+    #[inline(always)]
+    fn frame(&self, u: f64) -> HoleFrame {
+        if self.dogleg < STRAIGHT {
+            let tangent = self.tangent;
+            return HoleFrame {
+                md: self.md + u,
+                point: self.point + u * tangent,
+                tangent,
+                e1: self.e1,
+                e2: (-tangent).cross(&self.e1),
+                curvature: Vector3::zeros(),
+            };
+        }
+        let radius = self.length / self.dogleg;
+        let phi = u / radius;
+        let (s, c) = phi.sin_cos();
+        let tangent = c * self.tangent + s * self.normal;
+        let e1 = rotate(&self.e1, &self.binormal, phi);
+        HoleFrame {
+            md: self.md + u,
+            point: self.point + radius * (s * self.tangent + (1.0 - c) * self.normal),
+            tangent,
+            e1,
+            e2: (-tangent).cross(&e1),
+            curvature: (c * self.normal - s * self.tangent) / radius,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::PI;
+
+    fn st(md: f64, inc_deg: f64, azi_deg: f64) -> SurveyStation {
+        SurveyStation { md, inclination: inc_deg.to_radians(), azimuth: azi_deg.to_radians() }
+    }
+
+    /// A vertical survey is the −Z axis with (e1, e2) = (X, Y) everywhere.
+    #[test]
+    fn vertical_path_is_the_z_axis() {
+        let p = HolePath::new(&[st(0.0, 0.0, 0.0), st(1000.0, 0.0, 0.0)]).unwrap();
+        let f = p.frame_at(400.0);
+        assert!((f.point - Vector3::new(0.0, 0.0, -400.0)).norm() < 1e-12);
+        assert!((f.e1 - Vector3::x()).norm() < 1e-15 && (f.e2 - Vector3::y()).norm() < 1e-15);
+        assert!((f.tangent + Vector3::z()).norm() < 1e-15);
+    }
+
+    /// A quarter circle of radius R (0° → 90° over πR/2 m, azimuth 90° east):
+    /// the end lies R down and R east, curvature 1/R towards the centre, the
+    /// transported frame stays orthonormal with e1 × e2 = −t, and the
+    /// projection of a point offset in the normal plane returns its foot.
+    #[test]
+    fn quarter_circle_build() {
+        let r = 500.0;
+        let l = 0.5 * PI * r;
+        let p = HolePath::new(&[st(0.0, 0.0, 90.0), st(l, 90.0, 90.0)]).unwrap();
+        let e = p.frame_at(l);
+        assert!((e.point - Vector3::new(r, 0.0, -r)).norm() < 1e-9, "{:?}", e.point);
+        let m = p.frame_at(0.5 * l);
+        let centre = Vector3::new(r, 0.0, 0.0);
+        assert!((m.point - centre).norm() - r < 1e-9);
+        assert!((m.curvature - (centre - m.point) / (r * r)).norm() < 1e-12);
+        assert!((m.e1.cross(&m.e2) + m.tangent).norm() < 1e-12 && m.e1.dot(&m.tangent).abs() < 1e-12);
+        // The bend is in the X–Z plane: Y is its binormal, so e2 = Y stays fixed.
+        assert!((m.e2 - Vector3::y()).norm() < 1e-12);
+        let x = m.point + 0.03 * m.e1 - 0.02 * m.e2;
+        let f = p.project(&x, 0.5 * l + 3.0);
+        assert!((f.md - 0.5 * l).abs() < 1e-8, "{}", f.md - 0.5 * l);
+        assert!((f.offset(&x) - (0.03 * m.e1 - 0.02 * m.e2)).norm() < 1e-10);
+    }
+
+    /// Bad stations are named.
+    #[test]
+    fn bad_survey_is_named() {
+        let e = HolePath::new(&[st(0.0, 0.0, 0.0), st(0.0, 10.0, 0.0)]).unwrap_err().to_string();
+        assert!(e.contains("survey[1].md"), "{e}");
+        let e = HolePath::new(&[st(0.0, 0.0, 0.0), st(10.0, 190.0, 0.0)]).unwrap_err().to_string();
+        assert!(e.contains("survey[1].inclination"), "{e}");
+    }
+}

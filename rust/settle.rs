@@ -1,0 +1,129 @@
+//! The static settle of a string laid along a deviated hole (docs/model.md
+//! "Well paths"): from the state on the hole axis (`Model::initial_state`)
+//! to the string at rest on the low side and on the walls of the bends,
+//! before the spin-up starts.
+//!
+//! A damped run: the model at rest (no rotary speed, bit torque, friction,
+//! eccentric load or fluid torque, no disturbances) with a viscous damping
+//! c ρ_s S v and c J Ω added to every node, integrated by the IMEX stepper
+//! until the static residual — the largest acceleration of the undamped
+//! equations at a node, max(|v̇|, r_o |Ω̇|), in units of g — falls below the
+//! stated tolerance. Frictionless, so the axial force along the path is the
+//! one of a frictionless string (as the vertical hole's start, model.md §5);
+//! the wall's friction builds up as the string starts turning.
+
+use crate::error::Error;
+use crate::integrate::{self, ArkImex, StepLimits, Stepper, Tolerances};
+use crate::model::state::*;
+use crate::model::{Model, Params};
+
+/// Simulated time between residual checks, s.
+const CHECK_EVERY: f64 = 0.05;
+
+/// How the settle is run and when it is done.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SettleSettings {
+    /// Damping rate c, 1/s.
+    pub damping: f64,
+    /// Static residual to reach, in g (dimensionless).
+    pub residual: f64,
+    /// Longest settle, simulated s.
+    pub max_time: f64,
+}
+
+/// What the settle did.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct SettleReport {
+    /// Simulated settle time, s.
+    pub time: f64,
+    /// Static residual reached, g.
+    pub residual: f64,
+    /// Node of the largest residual.
+    pub node: usize,
+    /// Accepted steps.
+    pub steps: u64,
+}
+
+/// The model at rest, for the settle.
+fn at_rest(params: &Params) -> Params {
+    Params {
+        rotary_speed: 0.0,
+        bit_torque: 0.0,
+        friction_on: false,
+        eccentric_on: false,
+        fluid_torque_on: false,
+        ..params.clone()
+    }
+}
+
+/// Static residual of `y`: the largest undamped node acceleration
+/// max(|v̇|, r_o |Ω̇|) over the nodes below the surface, in g, and its node.
+fn residual(model: &mut Model, y: &[f64], dy: &mut [f64]) -> (f64, usize) {
+    let damping = model.settle_damping;
+    model.settle_damping = 0.0;
+    model.eval(0.0, y, dy);
+    model.settle_damping = damping;
+    let g = if model.params.g > 0.0 { model.params.g } else { 1.0 };
+    let mut worst = (0.0, 0);
+    for i in 1..model.n_nodes() {
+        let o = node_offset(i);
+        let a = vec3(dy, o + V).norm().max(model.grid.node_r_contact[i] * vec3(dy, o + OMEGA).norm()) / g;
+        if a > worst.0 || !a.is_finite() {
+            worst = (a, i);
+        }
+    }
+    worst
+}
+
+/// Settles `y` (the model's initial state along a deviated hole) in place.
+/// Errors if the residual is not reached within `settings.max_time`, naming
+/// the setting, the residual and where it is largest.
+pub fn settle(
+    model: &Model,
+    y: &mut [f64],
+    tol: Tolerances,
+    limits: StepLimits,
+    settings: SettleSettings,
+) -> Result<SettleReport, Error> {
+    let mut rest = model.clone();
+    rest.params = at_rest(&model.params);
+    rest.set_pushes(&[]);
+    rest.settle_damping = settings.damping;
+    let mut dy = vec![0.0; y.len()];
+    let (mut r, mut node) = residual(&mut rest, y, &mut dy);
+    if r <= settings.residual {
+        return Ok(SettleReport { time: 0.0, residual: r, node, steps: 0 });
+    }
+    let mut stepper = ArkImex::new(rest.linear_operator(), tol, limits);
+    stepper.reset(&mut rest, 0.0, y);
+    let mut t = 0.0;
+    while t < settings.max_time {
+        t = (t + CHECK_EVERY).min(settings.max_time);
+        integrate::advance(&mut stepper, &mut rest, t, limits.max_steps, |_, _| true)?;
+        (r, node) = residual(&mut rest, stepper.y(), &mut dy);
+        if !r.is_finite() {
+            break;
+        }
+        if r <= settings.residual {
+            y.copy_from_slice(stepper.y());
+            // Exactly at rest: the residual velocities are below the tolerance's reach.
+            for i in 0..model.n_nodes() {
+                let o = node_offset(i);
+                y[o + V..o + Q].fill(0.0);
+            }
+            y[node_offset(0) + OMEGA + 2] = model.rotary_speed(0.0).0;
+            return Ok(SettleReport { time: t, residual: r, node, steps: stepper.stats().accepted });
+        }
+    }
+    let s = model.grid.s_nodes[node];
+    Err(Error::invalid(
+        "settle_time",
+        settings.max_time,
+        format!(
+            "the static settle along the well path did not converge: static residual {r:.3e} g at node {node} \
+             ({s:.1} m from the surface) after {t:.2} s, above settle_residual = {:.1e} g; raise settle_time, \
+             or settle_damping if the string still swings",
+            settings.residual
+        ),
+    ))
+}

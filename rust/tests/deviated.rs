@@ -1,0 +1,78 @@
+//! The model in a deviated hole (docs/model.md "Well paths"), against the
+//! soft-string balance of a straight inclined hole: after the static settle
+//! the string lies on the low side with contact force per length w sin θ and
+//! axial force gradient w cos θ; rotating, the friction torque gradient is
+//! μ N r_o.
+
+use crate::model::state::*;
+use crate::model::{Disturbances, GridSpec, Params, SurveyStation};
+use crate::simulation::{Numerics, Simulation};
+use crate::testing::short_spec;
+
+/// `spec` in a straight hole inclined `inc_deg` from vertical towards azimuth `azi_deg`.
+fn inclined(spec: &GridSpec, inc_deg: f64, azi_deg: f64) -> GridSpec {
+    let station = |md: f64| SurveyStation { md, inclination: inc_deg.to_radians(), azimuth: azi_deg.to_radians() };
+    let length: f64 = spec.sections.iter().map(|s| s.length).sum();
+    GridSpec { survey: vec![station(0.0), station(length + 10.0)], ..spec.clone() }
+}
+
+/// 20 m of pipe over 200 m of collar in a hole inclined 30°, at rest, WOB 20 kN.
+fn settled(p: &Params) -> Simulation {
+    let spec = inclined(&short_spec(20.0, 200.0), 30.0, 45.0);
+    Simulation::new(&spec, p.clone(), Numerics::default(), Disturbances::default(), 1).unwrap()
+}
+
+/// Buoyed weight per length of the collar, N/m.
+fn collar_weight(sim: &Simulation, p: &Params, node: usize) -> f64 {
+    sim.model.node_mass(node).0 * p.g * (1.0 - p.rho_m / p.rho_s)
+}
+
+/// Collar nodes more than 60 m from its ends: bending shares the load with
+/// the supports over a few lengths (EI/(w sin θ))^(1/3) ≈ 25 m.
+fn collar_interior(sim: &Simulation) -> Vec<usize> {
+    let s = &sim.model.grid.s_nodes;
+    (0..s.len()).filter(|&i| s[i] > 80.0 && s[i] < 160.0).collect()
+}
+
+/// Static: f_n = w sin θ at every interior collar node and F_z grows by
+/// w cos θ per metre up the hole; the hook load is the along-hole buoyed
+/// weight minus WOB, Σ w ℓ cos θ − W_b (frictionless settle). The settle
+/// stops at a residual of 10⁻⁴ g, a force error of 10⁻⁴ w per length, so the
+/// tolerances are 10⁻³ of each quantity.
+#[test]
+fn inclined_hole_static_contact_and_axial_force() {
+    let p = Params { rotary_speed: 0.0, wob: 20e3, ..Params::default() };
+    let mut sim = settled(&p);
+    let report = sim.settle_report.expect("a deviated hole settles");
+    assert!(report.residual <= 1e-4, "{report:?}");
+    sim.derivatives();
+    let m = &sim.model;
+    let theta = 30f64.to_radians();
+    let interior = collar_interior(&sim);
+    for &i in &interior {
+        let w = collar_weight(&sim, &p, i);
+        let f_n = m.diagnostics()[i].contact_force;
+        assert!((f_n - w * theta.sin()).abs() < 1e-3 * w, "node {i}: f_n {f_n} vs w sin θ {}", w * theta.sin());
+    }
+    let (a, b) = (interior[0], *interior.last().unwrap());
+    let w = collar_weight(&sim, &p, a);
+    let gradient = (m.element_resultants(a).0.z - m.element_resultants(b).0.z)
+        / (0.5 * (m.grid.s_nodes[b] + m.grid.s_nodes[b + 1] - m.grid.s_nodes[a] - m.grid.s_nodes[a + 1]));
+    assert!((gradient - w * theta.cos()).abs() < 1e-3 * w, "dF/ds {gradient} vs w cos θ {}", w * theta.cos());
+    let along: f64 =
+        (0..m.n_nodes()).map(|i| collar_weight(&sim, &p, i) * m.grid.node_ctrl_len[i]).sum::<f64>() * theta.cos();
+    let hook = m.hook_load();
+    assert!((hook - (along - p.wob)).abs() < 1e-3 * along, "hook load {hook} vs {}", along - p.wob);
+    // At rest on the low side: every interior node's offset points down the slope.
+    let y = sim.state();
+    for &i in &interior {
+        let x = vec3(y, node_offset(i) + X);
+        let f = m.hole_frame(i, &x).unwrap();
+        let down = f.offset(&x).normalize();
+        let low_side = {
+            let g = -nalgebra::Vector3::z();
+            (g - g.dot(&f.tangent) * f.tangent).normalize()
+        };
+        assert!(down.dot(&low_side) > 1.0 - 1e-6, "node {i} not on the low side: {down:?}");
+    }
+}
