@@ -635,6 +635,11 @@ impl PySolver {
         d.set_item("max_quat_drift", self.sim.sampler.max_quat_drift)?;
         d.set_item("max_compat_residual", self.sim.sampler.max_compat_residual)?;
         d.set_item("t", self.sim.t())?;
+        if let Some(r) = &self.sim.settle_report {
+            d.set_item("settle_time", r.time)?;
+            d.set_item("settle_residual", r.residual)?;
+            d.set_item("settle_steps", r.steps)?;
+        }
         Ok(d)
     }
 }

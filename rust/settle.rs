@@ -6,9 +6,10 @@
 //! A damped run: the model at rest (no rotary speed, bit torque, friction,
 //! eccentric load or fluid torque, no disturbances) with a viscous damping
 //! c ρ_s S v and c J Ω added to every node, integrated by the IMEX stepper
-//! until the static residual — the largest acceleration of the undamped
-//! equations at a node, max(|v̇|, r_o |Ω̇|), in units of g — falls below the
-//! stated tolerance. Frictionless, so the axial force along the path is the
+//! until the static residual — the largest node acceleration |v̇| of the
+//! state with its velocities set to zero (net elastic, weight and wall
+//! forces; no damping force), in units of g — falls below the stated
+//! tolerance. The settled state is that state at rest. Frictionless, so the axial force along the path is the
 //! one of a frictionless string (as the vertical hole's start, model.md §5);
 //! the wall's friction builds up as the string starts turning.
 
@@ -56,18 +57,28 @@ fn at_rest(params: &Params) -> Params {
     }
 }
 
-/// Static residual of `y`: the largest undamped node acceleration
-/// max(|v̇|, r_o |Ω̇|) over the nodes below the surface, in g, and its node.
-fn residual(model: &mut Model, y: &[f64], dy: &mut [f64]) -> (f64, usize) {
+/// Static residual of `y`: the net force of the state at rest (its
+/// velocities and spins set to zero, so no damping force counts), as the
+/// largest node acceleration |v̇| over the nodes below the surface, in g;
+/// and its node. `at_rest` is a workspace. Forces only: the sections' tiny
+/// rotary inertia turns a nano-radian ringing of the stiff shear–rotation
+/// modes (left at the tolerances' level by the stepper) into angular
+/// accelerations of tens of rad/s², which say nothing about the balance.
+fn residual(model: &mut Model, y: &[f64], at_rest: &mut [f64], dy: &mut [f64]) -> (f64, usize) {
+    at_rest.copy_from_slice(y);
+    for i in 0..model.n_nodes() {
+        let o = node_offset(i);
+        at_rest[o + V..o + Q].fill(0.0);
+    }
     let damping = model.settle_damping;
     model.settle_damping = 0.0;
-    model.eval(0.0, y, dy);
+    model.eval(0.0, at_rest, dy);
     model.settle_damping = damping;
     let g = if model.params.g > 0.0 { model.params.g } else { 1.0 };
     let mut worst = (0.0, 0);
     for i in 1..model.n_nodes() {
         let o = node_offset(i);
-        let a = vec3(dy, o + V).norm().max(model.grid.node_r_contact[i] * vec3(dy, o + OMEGA).norm()) / g;
+        let a = vec3(dy, o + V).norm() / g;
         if a > worst.0 || !a.is_finite() {
             worst = (a, i);
         }
@@ -89,8 +100,8 @@ pub fn settle(
     rest.params = at_rest(&model.params);
     rest.set_pushes(&[]);
     rest.settle_damping = settings.damping;
-    let mut dy = vec![0.0; y.len()];
-    let (mut r, mut node) = residual(&mut rest, y, &mut dy);
+    let (mut dy, mut still) = (vec![0.0; y.len()], vec![0.0; y.len()]);
+    let (mut r, mut node) = residual(&mut rest, y, &mut still, &mut dy);
     if r <= settings.residual {
         return Ok(SettleReport { time: 0.0, residual: r, node, steps: 0 });
     }
@@ -100,17 +111,13 @@ pub fn settle(
     while t < settings.max_time {
         t = (t + CHECK_EVERY).min(settings.max_time);
         integrate::advance(&mut stepper, &mut rest, t, limits.max_steps, |_, _| true)?;
-        (r, node) = residual(&mut rest, stepper.y(), &mut dy);
+        (r, node) = residual(&mut rest, stepper.y(), &mut still, &mut dy);
         if !r.is_finite() {
             break;
         }
         if r <= settings.residual {
-            y.copy_from_slice(stepper.y());
-            // Exactly at rest: the residual velocities are below the tolerance's reach.
-            for i in 0..model.n_nodes() {
-                let o = node_offset(i);
-                y[o + V..o + Q].fill(0.0);
-            }
+            // The state at rest whose residual this is.
+            y.copy_from_slice(&still);
             y[node_offset(0) + OMEGA + 2] = model.rotary_speed(0.0).0;
             return Ok(SettleReport { time: t, residual: r, node, steps: stepper.stats().accepted });
         }

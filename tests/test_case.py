@@ -401,7 +401,7 @@ def test_preset_operating_points_and_overrides():
     assert (bha.rpm, bha.wob_kN, bha.bit_torque) == (60.0, 110.0, 2000.0)
     with pytest.raises(TypeError, match="no_such_field"):
         presets.paper_bha(no_such_field=1)
-    assert set(presets.PRESETS) == {"paper-bha", "uniform-pipe", "short-string"}
+    assert set(presets.PRESETS) == {"paper-bha", "uniform-pipe", "short-string", "j-well", "s-well"}
     for name, factory in presets.PRESETS.items():
         assert isinstance(factory(), Case), name
 

@@ -37,6 +37,8 @@ EXAMPLES = {
     "paper_bha.toml": presets.paper_bha(),
     "uniform_pipe.toml": presets.uniform_pipe(),
     "stabilized_bha.toml": presets.paper_bha(stabilizer=Stabilizer(15.0, 1.0, 0.239)),
+    "j_well.toml": presets.j_well(),
+    "s_well.toml": presets.s_well(),
 }
 
 # The Table 2 sections and nothing else: every other table takes its default.

@@ -189,16 +189,19 @@ def test_a_survey_must_reach_the_bit_and_bend_no_sharper_than_the_grid_follows()
 
 def test_a_vertical_survey_is_todays_vertical_hole():
     """A survey of inclination 0 hands the core exactly what no survey
-    does, so every result is bit for bit today's; a deviated survey is
-    refused by the core hand-over, with a message naming well.survey."""
+    does, so every result is bit for bit today's; a deviated survey hands
+    over its stations in SI (MD m, angles in rad)."""
     paper = ds.presets.paper_bha()
     vertical = dataclasses.replace(paper, well=Well(((0, 0, 0), (12000, 0, 0))))
     for a, b in zip(vertical.to_core(), paper.to_core()):
         assert a.keys() == b.keys()
         for key in a:
             assert np.array_equal(np.asarray(a[key]), np.asarray(b[key])), key
-    with pytest.raises(ValueError, match="well.survey: the simulator does not run deviated wells yet"):
-        dataclasses.replace(paper, well=Well(J_WELL)).to_core()
+    grid, _ = dataclasses.replace(paper, well=Well(J_WELL)).to_core()
+    stations = np.array(J_WELL, dtype=float)
+    assert np.array_equal(grid["survey_md"], stations[:, 0])
+    assert np.allclose(grid["survey_inclination"], np.radians(stations[:, 1]), rtol=1e-15, atol=0)
+    assert np.allclose(grid["survey_azimuth"], np.radians(stations[:, 2]), rtol=1e-15, atol=0)
 
 
 def test_info_prints_the_trajectory_and_the_soft_string_loads(tmp_path):

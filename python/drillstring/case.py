@@ -238,6 +238,11 @@ class Numerics:
             (at most 0.5).
         grading: largest ratio of adjacent element lengths, dimensionless.
         quaternion_stabilization: rate of the |q| drift-correction term, 1/s.
+        settle_damping: deviated wells: damping rate of the static settle
+            that lays the string on the walls before the run, 1/s.
+        settle_residual: deviated wells: static residual the settle reaches,
+            the largest node acceleration in g.
+        settle_time: deviated wells: longest settle, simulated s.
         threads: worker threads of the core, 0 for all cores.
     """
 
@@ -258,6 +263,9 @@ class Numerics:
     stabilizer_element_length: float = _num("m", 0.5)
     grading: float = _num("", 2.0)
     quaternion_stabilization: float = _num("1/s", core="quaternion_stabilization")
+    settle_damping: float = _num("1/s", core="settle_damping")
+    settle_residual: float = _num("g", core="settle_residual")
+    settle_time: float = _num("s", core="settle_time")
     threads: int = _num("", 0, integer=True)
 
 
@@ -580,10 +588,6 @@ class Case:
         Returns:
             (grid, params) for ``drillstring._core.Solver(grid, params)``.
         """
-        if not self.well.is_vertical:
-            raise ValueError("well.survey: the simulator does not run deviated wells yet (its contact is "
-                             "measured from the vertical axis); drillstring info and "
-                             "formulas.soft_string_torque_drag take the survey")
         sections, stabilizers = self.sections, self.stabilizers
         n, c, p, f = self.numerics, self.contact, self.physics, self.fluid
         m = self.material
@@ -606,6 +610,11 @@ class Case:
             "hole_interval_bottom": np.array([h[1] for h in self.well.hole], dtype=np.float64),
             "hole_interval_diameter": np.array([h[2] for h in self.well.hole], dtype=np.float64),
         }
+        if not self.well.is_vertical:  # a vertical survey is the vertical hole, exactly
+            survey = self.well.stations()
+            grid["survey_md"] = survey[:, 0].astype(np.float64)
+            grid["survey_inclination"] = np.radians(survey[:, 1])
+            grid["survey_azimuth"] = np.radians(survey[:, 2])
         # Every field marked core= goes over under that name; rpm and kN are
         # converted to SI here, at the user boundary.
         params: dict[str, Any] = {
@@ -974,6 +983,7 @@ def _validate_numerics(f: _Fields) -> None:
     f.positive(
         "atol_v", "atol_omega", "atol_q", "atol_x", "atol_kappa", "atol_gamma",
         "h_min", "h_max", "sign_eps", "stabilizer_element_length",
+        "settle_damping", "settle_residual", "settle_time",
     )
     h_min, h_max = f.get("h_min"), f.get("h_max")
     if h_min is not None and h_max is not None and h_min > 0 and h_min >= h_max:

@@ -320,8 +320,8 @@ def _info(args: argparse.Namespace) -> int:
     if solver is not None:
         lines += ["", _cost_estimate(solver, case)]
     else:
-        lines += ["", "the simulator does not run deviated wells yet: the trajectory and soft-string figures "
-                  "above are what it can say about this case"]
+        lines += ["", "deviated well: a run first lays the string along the path and settles it at rest on "
+                  "the walls (numerics.settle_*), then spins it up"]
     for warning in case.warnings():
         lines.append(f"warning: {warning}")
     print("\n".join(lines))

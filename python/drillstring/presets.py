@@ -1,5 +1,6 @@
-"""Named, ready-to-run cases: the strings of the seed paper's studies and a
-short string for tests and teaching.
+"""Named, ready-to-run cases: the strings of the seed paper's studies, a
+short string for tests and teaching, and the Table 2 string in a J-shaped
+and an S-shaped deviated well.
 
 Every factory takes the operating point in user units (``rpm``, ``wob_kN``)
 and any other :class:`~drillstring.case.Case` field as a keyword override,
@@ -27,6 +28,7 @@ from dataclasses import fields
 from typing import Any
 
 from .case import Case, Section, Stabilizer
+from .well import Well
 
 __all__ = [
     "DRILL_PIPE_1",
@@ -36,6 +38,10 @@ __all__ = [
     "paper_bha",
     "uniform_pipe",
     "short_string",
+    "j_well",
+    "s_well",
+    "J_WELL_SURVEY",
+    "S_WELL_SURVEY",
     "PRESETS",
 ]
 
@@ -141,9 +147,40 @@ def short_string(
     return _case([pipe, collar, BIT], stabilizer, rpm, wob_kN, overrides)
 
 
+J_WELL_SURVEY = ((0.0, 0.0, 0.0), (3000.0, 0.0, 0.0), (4000.0, 30.0, 120.0), (10100.0, 30.0, 120.0))
+"""Build-and-hold (J) well for the Table 2 string: vertical to 3000 m, built
+at 0.9°/30 m to 30° at 4000 m towards azimuth 120°, then held; stations MD
+m, inclination and azimuth deg."""
+
+S_WELL_SURVEY = ((0.0, 0.0, 0.0), (2000.0, 0.0, 0.0), (3000.0, 30.0, 120.0), (6000.0, 30.0, 120.0),
+                 (7500.0, 0.0, 120.0), (10100.0, 0.0, 120.0))
+"""S-shaped well for the Table 2 string: vertical to 2000 m, built at
+0.9°/30 m to 30° at 3000 m towards azimuth 120°, held to 6000 m, dropped at
+0.6°/30 m back to vertical at 7500 m, vertical to TD."""
+
+
+def j_well(rpm: float = 100.0, wob_kN: float = 70.0, stabilizer: Stabilizer | None = None,
+           **overrides: Any) -> Case:
+    """The Table 2 string in the build-and-hold well :data:`J_WELL_SURVEY`:
+    the collar lies on the low side of the 30° tangent section. Arguments as
+    :func:`paper_bha`."""
+    return paper_bha(rpm, wob_kN, stabilizer, **{"well": Well(J_WELL_SURVEY), **overrides})
+
+
+def s_well(rpm: float = 100.0, wob_kN: float = 70.0, stabilizer: Stabilizer | None = None,
+           **overrides: Any) -> Case:
+    """The Table 2 string in the S-shaped well :data:`S_WELL_SURVEY`: the
+    pipe lies on the low side of the tangent and against the walls of both
+    bends; the collar hangs in the vertical bottom section. Arguments as
+    :func:`paper_bha`."""
+    return paper_bha(rpm, wob_kN, stabilizer, **{"well": Well(S_WELL_SURVEY), **overrides})
+
+
 PRESETS: dict[str, Callable[..., Case]] = {
     "paper-bha": paper_bha,
     "uniform-pipe": uniform_pipe,
     "short-string": short_string,
+    "j-well": j_well,
+    "s-well": s_well,
 }
 """Preset name (as used on the command line) → factory."""

@@ -51,8 +51,8 @@ __all__ = ["open_result", "ResultFile", "MemoryResult", "PROBE_VARS", "SURFACE_V
 
 # name: (unit, long name)
 PROBE_VARS = {
-    "probe_x": ("m", "centroid X (inertial) at the probe"),
-    "probe_y": ("m", "centroid Y (inertial) at the probe"),
+    "probe_x": ("m", "centroid offset from the hole axis along e1 at the probe (X in a vertical hole)"),
+    "probe_y": ("m", "centroid offset from the hole axis along e2 at the probe (Y in a vertical hole)"),
     "probe_vt": ("m s-1", "revolution linear speed v_t (Eq. 31), > 0 backward whirl"),
     "probe_ar": ("m s-2", "lateral centroid acceleration a_r (Eq. 33) from body dv/dt at the probe"),
     "probe_ar_sensor": (
@@ -72,8 +72,8 @@ SURFACE_VARS = {
     "bit_rpm": ("rpm", "bit rotary speed"),
 }
 SNAPSHOT_VARS = {
-    "x": ("m", "centroid X (inertial)"),
-    "y": ("m", "centroid Y (inertial)"),
+    "x": ("m", "centroid offset from the hole axis along e1 (X in a vertical hole)"),
+    "y": ("m", "centroid offset from the hole axis along e2 (Y in a vertical hole)"),
     "vt": ("m s-1", "revolution linear speed v_t (Eq. 31), > 0 backward whirl"),
     "ar": ("m s-2", "lateral centroid acceleration a_r (Eq. 33) from body dv/dt"),
     "ar_sensor": ("m s-2", "lateral part of body dv/dt + Omega x v, what a collar-fixed sensor reads"),

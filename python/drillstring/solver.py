@@ -357,6 +357,8 @@ class Solver:
         ``integrator`` (``"imex"`` or ``"dopri5"``), ``h_last``
         (last step, s), ``max_quat_drift`` (largest | |q| − 1 |),
         ``max_compat_residual`` (largest compatibility residual; both
-        monitored at every sample instant), ``t`` (s).
+        monitored at every sample instant), ``t`` (s); in a deviated well
+        also ``settle_time`` (simulated s), ``settle_residual`` (g) and
+        ``settle_steps`` of the static settle before the run.
         """
         return dict(self._core.stats)

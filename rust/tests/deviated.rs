@@ -76,3 +76,60 @@ fn inclined_hole_static_contact_and_axial_force() {
         assert!(down.dot(&low_side) > 1.0 - 1e-6, "node {i} not on the low side: {down:?}");
     }
 }
+
+/// Rotating at 60 rpm (no fluid torque, eccentric load or bit torque): the
+/// collar slides on the low wall and climbs it until the friction μN and
+/// the wall's push N balance gravity's normal part w sin θ, at the angle
+/// atan μ from the low side, so N = w sin θ/√(1 + μ²) and the torque
+/// gradient is μ N r_o (soft string, Johancsik 1984, takes N = w sin θ: 2 %
+/// higher at μ = 0.2). Averaged over 3 s (≈ 10 periods of the collar's
+/// torsional ringing after the ramp): torque gradient within 2 %, climb
+/// angle within 0.5°, soft-string gradient within 3 % (its missing √(1+μ²)).
+#[test]
+fn rotating_friction_torque_gradient() {
+    let p = Params {
+        rotary_speed: 60.0 * std::f64::consts::PI / 30.0,
+        wob: 20e3,
+        bit_torque: 0.0,
+        t_ramp: 0.5,
+        fluid_torque_on: false,
+        eccentric_on: false,
+        ..Params::default()
+    };
+    let mut sim = settled(&p);
+    let (mut gradient, mut angle, mut count) = (0.0, 0.0, 0.0);
+    let mut t = 1.0;
+    sim.advance(t, None).unwrap();
+    while t < 4.0 - 1e-9 {
+        t += 0.01;
+        sim.advance(t, None).unwrap();
+        sim.derivatives();
+        let m = &sim.model;
+        let interior = collar_interior(&sim);
+        let (a, b) = (interior[0], *interior.last().unwrap());
+        let ds = 0.5 * (m.grid.s_nodes[b] + m.grid.s_nodes[b + 1] - m.grid.s_nodes[a] - m.grid.s_nodes[a + 1]);
+        // Torque −M_z grows up the hole.
+        gradient += (m.element_resultants(b).1.z - m.element_resultants(a).1.z) / ds;
+        let i = interior[interior.len() / 2];
+        let x = vec3(sim.state(), node_offset(i) + X);
+        let f = m.hole_frame(i, &x).unwrap();
+        let g = -nalgebra::Vector3::z();
+        let low_side = (g - g.dot(&f.tangent) * f.tangent).normalize();
+        angle += f.offset(&x).normalize().dot(&low_side).acos();
+        count += 1.0;
+    }
+    let (gradient, angle) = (gradient / count, angle / count);
+    let i = collar_interior(&sim)[0];
+    let (w, ro, mu) = (collar_weight(&sim, &p, i), sim.model.grid.node_r_contact[i], p.mu_d);
+    let normal = w * 30f64.to_radians().sin() / (1.0 + mu * mu).sqrt();
+    let expected = mu * normal * ro;
+    assert!((gradient - expected).abs() < 0.02 * expected, "dT/ds {gradient} N·m/m vs μ N r_o {expected}");
+    assert!(
+        (angle - mu.atan()).abs() < 0.5f64.to_radians(),
+        "climb {}° vs atan μ {}°",
+        angle.to_degrees(),
+        mu.atan().to_degrees()
+    );
+    let soft = mu * w * 30f64.to_radians().sin() * ro;
+    assert!((gradient - soft).abs() < 0.03 * soft, "dT/ds {gradient} vs soft string {soft}");
+}

@@ -1,0 +1,101 @@
+"""The model in a deviated hole (docs/model.md "Well paths"): the string
+laid along the survey and settled on the walls, outputs in the hole's
+frame, and the onset of sinusoidal buckling in an inclined hole
+(Dawson & Paslay 1984)."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+from conftest import PIPE2, string_case
+
+import drillstring as ds
+from drillstring import formulas
+from drillstring.case import Push, Section
+from drillstring.well import Well
+
+BIT = dict(od=0.2413, id=0.0, eccentricity_ratio=0.0)
+
+
+def test_inclined_hole_run_reports_the_low_side():
+    """The short preset string in a straight hole inclined 30° towards east,
+    at rest: the probe in the collar reports R = 1 (on the wall, the penalty
+    sinks it by w sin θ/k_p ≈ 7 µm, 2·10⁻⁴ of the clearance) on the low side.
+    With the top tangent t = (½, 0, −√3/2) the transported axes are
+    e1 = (√3/2, 0, ½) and e2 = Y, and the low side (−Z projected on the
+    normal plane) is −e1: probe x = −r_c, y = 0. The settle is reported in
+    the solver's stats and the run's static hook load is the along-hole
+    buoyed weight minus WOB, Σ w ℓ cos 30° − W_b (frictionless settle, 10⁻³)."""
+    case = ds.presets.short_string(rpm=0.0, wob_kN=20.0, well=Well(((0.0, 30.0, 90.0), (500.0, 30.0, 90.0))))
+    solver = ds.Solver(case, threads=1)
+    stats = solver.stats
+    assert stats["settle_residual"] <= case.numerics.settle_residual and stats["settle_time"] > 0
+    node = solver.node_properties()
+    buoyed = node["rho_area"] * node["control_length"] * 9.81 * (1 - case.fluid.density / case.material.rho)
+    expected = float(np.sum(buoyed)) * math.cos(math.radians(30.0)) - case.wob
+    assert solver.hook_load() == pytest.approx(expected, rel=1e-3)
+    result = ds.simulate(case, 0.05, probes=(50.0,), progress=False, threads=1)
+    rc = (case.hole_diameter - 0.1778) / 2
+    x, y, r = (float(result[k].values[-1, 0]) for k in ("probe_x", "probe_y", "probe_R"))
+    assert r == pytest.approx(1.0, abs=1e-3)
+    assert x == pytest.approx(-rc, rel=1e-3) and abs(y) < 1e-3 * rc
+    assert result.attrs["static_hook_load"] == pytest.approx(expected, rel=1e-3)
+
+
+def _horizontal_pipe(wob: float, length: float = 200.0) -> ds.Case:
+    """``length`` m of drill pipe #2 (1 m elements) and the bit in a straight
+    horizontal hole heading north, frictionless and at rest, pushed sideways
+    (along e1 = east) by 20 N/m over 20 m at mid-length for 0.3 s. Bending
+    damping 10× Table 1's so that the push's swing dies out in seconds: the
+    onset of a static buckling instability does not depend on damping."""
+    case = string_case([Section("pipe", length, element_length=1.0, eccentricity_ratio=0.0, **PIPE2),
+                        Section("bit", 0.25, element_length=0.25, **BIT)],
+                       wob_kN=wob / 1e3, friction=False, fluid_torque=False, eccentricity=False)
+    material = dataclasses.replace(case.material, c_kappa_bending=10 * case.material.c_kappa_bending)
+    mid = length / 2
+    push = Push(t=0.0, force=20.0, duration=0.3, from_bit=mid - 10, to_bit=mid + 10, azimuth=0.0)
+    return dataclasses.replace(case, material=material, disturbances=(push,),
+                               well=Well(((0.0, 90.0, 0.0), (length + 10.0, 90.0, 0.0))))
+
+
+def _angle_from_low_side(solver: ds.Solver) -> float:
+    """Largest angle (deg) between a node's offset and the low side, over the
+    nodes more than 20 m from either end. Horizontal hole heading north from
+    the origin: the axis is the Y axis, e1 = east, e2 = up."""
+    x = solver.state()["x"]
+    angle = np.degrees(np.arctan2(x[:, 0], -x[:, 2]))
+    return float(np.abs(angle[20:-20]).max())
+
+
+def test_sinusoidal_buckling_starts_near_dawson_paslay():
+    """Dawson & Paslay (1984): a string lying on the low side of a hole
+    inclined at θ stays straight under compression F below
+    F_cr = 2 √(EI w sin θ / r_c) and snakes sideways above it. Here θ = 90°,
+    drill pipe #2 in the 0.2413 m hole: F_cr = 135.7 kN, buckle half-wave
+    π √(2EI/F) ≈ 13 m, so 200 m hold ≈ 15 of them and end effects shift the
+    onset by O((λ/L)²) ≈ 1 %. The string is settled at rest under the WOB
+    (uniform compression: no axial weight in a horizontal hole), pushed
+    sideways and let go: at 0.9 F_cr the swing dies out and it returns to
+    the low side; at 1.1 F_cr it grows into a sinusoidal buckle (post-buckled
+    angle ≈ 10–15°, against ≤ 5° for the decaying swing). The ±10 %
+    bracket is what separates the two states by more than the residual
+    swing after 6 s."""
+    m = ds.case.Material()
+    ei = formulas.bending_stiffness(PIPE2["od"], PIPE2["id"], m.youngs_modulus)
+    w = formulas.buoyed_weight_per_length(PIPE2["od"], PIPE2["id"], 1300.0, m.rho, 9.81)
+    rc = (0.2413 - PIPE2["od"]) / 2
+    f_cr = 2 * math.sqrt(ei * w / rc)
+    assert f_cr == pytest.approx(135.7e3, rel=1e-3)
+    angles = {}
+    for ratio in (0.9, 1.1):
+        solver = ds.Solver(_horizontal_pipe(ratio * f_cr), threads=1)
+        solver.advance(1.0)
+        early = _angle_from_low_side(solver)
+        solver.advance(6.0)
+        angles[ratio] = (early, _angle_from_low_side(solver))
+    (early_below, below), (early_above, above) = angles[0.9], angles[1.1]
+    assert below < 5.0 and below < early_below, angles
+    assert above > 10.0 and above > early_above, angles
