@@ -5,7 +5,11 @@
 //!
 //! A damped run: the model at rest (no rotary speed, bit torque, friction,
 //! eccentric load or fluid torque, no disturbances) with a viscous damping
-//! c ρ_s S v and c J Ω added to every node, integrated by the IMEX stepper
+//! c ρ_s S v and c J Ω added to every node and, on the nodes touching the
+//! wall, a normal damping 2√(k_p ρ_s S)(u·v) that makes the penalty spring
+//! critically damped (left ringing at √(k_p/ρ_s S) ≈ 2000 rad/s, a node's
+//! position error at the tolerance's level, 10⁻⁷ m, is a force error of
+//! k_p·10⁻⁷ = 10 N/m: 5 % of a pipe's weight), integrated by the IMEX stepper
 //! until the static residual — the largest node acceleration |v̇| of the
 //! state with its velocities set to zero (net elastic, weight and wall
 //! forces; no damping force), in units of g — falls below the stated

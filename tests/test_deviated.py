@@ -99,3 +99,58 @@ def test_sinusoidal_buckling_starts_near_dawson_paslay():
     (early_below, below), (early_above, above) = angles[0.9], angles[1.1]
     assert below < 5.0 and below < early_below, angles
     assert above > 10.0 and above > early_above, angles
+
+
+def test_build_section_against_the_soft_string_model():
+    """1000 m of drill pipe #2 (5 m elements) in a well vertical to 100 m,
+    built at 3°/30 m to 30° at 400 m, then held; 10 kN WOB, no bit torque,
+    fluid torque or eccentricity, where the soft-string model (Johancsik et
+    al. 1984, `formulas.soft_string_torque_drag`) holds: the build is
+    tension-dominated (T κ ≈ 300 N/m against w sin I ≤ 107 N/m), so the pipe
+    lies on its high side throughout.
+
+    - Static hook load (settled, frictionless): Σ w ℓ cos I − W_b, as the
+      soft string's rotating hook load (no axial friction): 10⁻³.
+    - Rotating at 60 rpm (3 s ramp, then 5 s ≈ 4 torsional periods
+      averaged): the torque gradient in the build's interior (150–350 m) is
+      μ r_o N/√(1 + μ²) + 2 C_K Ω κ² — the soft string's N, reduced by the
+      climb up the wall (as in the straight inclined hole), plus the
+      Kelvin–Voigt bending damping's dissipation when a bent pipe turns
+      (κ_body rotates at Ω, so M = 2 C_K Ω κ ⊥ κ and κ × M is a torque
+      2 C_K Ω κ² per length; soft-string models have no such term) — within
+      2 %. The surface torque is that sum over the string within 4 %: the
+      pipe leaves the high wall at the end of the build and crosses to the
+      low side over a free span of ≈ 2√(2 r_c T/p) ≈ 20 m that the soft
+      string counts as contact (≈ 2 % of the torque); the plain soft-string
+      torque is within 4 % too."""
+    survey = ((0.0, 0.0, 45.0), (100.0, 0.0, 45.0), (400.0, 30.0, 45.0), (1010.0, 30.0, 45.0))
+    case = string_case([Section("pipe", 1000.0, element_length=5.0, eccentricity_ratio=0.0, **PIPE2),
+                        Section("bit", 0.25, element_length=0.25, **BIT)],
+                       rpm=60.0, wob_kN=10.0, bit_torque=0.0, fluid_torque=False, eccentricity=False, t_ramp=3.0)
+    case = dataclasses.replace(case, well=Well(survey))
+    soft = formulas.soft_string_torque_drag_of_case(case)
+    solver = ds.Solver(case, threads=1)
+    assert solver.hook_load() == pytest.approx(soft["tension"][0], rel=1e-3)
+
+    kappa = math.radians(30.0) / 300.0
+    c_k, omega, mu, r_o = case.material.c_kappa_bending, 2 * math.pi, case.contact.mu_d, PIPE2["od"] / 2
+    climb = math.sqrt(1 + mu * mu)
+    solver.configure_sampling([100.0], 100.0, 1.0)
+    solver.advance(4.0)
+    solver.take_samples()
+    s = solver.s_nodes
+    a, b = int(np.argmin(abs(s - 150.0))), int(np.argmin(abs(s - 350.0)))
+    gradients, t = [], 4.0
+    while t < 9.0 - 1e-9:
+        t += 0.02
+        solver.advance(t)
+        m_z = solver.forces()["M"][:, 2]
+        gradients.append((m_z[b] - m_z[a]) / (s[b] - s[a]))  # torque −M_z falls down the string
+    torque = float(np.mean(solver.take_samples()["surface_torque"]))
+    mid = 0.5 * (soft["md"][1:] + soft["md"][:-1])
+    build = (mid > 150.0) & (mid < 350.0)
+    local = mu * r_o * float(np.mean(soft["normal_force"][build])) / climb + 2 * c_k * omega * kappa**2
+    assert float(np.mean(gradients)) == pytest.approx(local, rel=0.02)
+    expected = soft["torque"][0] / climb + 2 * c_k * omega * kappa**2 * 300.0
+    assert torque == pytest.approx(expected, rel=0.04)
+    assert torque == pytest.approx(soft["torque"][0], rel=0.04)

@@ -283,3 +283,20 @@ def test_bad_hole_intervals_are_named():
     assert "well.hole[1]: top = 200.0 m lies above the previous interval's bottom 250.0 m" in text
     assert "well.hole[1]: diameter = 0.1 m is smaller than sections[0]" in text
     assert "well.hole[2]: diameter = 0.2 m is smaller than sections[2] (bit, od 0.2413 m)" in text
+
+
+def test_buckling_warning_uses_dawson_paslay_in_an_inclined_hole():
+    """Case.warnings: in the vertical hole the collar buckles above Lubinski's
+    1.94 (E I w²)^(1/3) = 50.8 kN; in the J well it lies in the 30° tangent,
+    where the low side holds it up to Dawson–Paslay's 2 √(E I w sin θ / r_c)
+    (≈ 0.9 MN for the Table 2 collar): no warning at 70 kN, one naming
+    Dawson–Paslay and its load (to 0.1 kN) above it."""
+    assert any("Lubinski" in m for m in ds.presets.paper_bha().warnings())
+    assert ds.presets.j_well().warnings() == []
+    collar = ds.presets.DRILL_COLLAR
+    m = ds.case.Material()
+    ei = formulas.bending_stiffness(collar.od, collar.id, m.youngs_modulus)
+    w = formulas.buoyed_weight_per_length(collar.od, collar.id, 1300.0, m.rho, 9.81)
+    load = 2 * math.sqrt(ei * w * 0.5 / ((0.2413 - collar.od) / 2))
+    (message,) = ds.presets.j_well(wob_kN=1.01 * load / 1e3).warnings()
+    assert f"({load / 1e3:.1f} kN, Dawson–Paslay 1984 at 30.0° inclination)" in message

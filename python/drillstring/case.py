@@ -554,7 +554,10 @@ class Case:
         the lowest BHA section, F = 1.94 (E I w²)^(1/3) (Lubinski 1950, onset
         of buckling of a vertical string under its own buoyed weight w per
         length), taken on the deepest section at least 10 m long (the collar,
-        not the bit). It is skipped when gravity is switched off (no weight).
+        not the bit); in a deviated well the larger of that and the
+        Dawson–Paslay load 2 √(E I w sin θ / r_c) at the section's middle
+        (the low side holds an inclined string). It is skipped when gravity
+        is switched off (no weight).
 
         Returns:
             Messages naming the field path, its value and the concern; empty
@@ -568,11 +571,22 @@ class Case:
             bha, m = self.sections[index], self.material
             ei = formulas.bending_stiffness(bha.od, bha.id, m.youngs_modulus)
             w = formulas.buoyed_weight_per_length(bha.od, bha.id, self.fluid.density, m.rho, g)
-            critical = formulas.critical_buckling_load(ei, w, method="lubinski")
+            critical, source = formulas.critical_buckling_load(ei, w, method="lubinski"), "Lubinski 1950"
+            if not self.well.is_vertical:
+                # In an inclined stretch the low side holds the string (Dawson–Paslay).
+                top = sum(sec.length for sec in self.sections[:index])
+                _, tangent, _ = self.well.trajectory(self.length).at(top + 0.5 * bha.length)
+                theta = math.acos(min(1.0, max(-1.0, -float(tangent[0, 2]))))
+                clearance = (self.section_hole_diameter(index) - bha.od) / 2
+                if theta > 1e-6 and clearance > 0:
+                    inclined = formulas.critical_buckling_load_inclined(ei, w, clearance, theta)
+                    if inclined > critical:
+                        critical = inclined
+                        source = f"Dawson–Paslay 1984 at {math.degrees(theta):.1f}° inclination"
             if self.wob > critical:
                 messages.append(
                     f"wob_kN = {self.wob_kN:g} kN exceeds the critical buckling load of "
-                    f"sections[{index}] '{bha.name}' ({critical / 1e3:.1f} kN, Lubinski 1950): "
+                    f"sections[{index}] '{bha.name}' ({critical / 1e3:.1f} kN, {source}): "
                     f"expect buckling–whirl competition"
                 )
         return messages

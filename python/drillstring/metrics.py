@@ -15,7 +15,9 @@ Contents:
 - vibration severity: :func:`grms`, :func:`max_grms`, :func:`bha_grms`;
 - spectra: :func:`esd`, :func:`dominant_frequency`;
 - whirl: :func:`revolution_rate`, :func:`classify_whirl` → :class:`WhirlState`,
-  :func:`whirl_modes`, :func:`probe_geometry`, :func:`relative_contact_speed`.
+  :func:`whirl_modes`, :func:`probe_geometry`, :func:`relative_contact_speed`;
+- where the string touches the wall: :func:`wall_contact_along`,
+  :func:`contact_intervals`.
 
 Which acceleration: the result variables ``ar``/``probe_ar`` are Eq. 33 (body
 dv/dt of the centroid, what the paper uses); ``ar_sensor``/``probe_ar_sensor``
@@ -58,6 +60,8 @@ __all__ = [
     "whirl_modes",
     "probe_geometry",
     "relative_contact_speed",
+    "wall_contact_along",
+    "contact_intervals",
 ]
 
 # The modes classify_whirl returns, in the order of docs/metrics.md.
@@ -787,3 +791,65 @@ def relative_contact_speed(result: ResultLike, probe: float) -> xr.DataArray:
     if float(probe) not in distances:
         raise ValueError(f"probe = {probe!r} m is not a probe of the result; the probes are at {distances} m")
     return ds["probe_slip"].sel(probe=float(probe))
+
+
+def wall_contact_along(result: xr.Dataset, start: float | None = None) -> xr.Dataset:
+    """Where the string touches the wall, from the whole-string snapshots.
+
+    Args:
+        result: a result Dataset with snapshots (``contact_force`` on
+            (``time``, ``s``)); a path is opened and its snapshots read.
+        start: first snapshot time used, s; default the second half of the run.
+
+    Returns:
+        A Dataset on ``s`` (arc length from the surface, m): ``share`` (fraction
+        of the snapshots with a wall force, 0–1), ``mean_force`` (mean contact
+        force per length over all those snapshots, N/m) and ``max_force`` (N/m).
+    """
+    if isinstance(result, (str, os.PathLike)):
+        from .results import open_result
+
+        with open_result(result) as opened:
+            return wall_contact_along(opened[["contact_force"]].load(), start)
+    t = np.asarray(result["time"].values, dtype=np.float64)
+    if t.size == 0:
+        raise ValueError("the result holds no snapshots (snapshot_rate = 0?)")
+    t0 = 0.5 * (t[0] + t[-1]) if start is None else float(start)
+    use = t >= t0 - 1e-12
+    if not use.any():
+        raise ValueError(f"start = {t0:g} s lies after the last snapshot at {t[-1]:g} s")
+    force = np.asarray(result["contact_force"].values, dtype=np.float64)[use]
+    s = result["s"]
+    return xr.Dataset({
+        "share": ("s", (force > 0).mean(axis=0), {"units": "1", "long_name": "share of snapshots in contact"}),
+        "mean_force": ("s", force.mean(axis=0), {"units": "N m-1", "long_name": "mean contact force per length"}),
+        "max_force": ("s", force.max(axis=0), {"units": "N m-1", "long_name": "largest contact force per length"}),
+    }, coords={"s": s}, attrs={"start": t0, "snapshots": int(use.sum())})
+
+
+def contact_intervals(along: xr.Dataset, share: float = 0.5) -> list[tuple[float, float, float]]:
+    """Stretches of the string in contact at least ``share`` of the time.
+
+    Args:
+        along: :func:`wall_contact_along`'s Dataset.
+        share: least share of the snapshots in contact, 0–1.
+
+    Returns:
+        (top s, bottom s, mean contact force per length) of each stretch of
+        consecutive nodes, m, m, N/m, top to bottom.
+    """
+    s = np.asarray(along["s"].values, dtype=np.float64)
+    on = np.asarray(along["share"].values) >= share
+    force = np.asarray(along["mean_force"].values, dtype=np.float64)
+    out: list[tuple[float, float, float]] = []
+    k = 0
+    while k < on.size:
+        if not on[k]:
+            k += 1
+            continue
+        j = k
+        while j + 1 < on.size and on[j + 1]:
+            j += 1
+        out.append((float(s[k]), float(s[j]), float(force[k : j + 1].mean())))
+        k = j + 1
+    return out

@@ -39,6 +39,7 @@ from .case import Case
 
 __all__ = [
     "trajectory",
+    "contact_along_path",
     "vt_map",
     "ar_map",
     "sigma_b_map",
@@ -1046,4 +1047,41 @@ def trajectory(case: Case, *, friction: float | None = None, path: str | os.Path
     twin.plot(td["torque"] / 1e3, md, color="C1")
     twin.set_xlabel("torque (kN·m)", color="C1")
     ax.invert_yaxis()
+    return _finish(fig, path)
+
+
+def contact_along_path(result: xr.Dataset, *, start: float | None = None,
+                       path: str | os.PathLike[str] | None = None) -> Figure:
+    """Where the string touched the wall in a run: the mean contact force
+    per length along MD (snapshots from ``start``, default the second half;
+    :func:`drillstring.metrics.wall_contact_along`) against the soft-string
+    model's contact force rotating on bottom
+    (:func:`drillstring.formulas.soft_string_torque_drag`), and the share of
+    the time each node was on the wall.
+
+    Args:
+        result: a result with snapshots.
+        start: first snapshot time, s.
+        path: save the figure here.
+    """
+    from . import formulas, metrics
+
+    along = metrics.wall_contact_along(result, start)
+    case = result_case(result)
+    s = np.asarray(along["s"].values)
+    fig = _figure((9.0, 4.0))
+    ax = fig.subplots()
+    ax.plot(s, along["mean_force"].values, color="C0", lw=1.0,
+            label=f"model, mean from t = {float(along.attrs['start']):.3g} s")
+    td = formulas.soft_string_torque_drag_of_case(case)
+    mid = 0.5 * (td["md"][1:] + td["md"][:-1])  # the soft string's forces are per element
+    ax.plot(mid, td["normal_force"], color="k", ls="--", lw=1.0, label="soft string, rotating on bottom")
+    ax.set_xlabel("MD along the string (m)")
+    ax.set_ylabel("contact force per length (N/m)")
+    ax.grid(alpha=0.3)
+    twin = ax.twinx()
+    twin.fill_between(s, along["share"].values, color="C1", alpha=0.2, step="mid")
+    twin.set_ylim(0, 1.05)
+    twin.set_ylabel("share of the time on the wall", color="C1")
+    ax.legend(loc="upper left", fontsize="small")
     return _finish(fig, path)

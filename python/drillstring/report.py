@@ -383,6 +383,43 @@ def _write(doc: _Doc, ds: xr.Dataset, path: Path, out: Path, settle_arg: float |
     doc.table(["section (top to bottom)", "length m", "OD mm", "ID mm", "clearance mm", "f_bw Hz"], section_rows)
     doc.p("f_bw = f_rot r_o/(r_w − r_o): pure-rolling backward-whirl frequency (no slip at the wall).")
 
+    # -- well path and wall contact --------------------------------------
+    if not case.well.is_vertical:
+        doc.h(2, "Well path")
+        summary = case.well.trajectory(case.length).summary()
+        doc.table(["trajectory", "value"], [
+            ["survey stations", f"{len(case.well.survey)}"],
+            ["total depth", f"{summary['total_depth']:.1f} m MD"],
+            ["true vertical depth", f"{summary['tvd']:.1f} m"],
+            ["horizontal displacement", f"{summary['horizontal_displacement']:.1f} m"],
+            ["largest inclination", f"{summary['max_inclination']:.1f}°"],
+            ["largest dogleg severity", f"{summary['max_dogleg_severity']:.2f}°/30 m"],
+        ])
+        doc.p("The run started from the string laid along the well and settled at rest on its walls "
+              "(docs/model.md, \"Well paths\"); lateral positions are offsets from the hole axis in its "
+              "transported frame.")
+        _figure(doc, out, "trajectory.png", "Well path with the string, coloured by the soft-string contact "
+                "force (rotating on bottom), and the soft-string axial force and torque.",
+                lambda p: plots.trajectory(case, path=p))
+
+    def wall() -> None:
+        from . import metrics
+
+        along = metrics.wall_contact_along(ds)
+        intervals = metrics.contact_intervals(along, share=0.5)
+        doc.h(2, "Where the string touches the wall")
+        doc.p(f"From the {along.attrs['snapshots']} snapshots from t = {_fmt(float(along.attrs['start']))} s: "
+              "stretches on the wall at least half of the time, with their mean contact force per length.")
+        rows = [[f"{a:.1f}–{b:.1f}", f"{length - b:.1f}–{length - a:.1f}", _fmt(force)]
+                for a, b, force in intervals]
+        doc.table(["MD from the surface (m)", "above the bit (m)", "mean contact force (N/m)"],
+                  rows or [["none", "–", "–"]])
+
+    _attempt(doc, "the wall-contact table", wall)
+    _figure(doc, out, "contact_along.png", "Mean contact force per length along the string and the share of the "
+            "time on the wall, with the soft-string contact force (rotating on bottom).",
+            lambda p: plots.contact_along_path(ds, path=p))
+
     # -- surface ---------------------------------------------------------
     doc.h(2, "Hook load and surface torque")
     hook = ds["hook_load"].values[late] / 1e3

@@ -551,7 +551,8 @@ struct NodeEnv<'a> {
     hole: Option<&'a HolePath>,
     /// Active pushes: (first, last node, force per length in local axes, N/m).
     pushes: &'a [(usize, usize, Vector3<f64>)],
-    /// Settle damping rate, 1/s (0 in a run).
+    /// Settle damping rate, 1/s (0 in a run); when positive, contacting nodes
+    /// also get a critical normal damping 2√(k_p ρS) (u·v).
     damping: f64,
 }
 
@@ -622,6 +623,11 @@ fn node_pass(
         if let Some(c) = wall_contact(nc, p, &offset, d, &rot, &v) {
             lin += c.force;
             diag.contact_force = c.force.norm();
+            if env.damping > 0.0 {
+                // Settle only: the penalty spring k_p critically damped, so a node
+                // on the wall comes to rest instead of ringing at √(k_p/ρS).
+                lin -= 2.0 * (p.kp * nc.rho_area).sqrt() * c.u.dot(&v) * c.u;
+            }
             if p.friction_on {
                 let (ff, mf, state) = friction(nc, p, &c, &v, &omega, &lin, &ang);
                 lin += ff;
