@@ -154,3 +154,55 @@ def test_build_section_against_the_soft_string_model():
     expected = soft["torque"][0] / climb + 2 * c_k * omega * kappa**2 * 300.0
     assert torque == pytest.approx(expected, rel=0.04)
     assert torque == pytest.approx(soft["torque"][0], rel=0.04)
+
+
+def _inclined_short(rpm: float = 100.0) -> ds.Case:
+    """The short preset string in a hole inclined 30° towards east, with a
+    0.2 s ramp: it turns on the low wall within the first half second."""
+    case = ds.presets.short_string(rpm=rpm, wob_kN=20.0, well=Well(((0.0, 30.0, 90.0), (500.0, 30.0, 90.0))))
+    return dataclasses.replace(case, numerics=dataclasses.replace(case.numerics, t_ramp=0.2))
+
+
+def test_deviated_run_is_thread_independent_and_resumes_bit_for_bit():
+    """The settle and the run in a deviated hole are the same bit for bit
+    with one and two threads (every node's foot point is its own), and a run
+    continued from a checkpoint in a new solver — which settles again, to
+    the same state, before it restores — ends exactly where the
+    uninterrupted one does."""
+    case = _inclined_short()
+    one, two = ds.Solver(case, threads=1), ds.Solver(case, threads=2)
+    for name, value in one.state().items():
+        np.testing.assert_array_equal(value, two.state()[name], err_msg=name)
+    one.advance(0.15)  # both land a step on 0.15 s
+    one.advance(0.3)
+    two.advance(0.15)
+    checkpoint = two.checkpoint()
+    resumed = ds.Solver(case, threads=2)
+    resumed.restore(checkpoint)
+    resumed.advance(0.3)
+    for name, value in one.state().items():
+        np.testing.assert_array_equal(value, resumed.state()[name], err_msg=name)
+
+
+def test_report_of_a_deviated_run_shows_the_well_and_the_wall(tmp_path):
+    """The report of a run in a deviated well has the trajectory table and
+    figure and says where the string lies on the wall: on the low side of
+    the 30° hole all the time, the pipe (MD 0–300 m) from ≈ 20 m below the
+    clamped top and the collar (300–400 m) up to ≈ 10 m above the pinned
+    bit, as two stretches — the collar's larger OD holds the pipe off the
+    wall just above the joint; its figures include the contact force along
+    MD."""
+    path = tmp_path / "inclined.nc"
+    ds.simulate(_inclined_short(), 0.4, probes=(50.0,), snapshot_rate=50.0, path=path, progress=False,
+                threads=1).close()
+    along = ds.metrics.wall_contact_along(path)
+    intervals = ds.metrics.contact_intervals(along)
+    pipe = [iv for iv in intervals if iv[0] < 30.0 and iv[1] > 280.0]
+    collar = [iv for iv in intervals if 300.0 <= iv[0] < 310.0 and iv[1] > 385.0]
+    assert pipe and collar, intervals
+    md = ds.report.make_report(path, tmp_path / "report").read_text(encoding="utf-8")
+    assert "## Well path" in md and "## Where the string touches the wall" in md
+    for top, bottom, _ in (pipe[0], collar[0]):
+        assert f"{top:.1f}–{bottom:.1f}" in md
+    assert (tmp_path / "report" / "trajectory.png").exists()
+    assert (tmp_path / "report" / "contact_along.png").exists()
