@@ -1,11 +1,12 @@
 //! Right-hand side, one Dormand–Prince step, one IMEX step, and the IMEX
 //! factorisation and block solve on the Table 2 string
 //! (5 m elements in drill pipe, 1 m in the collar, the 0.25 m bit), on 1 and
-//! 2 threads. Run: `cargo bench --bench rhs`. Figures go to BENCHMARKS.md.
+//! 2 threads; and the right-hand side of that string in the J well.
+//! Run: `cargo bench --bench rhs`. Figures go to BENCHMARKS.md.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use drillstring::integrate::{ArkImex, DormandPrince, StepLimits, Stepper, Tolerances};
-use drillstring::model::{Grid, Model, Params};
+use drillstring::model::{Grid, Model, Params, SurveyStation};
 use drillstring::testing::{table2_spec, whirling_state};
 
 fn bench(c: &mut Criterion) {
@@ -21,6 +22,32 @@ fn bench(c: &mut Criterion) {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
         group.bench_with_input(BenchmarkId::from_parameter(threads), &threads, |b, _| {
             pool.install(|| b.iter(|| model.eval(10.0, &y, &mut dy)))
+        });
+    }
+    group.finish();
+
+    // The same string laid along the J well of the presets (on the hole axis,
+    // spun, not settled): the cost of the foot-point search on every node.
+    let mut spec = table2_spec(None);
+    spec.survey = [(0.0, 0.0), (3000.0, 0.0), (4000.0, 30.0), (10100.0, 30.0)]
+        .iter()
+        .map(|&(md, inc): &(f64, f64)| SurveyStation {
+            md,
+            inclination: inc.to_radians(),
+            azimuth: 120f64.to_radians(),
+        })
+        .collect();
+    let mut deviated = Model::new(Grid::build(&spec).unwrap(), Params::default()).unwrap();
+    let mut yd = deviated.initial_state();
+    for i in 0..deviated.n_nodes() {
+        yd[drillstring::model::state::node_offset(i) + drillstring::model::state::OMEGA + 2] = 10.47;
+    }
+    let mut group = c.benchmark_group("rhs_table2_j_well");
+    group.throughput(Throughput::Elements(n_nodes));
+    for threads in [1usize, 2] {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        group.bench_with_input(BenchmarkId::from_parameter(threads), &threads, |b, _| {
+            pool.install(|| b.iter(|| deviated.eval(10.0, &yd, &mut dy)))
         });
     }
     group.finish();

@@ -70,6 +70,8 @@ settings! {
         settle_residual: f64 = 1e-4, "";
         /// Deviated wells: longest settle, simulated seconds.
         settle_time: f64 = 120.0, "s";
+        /// Deviated wells: settle the string at rest on the walls before the run; false starts from the string laid on the hole axis, not at rest (for property queries, or a state about to be restored).
+        settle: bool = true, "bool";
     }
 }
 
@@ -158,7 +160,7 @@ impl Simulation {
             .build()
             .map_err(|e| Error::invalid("threads", threads, format!("cannot start the thread pool: {e}")))?;
         // A deviated well starts from the string at rest on its walls.
-        let settle_report = if model.grid.hole.is_some() {
+        let settle_report = if model.grid.hole.is_some() && numerics.settle {
             let settings = SettleSettings {
                 damping: numerics.settle_damping,
                 residual: numerics.settle_residual,

@@ -56,13 +56,14 @@ def test_doc_table_is_the_cores():
 
 def test_case_hands_over_every_core_parameter():
     """Case.to_core sends every core parameter under its core name, plus the
-    grid-side hole diameter and the disturbance lists, and nothing else; a
-    default case sends the core's own defaults."""
-    keys = {p["key"] for p in _core.parameters()}
+    grid-side hole diameter and the disturbance lists, and nothing else
+    (except the settings of a Solver rather than of a case,
+    solver.SOLVER_SETTINGS); a default case sends the core's own defaults."""
+    keys = {p["key"] for p in _core.parameters()} - set(ds.solver.SOLVER_SETTINGS)
     case = ds.presets.paper_bha()
     _, params = case.to_core()
     assert set(params) == keys | {"hole_diameter", "kicks", "pushes"}
-    defaults = {p["key"]: p["default"] for p in _core.parameters()}
+    defaults = {p["key"]: p["default"] for p in _core.parameters() if p["key"] in keys}
     _, params = ds.Case(sections=case.sections).to_core()
     # Exact: rpm 100 and 70 kN convert back to the core's rad/s and N bit for bit.
     assert {k: params[k] for k in keys} == defaults

@@ -202,7 +202,40 @@ def test_report_of_a_deviated_run_shows_the_well_and_the_wall(tmp_path):
     assert pipe and collar, intervals
     md = ds.report.make_report(path, tmp_path / "report").read_text(encoding="utf-8")
     assert "## Well path" in md and "## Where the string touches the wall" in md
+    assert "could not be made" not in md
     for top, bottom, _ in (pipe[0], collar[0]):
         assert f"{top:.1f}–{bottom:.1f}" in md
     assert (tmp_path / "report" / "trajectory.png").exists()
     assert (tmp_path / "report" / "contact_along.png").exists()
+
+
+def test_core_lays_the_string_on_the_minimum_curvature_axis():
+    """The core's hole path (rust/model/hole.rs) and drillstring.well's
+    Trajectory (checked against wellpathpy in test_well.py) are the same
+    curve: the Table 2 string laid along the S well without the settle has
+    every node on Trajectory.at(MD), MD the arc length along the laid string
+    (each element's chord c lengthened to its arc c(1 + c²κ²/24): 1.4 µm per
+    5 m element in the 0.9°/30 m bends, 0.3 mm over a bend), to 10⁻⁵ m (the
+    correction misses ≈ 1 µm in the elements that straddle a station where
+    the curvature jumps; a wrong arc formula would be off by millimetres to
+    metres), and its attitude's d3 = the tangent there (10⁻⁶). Vertical
+    sections keep e1, e2 = X, Y, so the top's d1 is X."""
+    case = ds.presets.s_well()
+    solver = ds.Solver(case, threads=1, settle=False)
+    assert "settle_time" not in solver.stats
+    state = solver.state()
+    x = state["x"]
+    trajectory = case.well.trajectory(case.length)
+    chord = np.linalg.norm(np.diff(x, axis=0), axis=1)
+    approx = np.concatenate([[0.0], np.cumsum(chord)])
+    _, _, curvature = trajectory.at(0.5 * (approx[1:] + approx[:-1]))
+    arc = chord * (1 + (chord * np.linalg.norm(curvature, axis=1)) ** 2 / 24)
+    md = np.concatenate([[0.0], np.cumsum(arc)])
+    pos, tangent, _ = trajectory.at(md)
+    assert np.max(np.linalg.norm(x - pos, axis=1)) < 1e-5
+    q = state["q"]
+    w, a, b, c = q.T  # d3 = third column of Eq. 1's rotation
+    d3 = np.stack([2 * (a * c + w * b), 2 * (b * c - w * a), w * w - a * a - b * b + c * c], axis=1)
+    assert np.max(np.linalg.norm(d3 - tangent, axis=1)) < 1e-6
+    w, a, b, c = q[0]
+    assert np.allclose([w * w + a * a - b * b - c * c, 2 * (a * b + w * c), 2 * (a * c - w * b)], [1, 0, 0], atol=1e-12)

@@ -267,32 +267,31 @@ def _info(args: argparse.Namespace) -> int:
     lines = [f"{args.case or name}: {len(case.sections)} sections, {len(case.stabilizers)} stabilizers, "
              f"length {case.length:.2f} m, hole {hole * 1e3:.1f} mm"
              + "".join(f"; {d * 1e3:.1f} mm from {a:g} to {b:g} m" for a, b, d in case.well.hole)]
-    solver = None
-    if case.well.is_vertical:
-        solver = Solver(case, threads=args.threads)
-        node, el = solver.node_properties(), solver.element_properties()
-        ell = node["control_length"]
-        weight_air = float(np.sum(ell * node["rho_area"]) * g)
-        weight = weight_air * buoyancy
-        hook = solver.hook_load()
-        fz = solver.forces()["F"][:, 2]
-        from .plots import neutral_point
+    # The grid of every case; a deviated one is not settled for this (1–2 min
+    # for a 10 km string): its hook load at rest is then the frictionless one
+    # along the path, which the settle keeps.
+    solver = Solver(case, threads=args.threads, settle=False)
+    node, el = solver.node_properties(), solver.element_properties()
+    ell = node["control_length"]
+    weight_air = float(np.sum(ell * node["rho_area"]) * g)
+    weight = weight_air * buoyancy
+    hook = solver.hook_load()
+    fz = solver.forces()["F"][:, 2]
+    from .plots import neutral_point
 
-        s_neutral = neutral_point(case)
-        lines += [
-            f"grid: {solver.n_nodes} nodes, {solver.n_elements} elements "
-            f"({el['length'].min():.3g}–{el['length'].max():.3g} m), "
-            f"{19 * solver.n_elements + 13} unknowns",
-            f"weight: {weight_air / 1e3:.1f} kN in air, {weight / 1e3:.1f} kN buoyed "
-            f"(factor {buoyancy:.4f})",
-            f"operating point: {case.rpm:g} rpm, WOB {case.wob_kN:g} kN, bit torque {case.bit_torque:g} N·m",
-            f"hook load at rest: {hook / 1e3:.1f} kN; neutral point "
-            + (f"{case.length - s_neutral:.1f} m above the bit" if s_neutral is not None
-               else ("none: the whole string is in compression" if fz[0] < 0
-                     else "none: the whole string is in tension")),
-        ]
-    else:
-        lines.append(f"operating point: {case.rpm:g} rpm, WOB {case.wob_kN:g} kN, bit torque {case.bit_torque:g} N·m")
+    s_neutral = neutral_point(case)
+    lines += [
+        f"grid: {solver.n_nodes} nodes, {solver.n_elements} elements "
+        f"({el['length'].min():.3g}–{el['length'].max():.3g} m), "
+        f"{19 * solver.n_elements + 13} unknowns",
+        f"weight: {weight_air / 1e3:.1f} kN in air, {weight / 1e3:.1f} kN buoyed "
+        f"(factor {buoyancy:.4f})",
+        f"operating point: {case.rpm:g} rpm, WOB {case.wob_kN:g} kN, bit torque {case.bit_torque:g} N·m",
+        f"hook load at rest: {hook / 1e3:.1f} kN; neutral point "
+        + (f"{case.length - s_neutral:.1f} m above the bit" if s_neutral is not None
+           else ("none: the whole string is in compression" if fz[0] < 0
+                 else "none: the whole string is in tension")),
+    ]
     lines += _well_lines(case)
     lines += [
         "",
@@ -317,11 +316,12 @@ def _info(args: argparse.Namespace) -> int:
         lines.append(f"stabilizer {k}: centre {st.distance_from_bit:g} m above the bit, {st.length:g} m long, "
                      f"OD {st.od * 1e3:.1f} mm, clearance {(hole - st.od) / 2 * 1e3:.2f} mm, "
                      f"f_bw {formulas.backward_whirl_frequency(case.rpm, st.od, hole):.2f} Hz")
-    if solver is not None:
+    if case.well.is_vertical:
         lines += ["", _cost_estimate(solver, case)]
-    else:
+    else:  # the estimate's bowed test state is a vertical-hole one
         lines += ["", "deviated well: a run first lays the string along the path and settles it at rest on "
-                  "the walls (numerics.settle_*), then spins it up"]
+                  "the walls (numerics.settle_*; ≈ 1.5 min for the Table 2 string in the J well), then spins "
+                  "it up; with the string on the walls expect the cost of whole-string contact (BENCHMARKS.md)"]
     for warning in case.warnings():
         lines.append(f"warning: {warning}")
     print("\n".join(lines))

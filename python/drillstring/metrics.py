@@ -683,7 +683,7 @@ def probe_geometry(result: ResultLike, hole_diameter: float | None = None) -> di
         from .solver import Solver
 
         props = Solver(loads_case(str(ds.attrs["case_toml"]), source="result attrs['case_toml']"),
-                       threads=1).node_properties()
+                       threads=1, settle=False).node_properties()  # grid properties: no settle needed
         nodes = np.asarray(ds["probe_node"].values, dtype=np.int64)
         return {"contact_radius": np.asarray(props["contact_radius"])[nodes].astype(np.float64),
                 "clearance": np.asarray(props["clearance"])[nodes].astype(np.float64)}

@@ -129,10 +129,12 @@ def result_case(result: xr.Dataset) -> Case:
 @functools.lru_cache(maxsize=16)
 def _static_axial(text: str) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """(s_elements, F_z on elements at the initial state, N; node clearance, m;
-    node contact radius, m) of a case, cached by its TOML text."""
+    node contact radius, m) of a case, cached by its TOML text. In a deviated
+    well the state laid along the hole, before the settle: its axial force is
+    the frictionless one along the path, which the settle keeps."""
     from .solver import Solver
 
-    solver = Solver(_case_from_toml(text), threads=1)
+    solver = Solver(_case_from_toml(text), threads=1, settle=False)
     props = solver.node_properties()
     return (solver.s_elements, np.asarray(solver.forces()["F"][:, 2]),
             np.asarray(props["clearance"]), np.asarray(props["contact_radius"]))
@@ -988,17 +990,21 @@ def stability_map(grid: xr.Dataset, *, path: str | os.PathLike[str] | None = Non
     return _finish(fig, path)
 
 
-def trajectory(case: Case, *, friction: float | None = None, path: str | os.PathLike[str] | None = None) -> Figure:
-    """The case's well path with its string, coloured by the soft-string
-    contact force per length (rotating on bottom at the case's WOB and bit
-    torque, μ = ``friction`` or ``contact.mu_d``;
+def trajectory(case: Case, *, result: xr.Dataset | None = None, friction: float | None = None,
+               path: str | os.PathLike[str] | None = None) -> Figure:
+    """The case's well path with its string, coloured by the contact force
+    per length: the run's mean over its second half when ``result`` is
+    given (:func:`drillstring.metrics.wall_contact_along`), else the
+    soft-string force (rotating on bottom at the case's WOB and bit torque,
+    μ = ``friction`` or ``contact.mu_d``;
     :func:`drillstring.formulas.soft_string_torque_drag`): the vertical
     section (TVD against horizontal displacement along the bit's azimuth,
-    m), the plan view (east, north, m) and the axial force and torque
-    against MD.
+    m), the plan view (east, north, m) and the soft-string axial force and
+    torque against MD.
 
     Args:
         case: a :class:`~drillstring.case.Case` (a vertical hole draws a line).
+        result: a run of ``case`` with snapshots, to colour by its contact force.
         friction: μ for the soft-string loads (default ``case.contact.mu_d``).
         path: save the figure here.
     """
@@ -1016,6 +1022,14 @@ def trajectory(case: Case, *, friction: float | None = None, path: str | os.Path
     along = pos[:, :2] @ heading if math.hypot(end[0], end[1]) > 0 else np.zeros(md.size)
     tvd = -pos[:, 2]
     force = td["normal_force"]
+    label = f"soft-string contact force (N/m), μ = {mu:g}"
+    if result is not None:
+        from . import metrics
+
+        contact = metrics.wall_contact_along(result)
+        mid = 0.5 * (md[1:] + md[:-1])
+        force = np.interp(mid, np.asarray(contact["s"].values), np.asarray(contact["mean_force"].values))
+        label = f"contact force in the run (N/m), mean from t = {float(contact.attrs['start']):.3g} s"
     fig = _figure((11.0, 4.2))
     axes = fig.subplots(1, 3)
     norm = Normalize(vmin=0.0, vmax=max(float(force.max()), 1e-9))
@@ -1035,8 +1049,7 @@ def trajectory(case: Case, *, friction: float | None = None, path: str | os.Path
     axes[1].set_ylabel("north (m)")
     axes[1].set_title("plan")
     axes[1].set_aspect("equal", adjustable="datalim")
-    fig.colorbar(matplotlib.cm.ScalarMappable(norm=norm, cmap="viridis"), ax=axes[:2],
-                 label=f"soft-string contact force (N/m), μ = {mu:g}")
+    fig.colorbar(matplotlib.cm.ScalarMappable(norm=norm, cmap="viridis"), ax=axes[:2], label=label)
     ax = axes[2]
     ax.plot(td["tension"] / 1e3, md, color="C0")
     ax.set_xlabel("axial force, tension > 0 (kN)", color="C0")

@@ -244,7 +244,8 @@ def resume(
             f"(the run is {stored['status']} at t = {stored['simulated_time']!r} s)"
         )
     threads = int(stored.get("threads", 0)) if threads is None else threads
-    solver = Solver(case, threads=threads)
+    # The checkpoint replaces the state: a deviated well need not settle again.
+    solver = Solver(case, threads=threads, settle=False)
     solver.configure_sampling(probes, float(stored["probe_rate"]), float(stored["snapshot_rate"]))
     solver.restore(cp)
     sink = ResultFile(path, solver, probes, {"duration": target, "status": "running"}, mode="a")

@@ -21,7 +21,7 @@ import numpy as np
 from . import _core
 from .case import Case
 
-__all__ = ["Solver", "STATE_FIELDS"]
+__all__ = ["Solver", "STATE_FIELDS", "SOLVER_SETTINGS"]
 
 # State fields: (where they live, number of components, unit).
 STATE_FIELDS: dict[str, tuple[str, int, str]] = {
@@ -73,6 +73,10 @@ def check_sampling(
     return problems
 
 
+SOLVER_SETTINGS = ("settle",)
+"""Core settings that belong to a Solver, not to a case (``Solver(settle=...)``)."""
+
+
 class Solver:
     """The state of one case and its time integration (the case's
     ``numerics.integrator``: implicit–explicit ARK by default, or
@@ -82,18 +86,27 @@ class Solver:
         case: the validated case to simulate.
         threads: worker threads of the core, 0 for all cores; None takes
             ``case.numerics.threads``. Results do not depend on it.
+        settle: in a deviated well, settle the string at rest on the walls
+            first (docs/model.md, "Well paths"; ≈ 1.5 min for the Table 2
+            string in the J well). ``False`` skips it — the state is then the
+            string laid on the hole axis, not at rest: for grid and property
+            queries, or before :meth:`restore`. No effect in a vertical hole.
 
     The string starts in the static state of model.md §5 at t = 0 s.
     """
 
-    def __init__(self, case: Case, threads: int | None = None) -> None:
+    def __init__(self, case: Case, threads: int | None = None, settle: bool = True) -> None:
         if not isinstance(case, Case):
             raise TypeError(f"case must be a drillstring.Case, not {type(case).__name__}")
         if threads is None:
             threads = case.numerics.threads
         if not isinstance(threads, numbers.Integral) or isinstance(threads, bool) or threads < 0:
             raise ValueError(f"threads = {threads!r} must be a non-negative integer")
+        if not isinstance(settle, bool):
+            raise ValueError(f"settle = {settle!r} must be True or False")
         grid, params = case.to_core()
+        if not settle:
+            params["settle"] = False
         self._case: Case = case
         self._core: Any = _core.Solver(grid, params, threads=int(threads))
 
