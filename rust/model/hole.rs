@@ -194,25 +194,50 @@ impl HolePath {
         a.frame(md - a.md)
     }
 
-    /// The frame at the foot point of `x` on the axis: the measured depth
-    /// where (x − axis)·tangent = 0, by Newton's iteration from `md_guess`
-    /// (m; the node's measured depth in the initial state). Each iteration
-    /// moves the foot by the axial offset, which converges at the rate
-    /// κ·|offset| per iteration (≈ 10⁻⁴ for any clearance and dogleg the grid
-    /// follows), so a few iterations reach 10⁻⁹ m from metres away.
+    /// Point and unit tangent of the axis at measured depth `md` (m): the
+    /// part of [`HolePath::frame_at`] the foot-point search needs.
+    #[inline(always)]
+    fn point_tangent(&self, md: f64) -> (Vector3<f64>, Vector3<f64>) {
+        let k = self.arcs.partition_point(|a| a.md + a.length <= md);
+        if k >= self.arcs.len() {
+            let e = &self.end;
+            return (e.point + (md - e.md) * e.tangent, e.tangent);
+        }
+        let a = &self.arcs[k];
+        let u = md - a.md;
+        if u < 0.0 || a.dogleg < STRAIGHT {
+            return (a.point + u * a.tangent, a.tangent);
+        }
+        let radius = a.length / a.dogleg;
+        let (s, c) = (u / radius).sin_cos();
+        (a.point + radius * (s * a.tangent + (1.0 - c) * a.normal), c * a.tangent + s * a.normal)
+    }
+
+    /// The foot point of `x` on the axis: the measured depth where
+    /// (x − axis)·tangent = 0, by Newton's iteration from `md_guess` (m; the
+    /// node's measured depth in the initial state), with the axis point and
+    /// tangent there. Each iteration moves the foot by the axial offset,
+    /// which converges at the rate κ·|offset| per iteration (≈ 10⁻⁴ for any
+    /// clearance and dogleg the grid follows), so a few iterations reach
+    /// 10⁻⁹ m from metres away.
     #[inline]
-    pub fn project(&self, x: &Vector3<f64>, md_guess: f64) -> HoleFrame {
+    pub fn foot(&self, x: &Vector3<f64>, md_guess: f64) -> (f64, Vector3<f64>, Vector3<f64>) {
         let mut md = md_guess;
-        let mut f = self.frame_at(md);
+        let (mut point, mut tangent) = self.point_tangent(md);
         for _ in 0..8 {
-            let step = (x - f.point).dot(&f.tangent);
+            let step = (x - point).dot(&tangent);
             md += step;
-            f = self.frame_at(md);
+            (point, tangent) = self.point_tangent(md);
             if step.abs() < 1e-9 {
                 break;
             }
         }
-        f
+        (md, point, tangent)
+    }
+
+    /// The whole frame at the foot point of `x` (see [`HolePath::foot`]).
+    pub fn project(&self, x: &Vector3<f64>, md_guess: f64) -> HoleFrame {
+        self.frame_at(self.foot(x, md_guess).0)
     }
 }
 

@@ -588,12 +588,9 @@ fn node_pass(
     lin += buoyed_weight(nc, &rot);
     let pushed = env.pushes.iter().any(|(a, b, _)| (*a..=*b).contains(&i));
     let wall = nc.touches_wall && p.contact_on;
-    // The hole axis at the node's foot point, where contact or a push needs it.
-    let frame = match env.hole {
-        Some(h) if wall || pushed => Some(h.project(&x, nc.md)),
-        _ => None,
-    };
     if pushed {
+        // A push's azimuth is in the hole frame at the node's foot point.
+        let frame = env.hole.map(|h| h.project(&x, nc.md));
         for (a, b, f) in env.pushes {
             if (*a..=*b).contains(&i) {
                 let f_in = frame.as_ref().map_or(*f, |fr| fr.to_inertial(f));
@@ -613,9 +610,12 @@ fn node_pass(
         ang.z += fluid_torque(nc, p, omega.z);
     }
     if wall {
-        let (offset, d) = match &frame {
-            Some(f) => {
-                let r = f.offset(&x);
+        // Offset from the hole axis in its normal plane at the foot point.
+        let (offset, d) = match env.hole {
+            Some(h) => {
+                let (_, point, tangent) = h.foot(&x, nc.md);
+                let r = x - point;
+                let r = r - r.dot(&tangent) * tangent;
                 (r, r.norm())
             }
             None => (Vector3::new(x.x, x.y, 0.0), x.x.hypot(x.y)),
