@@ -239,3 +239,21 @@ def test_core_lays_the_string_on_the_minimum_curvature_axis():
     assert np.max(np.linalg.norm(d3 - tangent, axis=1)) < 1e-6
     w, a, b, c = q[0]
     assert np.allclose([w * w + a * a - b * b - c * c, 2 * (a * b + w * c), 2 * (a * c - w * b)], [1, 0, 0], atol=1e-12)
+
+
+def test_backward_kick_in_a_deviated_hole():
+    """A kick's whirl direction is taken about the local hole axis: a
+    backward kick of 0.5 m/s (replacing the lateral velocity) at 0.3 s on the
+    collar lying on the low side of the 30° hole gives the probe v_t = +0.5 m/s
+    (Eq. 31 in the hole frame: > 0 is backward, counter-clockwise seen from
+    up-hole) at the next sample, to 2 % (1 ms of motion under the wall's
+    friction and the weight, ≈ μ g·1 ms ≈ 2 mm/s, and the rest of the
+    string)."""
+    from drillstring.case import Kick
+
+    case = dataclasses.replace(_inclined_short(), disturbances=(
+        Kick(t=0.3, from_bit=20.0, to_bit=80.0, direction="backward", speed=0.5, speed_unit="m/s", replace=True),))
+    result = ds.simulate(case, 0.31, probes=(50.0,), probe_rate=1000.0, progress=False, threads=1)
+    t = result["time_probe"].values
+    after = int(np.flatnonzero(t > 0.3 + 1e-9)[0])
+    assert float(result["probe_vt"].values[after, 0]) == pytest.approx(0.5, rel=0.02)

@@ -352,7 +352,9 @@ class Kick:
         to_bit: upper end of the span, m above the bit (> from_bit).
         direction: ``"backward"`` or ``"forward"`` (tangential about the hole
             axis at each node's azimuth), or ``"azimuth"`` (along the fixed
-            horizontal direction ``azimuth``).
+            horizontal direction ``azimuth``). In a deviated well, directions
+            and azimuths are in the hole's transported frame (e1, e2; X and Y
+            in a vertical hole) and "seen from above" is seen from up-hole.
         speed: size of the velocity, in ``speed_unit``.
         speed_unit: ``"rolling"`` (multiples of the pure-rolling contact
             speed Ω r_o, Ω the case's rotary speed and r_o each node's contact

@@ -397,7 +397,8 @@ def _write(doc: _Doc, ds: xr.Dataset, path: Path, out: Path, settle_arg: float |
         ])
         doc.p("The run started from the string laid along the well and settled at rest on its walls "
               "(docs/model.md, \"Well paths\"); lateral positions are offsets from the hole axis in its "
-              "transported frame.")
+              "transported frame. In the whirl table, \"helical buckling\" (a sustained contact that "
+              "hardly revolves) includes a section lying on the low side of an inclined stretch.")
         _figure(doc, out, "trajectory.png", "Well path with the string, coloured by its mean contact force "
                 "in the second half of the run, and the soft-string axial force and torque.",
                 lambda p: plots.trajectory(case, result=ds, path=p))
