@@ -26,6 +26,7 @@ from drillstring import (
     _core,
     presets,
 )
+from drillstring.solver import SOLVER_SETTINGS
 
 BASE = presets.short_string()  # sections: [0] pipe 300 m, [1] collar 100 m, [2] bit 0.25 m
 
@@ -322,9 +323,9 @@ GRID_KEYS = {
     "stabilizer_od", "stabilizer_element_length", "grading",
     "hole_interval_top", "hole_interval_bottom", "hole_interval_diameter",
 }
-# The core's settings (declared once, in the core) plus the grid-side hole
-# diameter and the disturbance lists.
-PARAM_KEYS = {p["key"] for p in _core.parameters()} | {"hole_diameter", "kicks", "pushes"}
+# The core's settings (declared once, in the core; less those a Solver sets,
+# not a case) plus the grid-side hole diameter and the disturbance lists.
+PARAM_KEYS = ({p["key"] for p in _core.parameters()} - set(SOLVER_SETTINGS)) | {"hole_diameter", "kicks", "pushes"}
 
 
 def test_to_core_has_exactly_the_documented_keys_and_types():

@@ -71,8 +71,11 @@ struct Arc {
     tangent: Vector3<f64>,
     e1: Vector3<f64>,
     /// Dogleg β, rad; normal n (⟂ tangent, in the bend's plane) and binormal
-    /// b = t × n (the axis the frame turns about); radius length/β.
+    /// b = t × n (the axis the frame turns about); radius length/β and
+    /// curvature β/length (1/m), kept so the hot path divides by neither.
     dogleg: f64,
+    radius: f64,
+    curvature: f64,
     normal: Vector3<f64>,
     binormal: Vector3<f64>,
 }
@@ -153,7 +156,8 @@ impl HolePath {
                 let n = (tb - dogleg.cos() * ta) / dogleg.sin();
                 (n, ta.cross(&n))
             };
-            let arc = Arc { md: w[0].md, length, point, tangent: ta, e1, dogleg, normal, binormal };
+            let (radius, curvature) = if dogleg < STRAIGHT { (0.0, 0.0) } else { (length / dogleg, dogleg / length) };
+            let arc = Arc { md: w[0].md, length, point, tangent: ta, e1, dogleg, radius, curvature, normal, binormal };
             let f = arc.frame(length);
             point = f.point;
             e1 = f.e1;
@@ -194,40 +198,62 @@ impl HolePath {
         a.frame(md - a.md)
     }
 
-    /// Point and unit tangent of the axis at measured depth `md` (m): the
-    /// part of [`HolePath::frame_at`] the foot-point search needs.
+    /// Point, unit tangent and curvature vector (1/m) of the axis at
+    /// measured depth `md` (m), and the MD range [lo, hi] of the smooth piece
+    /// (one arc, or a straight end) they belong to: what the foot-point
+    /// search needs of [`HolePath::frame_at`].
     #[inline(always)]
-    fn point_tangent(&self, md: f64) -> (Vector3<f64>, Vector3<f64>) {
+    fn piece_at(&self, md: f64) -> (Vector3<f64>, Vector3<f64>, Vector3<f64>, f64, f64) {
         let k = self.arcs.partition_point(|a| a.md + a.length <= md);
         if k >= self.arcs.len() {
             let e = &self.end;
-            return (e.point + (md - e.md) * e.tangent, e.tangent);
+            return (e.point + (md - e.md) * e.tangent, e.tangent, Vector3::zeros(), e.md, f64::INFINITY);
         }
         let a = &self.arcs[k];
         let u = md - a.md;
-        if u < 0.0 || a.dogleg < STRAIGHT {
-            return (a.point + u * a.tangent, a.tangent);
+        if u < 0.0 {
+            return (a.point + u * a.tangent, a.tangent, Vector3::zeros(), f64::NEG_INFINITY, a.md);
         }
-        let radius = a.length / a.dogleg;
-        let (s, c) = (u / radius).sin_cos();
-        (a.point + radius * (s * a.tangent + (1.0 - c) * a.normal), c * a.tangent + s * a.normal)
+        if a.dogleg < STRAIGHT {
+            return (a.point + u * a.tangent, a.tangent, Vector3::zeros(), a.md, a.md + a.length);
+        }
+        let (s, c) = (u * a.curvature).sin_cos();
+        (
+            a.point + a.radius * (s * a.tangent + (1.0 - c) * a.normal),
+            c * a.tangent + s * a.normal,
+            a.curvature * (c * a.normal - s * a.tangent),
+            a.md,
+            a.md + a.length,
+        )
     }
 
     /// The foot point of `x` on the axis: the measured depth where
-    /// (x − axis)·tangent = 0, by Newton's iteration from `md_guess` (m; the
-    /// node's measured depth in the initial state), with the axis point and
-    /// tangent there. Each iteration moves the foot by the axial offset,
-    /// which converges at the rate κ·|offset| per iteration (≈ 10⁻⁴ for any
-    /// clearance and dogleg the grid follows), so a few iterations reach
-    /// 10⁻⁹ m from metres away.
+    /// (x − axis)·tangent = 0, with the axis point and tangent there,
+    /// searched from `md_guess` (m; the node's measured depth in the initial
+    /// state). A node within 5 cm of its guess and on the same arc takes one
+    /// Newton step with the curvature, δ = r·t/(1 − r·k), and the arc's
+    /// second-order Taylor expansion there: both err by O(κ²δ³) < 10⁻⁸ m
+    /// for any dogleg the grid follows, with one sin/cos and no division. Otherwise Newton's
+    /// iteration s ← s + r·t on the exact arcs, which converges at the rate
+    /// κ·|offset| per iteration (≈ 10⁻⁴), to 10⁻⁹ m.
     #[inline]
     pub fn foot(&self, x: &Vector3<f64>, md_guess: f64) -> (f64, Vector3<f64>, Vector3<f64>) {
-        let mut md = md_guess;
-        let (mut point, mut tangent) = self.point_tangent(md);
+        let (point, tangent, curvature, lo, hi) = self.piece_at(md_guess);
+        let r = x - point;
+        // 1/(1 − r·k) to first order: r·k ≤ clearance·κ ≈ 10⁻⁵.
+        let step = r.dot(&tangent) * (1.0 + r.dot(&curvature));
+        let mut md = md_guess + step;
+        if step.abs() < 0.05 && md >= lo && md <= hi {
+            let near = point + step * tangent + (0.5 * step * step) * curvature;
+            // |t + δk| = √(1 + δ²κ²): normalised to O(δ⁴κ⁴) without a division.
+            let bent = tangent + step * curvature;
+            return (md, near, bent * (1.0 - 0.5 * step * step * curvature.norm_squared()));
+        }
+        let (mut point, mut tangent, ..) = self.piece_at(md);
         for _ in 0..8 {
             let step = (x - point).dot(&tangent);
             md += step;
-            (point, tangent) = self.point_tangent(md);
+            (point, tangent, ..) = self.piece_at(md);
             if step.abs() < 1e-9 {
                 break;
             }
@@ -256,8 +282,8 @@ impl Arc {
                 curvature: Vector3::zeros(),
             };
         }
-        let radius = self.length / self.dogleg;
-        let phi = u / radius;
+        let radius = self.radius;
+        let phi = u * self.curvature;
         let (s, c) = phi.sin_cos();
         let tangent = c * self.tangent + s * self.normal;
         let e1 = rotate(&self.e1, &self.binormal, phi);
@@ -267,7 +293,7 @@ impl Arc {
             tangent,
             e1,
             e2: (-tangent).cross(&e1),
-            curvature: (c * self.normal - s * self.tangent) / radius,
+            curvature: self.curvature * (c * self.normal - s * self.tangent),
         }
     }
 }
@@ -313,6 +339,35 @@ mod tests {
         let f = p.project(&x, 0.5 * l + 3.0);
         assert!((f.md - 0.5 * l).abs() < 1e-8, "{}", f.md - 0.5 * l);
         assert!((f.offset(&x) - (0.03 * m.e1 - 0.02 * m.e2)).norm() < 1e-10);
+    }
+
+    /// The one-step foot (near its guess) and the exact iteration (far from
+    /// it) find the foot of a point offset in the normal plane, on an arc of
+    /// the J well's curvature and on one 20× sharper: MD to 10⁻⁸ m, point to
+    /// 10⁻⁸ m (the one-step Taylor error κ²δ³/6 is 5·10⁻¹⁰ m at 18°/30 m and
+    /// δ = 3 cm), tangent to 10⁻¹⁰.
+    #[test]
+    fn foot_near_and_far_agree() {
+        for dls in [0.9, 18.0] {
+            let l = 30.0 * 30.0 / dls; // 30° of build
+            let p = HolePath::new(&[
+                st(0.0, 0.0, 0.0),
+                st(100.0, 0.0, 0.0),
+                st(100.0 + l, 30.0, 0.0),
+                st(2000.0, 30.0, 0.0),
+            ])
+            .unwrap();
+            for md in [50.0, 100.0 + 0.37 * l, 100.0 + l - 0.01, 900.0] {
+                let f = p.frame_at(md);
+                let x = f.point + 0.04 * f.e1 - 0.03 * f.e2;
+                for guess in [md + 0.004, md - 0.03, md + 3.0] {
+                    let (m, point, tangent) = p.foot(&x, guess);
+                    assert!((m - md).abs() < 1e-8, "dls {dls} md {md} guess {guess}: {m}");
+                    let (ep, et) = ((point - f.point).norm(), (tangent - f.tangent).norm());
+                    assert!(ep < 1e-8 && et < 1e-10, "dls {dls} md {md} guess {guess}: {ep:e} {et:e}");
+                }
+            }
+        }
     }
 
     /// Bad stations are named.
