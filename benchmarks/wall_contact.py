@@ -78,7 +78,8 @@ def window(source: str, duration: float, settings: list[str], threads: int) -> N
     from bench_solver import from_result
 
     case, start = from_result(source)
-    solver = ds.Solver(with_settings(case, settings) if settings else case, threads=threads)
+    # The checkpoint replaces the state: a deviated well need not settle first.
+    solver = ds.Solver(with_settings(case, settings) if settings else case, threads=threads, settle=False)
     start(solver)
     t0, w = solver.t, time.perf_counter()
     solver.advance(t0 + duration)
