@@ -257,3 +257,32 @@ def test_backward_kick_in_a_deviated_hole():
     t = result["time_probe"].values
     after = int(np.flatnonzero(t > 0.3 + 1e-9)[0])
     assert float(result["probe_vt"].values[after, 0]) == pytest.approx(0.5, rel=0.02)
+
+
+def test_stabilizer_and_casing_in_a_deviated_hole():
+    """Hole intervals and stabilizers work along a deviated path: the short
+    string in the 30° hole, cased at 0.25 m over its top 100 m, with a
+    0.239 m stabilizer 30 m above the bit. Settled at rest, the pipe in the
+    casing lies on the casing's low side (offset = the casing's clearance
+    0.0615 m, to the penalty's µm), and the stabilizer carries the collar:
+    its contact force per length exceeds the collar's w sin θ (it holds the
+    collar's weight over the span beside it, the collar hanging clear of the
+    wall next to it) — more than five times here."""
+    from drillstring.case import Stabilizer
+
+    case = ds.presets.short_string(rpm=0.0, wob_kN=20.0, stabilizers=(Stabilizer(30.0, 1.0, 0.239),),
+                                   well=Well(((0.0, 30.0, 90.0), (500.0, 30.0, 90.0)), hole=((0.0, 100.0, 0.25),)))
+    solver = ds.Solver(case, threads=1)
+    solver.derivatives()
+    s, force = solver.s_nodes, solver.diagnostics()["contact_force"]
+    x = solver.state()["x"]
+    axis, tangent, _ = case.well.trajectory(case.length).at(s)
+    r = x - axis  # the nodes lie millimetres down-hole of their undeformed MD: keep the normal part
+    offset = np.linalg.norm(r - np.sum(r * tangent, axis=1)[:, None] * tangent, axis=1)
+    cased = (s > 30.0) & (s < 90.0)
+    assert np.allclose(offset[cased], (0.25 - 0.127) / 2, atol=1e-4)
+    stab = int(np.argmax(force))
+    assert abs(case.length - s[stab] - 30.0) <= 0.5
+    m = ds.case.Material()
+    w_collar = formulas.buoyed_weight_per_length(0.1778, 0.0714, 1300.0, m.rho, 9.81)
+    assert force[stab] > 5 * w_collar * 0.5
