@@ -300,3 +300,22 @@ def test_buckling_warning_uses_dawson_paslay_in_an_inclined_hole():
     load = 2 * math.sqrt(ei * w * 0.5 / ((0.2413 - collar.od) / 2))
     (message,) = ds.presets.j_well(wob_kN=1.01 * load / 1e3).warnings()
     assert f"({load / 1e3:.1f} kN, Dawson–Paslay 1984 at 30.0° inclination)" in message
+
+
+def test_info_gives_the_inclined_buckling_loads_of_a_deviated_well():
+    """`drillstring info --preset j-well`: each section's inclination range,
+    and where it is inclined the Dawson–Paslay and Chen–Cheatham loads
+    2 √(E I w sin θ / r_c) and 2√2 √(…) at its least inclination — the
+    collar lies in the 30° tangent: formulas.critical_buckling_load_inclined
+    there, printed to 1 kN."""
+    out = subprocess.run([sys.executable, "-m", "drillstring", "info", "--preset", "j-well"],
+                         capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    collar, m = ds.presets.DRILL_COLLAR, ds.case.Material()
+    ei = formulas.bending_stiffness(collar.od, collar.id, m.youngs_modulus)
+    w = formulas.buoyed_weight_per_length(collar.od, collar.id, 1300.0, m.rho, 9.81)
+    loads = [formulas.critical_buckling_load_inclined(ei, w, (0.2413 - collar.od) / 2, math.radians(30.0), k) / 1e3
+             for k in ("dawson-paslay", "chen-cheatham")]
+    line = next(x for x in out.stdout.splitlines() if x.strip().startswith("drill collar") and "inclination" in x)
+    assert f"sinusoidal {loads[0]:.0f} kN, helical {loads[1]:.0f} kN" in line
+    assert "inclination  30.0– 30.0°" in line

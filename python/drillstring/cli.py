@@ -23,6 +23,7 @@ scheduler); after either the file holds a checkpoint to resume from.
 from __future__ import annotations
 
 import argparse
+import math
 import re
 import sys
 import time
@@ -312,6 +313,8 @@ def _info(args: argparse.Namespace) -> int:
                if clearance > case.contact.min_clearance else "–")
         lines.append(f"{s.name:<16}{s.length:>10.2f}{s.od * 1e3:>8.1f}{s.id * 1e3:>8.1f}"
                      f"{clearance * 1e3:>10.2f}{loads:>24}{fbw:>9}")
+    if not case.well.is_vertical and g:
+        lines += _inclined_buckling_lines(case, g)
     for k, st in enumerate(case.stabilizers):
         lines.append(f"stabilizer {k}: centre {st.distance_from_bit:g} m above the bit, {st.length:g} m long, "
                      f"OD {st.od * 1e3:.1f} mm, clearance {(hole - st.od) / 2 * 1e3:.2f} mm, "
@@ -320,12 +323,37 @@ def _info(args: argparse.Namespace) -> int:
         lines += ["", _cost_estimate(solver, case)]
     else:  # the estimate's bowed test state is a vertical-hole one
         lines += ["", "deviated well: a run first lays the string along the path and settles it at rest on "
-                  "the walls (numerics.settle_*; ≈ 1.5 min for the Table 2 string in the J well), then spins "
+                  "the walls (numerics.settle_*; ≈ 1 min for the Table 2 string in the J well), then spins "
                   "it up; with the string on the walls expect the cost of whole-string contact (BENCHMARKS.md)"]
     for warning in case.warnings():
         lines.append(f"warning: {warning}")
     print("\n".join(lines))
     return 0
+
+
+def _inclined_buckling_lines(case: Case, g: float) -> list[str]:
+    """Per section of a deviated well: its inclination range and, where it
+    is inclined, the sinusoidal (Dawson–Paslay) and helical (Chen–Cheatham)
+    loads at its least inclination (the weakest support of the low side)."""
+    traj = case.well.trajectory(case.length)
+    out = ["", "in the well's inclined stretches (low-side support; F_cr at the section's least inclination):"]
+    top = 0.0
+    for k, s in enumerate(case.sections):
+        md = np.linspace(top, top + s.length, 64)
+        top += s.length
+        _, tangent, _ = traj.at(np.minimum(md, traj.total_depth))
+        inc = np.degrees(np.arccos(np.clip(-tangent[:, 2], -1.0, 1.0)))
+        least, most = float(inc.min()), float(inc.max())
+        clearance = (case.section_hole_diameter(k) - s.od) / 2
+        text = f"  {s.name:<16}inclination {least:5.1f}–{most:5.1f}°"
+        if least > 0.5 and clearance > 0:
+            w = formulas.buoyed_weight_per_length(s.od, s.id, case.fluid.density, case.material.rho, g)
+            ei = formulas.bending_stiffness(s.od, s.id, case.material.youngs_modulus)
+            loads = [formulas.critical_buckling_load_inclined(ei, w, clearance, math.radians(least), m) / 1e3
+                     for m in ("dawson-paslay", "chen-cheatham")]
+            text += f": sinusoidal {loads[0]:.0f} kN, helical {loads[1]:.0f} kN"
+        out.append(text)
+    return out
 
 
 def _well_lines(case: Case) -> list[str]:
