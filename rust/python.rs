@@ -62,41 +62,42 @@ fn vec_of(d: &Bound<'_, PyDict>, key: &str) -> PyResult<Vec<f64>> {
         .map_err(|_| PyValueError::new_err(format!("{key} must be a sequence of numbers")))
 }
 
-fn grid_spec(grid: &Bound<'_, PyDict>, hole_diameter: f64) -> PyResult<GridSpec> {
-    let (len, od, id) = (vec_of(grid, "section_length")?, vec_of(grid, "section_od")?, vec_of(grid, "section_id")?);
-    let (ecc, h) = (vec_of(grid, "section_eccentricity_ratio")?, vec_of(grid, "section_element_length")?);
-    let n = len.len();
-    if [od.len(), id.len(), ecc.len(), h.len()].iter().any(|&m| m != n) {
-        return Err(PyValueError::new_err("section arrays must all have the same length"));
+/// The equal-length columns `keys` of a table in the grid dict (rows of
+/// `what`); with `optional`, missing keys are an empty table.
+fn columns<const K: usize>(
+    grid: &Bound<'_, PyDict>,
+    keys: [&str; K],
+    what: &str,
+    optional: bool,
+) -> PyResult<[Vec<f64>; K]> {
+    let mut out: [Vec<f64>; K] = std::array::from_fn(|_| Vec::new());
+    for (col, key) in out.iter_mut().zip(keys) {
+        if !optional || grid.contains(key)? {
+            *col = vec_of(grid, key)?;
+        }
     }
-    let sections = (0..n)
+    if out.iter().any(|c| c.len() != out[0].len()) {
+        return Err(PyValueError::new_err(format!("{what} arrays must all have the same length")));
+    }
+    Ok(out)
+}
+
+fn grid_spec(grid: &Bound<'_, PyDict>, hole_diameter: f64) -> PyResult<GridSpec> {
+    let section_keys =
+        ["section_length", "section_od", "section_id", "section_eccentricity_ratio", "section_element_length"];
+    let [len, od, id, ecc, h] = columns(grid, section_keys, "section", false)?;
+    let sections = (0..len.len())
         .map(|k| SectionSpec { length: len[k], od: od[k], id: id[k], eccentricity_ratio: ecc[k], element_length: h[k] })
         .collect();
-    let (c, l, o) = (
-        vec_of(grid, "stabilizer_center_from_bit")?,
-        vec_of(grid, "stabilizer_length")?,
-        vec_of(grid, "stabilizer_od")?,
-    );
-    if l.len() != c.len() || o.len() != c.len() {
-        return Err(PyValueError::new_err("stabilizer arrays must all have the same length"));
-    }
+    let stabilizer_keys = ["stabilizer_center_from_bit", "stabilizer_length", "stabilizer_od"];
+    let [c, l, o] = columns(grid, stabilizer_keys, "stabilizer", false)?;
     let stabilizers = (0..c.len()).map(|k| StabilizerSpec { center_from_bit: c[k], length: l[k], od: o[k] }).collect();
-    let (top, bottom, diameter) = (
-        vec_of(grid, "hole_interval_top")?,
-        vec_of(grid, "hole_interval_bottom")?,
-        vec_of(grid, "hole_interval_diameter")?,
-    );
-    if bottom.len() != top.len() || diameter.len() != top.len() {
-        return Err(PyValueError::new_err("hole interval arrays must all have the same length"));
-    }
+    let interval_keys = ["hole_interval_top", "hole_interval_bottom", "hole_interval_diameter"];
+    let [top, bottom, diameter] = columns(grid, interval_keys, "hole interval", false)?;
     let hole_intervals =
         (0..top.len()).map(|k| HoleInterval { top: top[k], bottom: bottom[k], diameter: diameter[k] }).collect();
     // The survey is optional: without it the hole is vertical.
-    let optional = |key: &str| if grid.contains(key)? { vec_of(grid, key) } else { Ok(Vec::new()) };
-    let (md, inc, azi) = (optional("survey_md")?, optional("survey_inclination")?, optional("survey_azimuth")?);
-    if inc.len() != md.len() || azi.len() != md.len() {
-        return Err(PyValueError::new_err("survey arrays must all have the same length"));
-    }
+    let [md, inc, azi] = columns(grid, ["survey_md", "survey_inclination", "survey_azimuth"], "survey", true)?;
     let survey = (0..md.len()).map(|k| SurveyStation { md: md[k], inclination: inc[k], azimuth: azi[k] }).collect();
     Ok(GridSpec {
         sections,

@@ -577,8 +577,7 @@ class Case:
             if not self.well.is_vertical:
                 # In an inclined stretch the low side holds the string (Dawson–Paslay).
                 top = sum(sec.length for sec in self.sections[:index])
-                _, tangent, _ = self.well.trajectory(self.length).at(top + 0.5 * bha.length)
-                theta = math.acos(min(1.0, max(-1.0, -float(tangent[0, 2]))))
+                theta = math.radians(float(self.well.trajectory(self.length).inclination_at(top + 0.5 * bha.length)[0]))
                 clearance = (self.section_hole_diameter(index) - bha.od) / 2
                 if theta > 1e-6 and clearance > 0:
                     inclined = formulas.critical_buckling_load_inclined(ei, w, clearance, theta)

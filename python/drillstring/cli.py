@@ -341,8 +341,7 @@ def _inclined_buckling_lines(case: Case, g: float) -> list[str]:
     for k, s in enumerate(case.sections):
         md = np.linspace(top, top + s.length, 64)
         top += s.length
-        _, tangent, _ = traj.at(np.minimum(md, traj.total_depth))
-        inc = np.degrees(np.arccos(np.clip(-tangent[:, 2], -1.0, 1.0)))
+        inc = traj.inclination_at(np.minimum(md, traj.total_depth))
         least, most = float(inc.min()), float(inc.max())
         clearance = (case.section_hole_diameter(k) - s.od) / 2
         text = f"  {s.name:<16}inclination {least:5.1f}–{most:5.1f}°"

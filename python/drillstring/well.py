@@ -248,6 +248,12 @@ class Trajectory:
             curv[j] = (-math.sin(phi) * t1 + math.cos(phi) * normal) / radius
         return pos, tan, curv
 
+    def inclination_at(self, md: Any) -> np.ndarray:
+        """Inclination of the hole axis from vertical at measured depths
+        ``md`` (m), degrees, shape (k,)."""
+        _, tangent, _ = self.at(md)
+        return np.degrees(np.arccos(np.clip(-tangent[:, 2], -1.0, 1.0)))
+
     def summary(self) -> dict[str, float]:
         """Total depth (m), TVD (m), horizontal displacement (m), largest
         inclination (deg) and largest dogleg severity (deg/30 m)."""

@@ -14,7 +14,7 @@
 //! directions and push azimuths mean what they mean in a vertical hole.
 
 use crate::error::{check, Error};
-use nalgebra::Vector3;
+use nalgebra::{Matrix3, Vector3};
 
 /// One station of a directional survey: measured depth (m), inclination from
 /// vertical and azimuth from north, clockwise (rad).
@@ -48,6 +48,10 @@ impl HoleFrame {
     pub fn offset(&self, x: &Vector3<f64>) -> Vector3<f64> {
         let r = x - self.point;
         r - r.dot(&self.tangent) * self.tangent
+    }
+    /// The matrix of [`HoleFrame::to_local`]: rows e1, e2, −tangent.
+    pub fn local_axes(&self) -> Matrix3<f64> {
+        Matrix3::from_rows(&[self.e1.transpose(), self.e2.transpose(), -self.tangent.transpose()])
     }
     /// Components of an inertial vector along (e1, e2, −tangent): for a
     /// vertical hole its (X, Y, Z) components.
@@ -259,6 +263,15 @@ impl HolePath {
             }
         }
         (md, point, tangent)
+    }
+
+    /// The offset of `x` from its foot point on the axis, in the axis's
+    /// normal plane, inertial components (m): what wall contact measures.
+    #[inline(always)]
+    pub fn lateral_offset(&self, x: &Vector3<f64>, md_guess: f64) -> Vector3<f64> {
+        let (_, point, tangent) = self.foot(x, md_guess);
+        let r = x - point;
+        r - r.dot(&tangent) * tangent
     }
 
     /// The whole frame at the foot point of `x` (see [`HolePath::foot`]).

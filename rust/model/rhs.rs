@@ -316,8 +316,7 @@ impl Model {
                 Some(f) => {
                     let local = f.to_local(&f.offset(&x));
                     let dv = kick_velocity(kick, &local, nc.r_contact, nc.clearance, self.params.rotary_speed);
-                    let to_local = Matrix3::from_rows(&[f.e1.transpose(), f.e2.transpose(), -f.tangent.transpose()]);
-                    kicked_body_velocity(&vec3(y, o + V), &(to_local * rot), &dv, kick.replace)
+                    kicked_body_velocity(&vec3(y, o + V), &(f.local_axes() * rot), &dv, kick.replace)
                 }
             };
             put3(y, o + V, &v);
@@ -431,8 +430,7 @@ impl Model {
         }
         let pushes = &self.push_now;
         let work = &self.work;
-        let hole = self.grid.hole.as_ref();
-        let damping = self.settle_damping;
+        let env = NodeEnv { hole: self.grid.hole.as_ref(), pushes, damping: self.settle_damping };
         dy.par_chunks_mut(CHUNK * STATION).zip(self.diag.par_chunks_mut(CHUNK)).enumerate().for_each(
             |(c, (out, diag))| {
                 for (k, d) in diag.iter_mut().enumerate() {
@@ -445,7 +443,6 @@ impl Model {
                     } else {
                         let left = &work[i - 1];
                         let right = if i < n { work[i] } else { bit_end(y, left, p, r, n) };
-                        let env = NodeEnv { hole, pushes, damping };
                         *d = node_pass(&node[i], p, &env, y, i, left, &right, i == n, out_node);
                     }
                     if i < n {
@@ -613,9 +610,7 @@ fn node_pass(
         // Offset from the hole axis in its normal plane at the foot point.
         let (offset, d) = match env.hole {
             Some(h) => {
-                let (_, point, tangent) = h.foot(&x, nc.md);
-                let r = x - point;
-                let r = r - r.dot(&tangent) * tangent;
+                let r = h.lateral_offset(&x, nc.md);
                 (r, r.norm())
             }
             None => (Vector3::new(x.x, x.y, 0.0), x.x.hypot(x.y)),
