@@ -18,7 +18,7 @@
 //! the wall's friction builds up as the string starts turning.
 
 use crate::error::Error;
-use crate::integrate::{self, ArkImex, StepLimits, Stepper, Tolerances};
+use crate::integrate::{self, ArkImex, ChainOperator, StepLimits, Stepper, Tolerances};
 use crate::model::state::*;
 use crate::model::{Model, Params};
 
@@ -90,12 +90,15 @@ fn residual(model: &mut Model, y: &[f64], at_rest: &mut [f64], dy: &mut [f64]) -
     worst
 }
 
-/// Settles `y` (the model's initial state along a deviated hole) in place.
+/// Settles `y` (the model's initial state along a deviated hole) in place,
+/// stepping with `op`, the model's linear operator (`Model::linear_operator`,
+/// the same for the run's and the settle's loads: it has them all off).
 /// Errors if the residual is not reached within `settings.max_time`, naming
 /// the setting, the residual and where it is largest.
 pub fn settle(
     model: &Model,
     y: &mut [f64],
+    op: ChainOperator,
     tol: Tolerances,
     limits: StepLimits,
     settings: SettleSettings,
@@ -109,7 +112,7 @@ pub fn settle(
     if r <= settings.residual {
         return Ok(SettleReport { time: 0.0, residual: r, node, steps: 0 });
     }
-    let mut stepper = ArkImex::new(rest.linear_operator(), tol, limits);
+    let mut stepper = ArkImex::new(op, tol, limits);
     stepper.reset(&mut rest, 0.0, y);
     let mut t = 0.0;
     while t < settings.max_time {

@@ -159,23 +159,25 @@ impl Simulation {
             .num_threads(threads)
             .build()
             .map_err(|e| Error::invalid("threads", threads, format!("cannot start the thread pool: {e}")))?;
-        // A deviated well starts from the string at rest on its walls.
-        let settle_report = if model.grid.hole.is_some() && numerics.settle {
-            let settings = SettleSettings {
-                damping: numerics.settle_damping,
-                residual: numerics.settle_residual,
-                max_time: numerics.settle_time,
-            };
-            Some(pool.install(|| settle(&model, &mut y0, tol.clone(), limits, settings))?)
-        } else {
-            None
-        };
-        let stepper = match numerics.integrator {
-            Scheme::Dopri5 => Integrator::Dopri5(DormandPrince::new(y0.len(), tol, limits)),
-            Scheme::Imex => {
-                let op = pool.install(|| model.linear_operator());
-                Integrator::Imex(Box::new(ArkImex::new(op, tol, limits)))
+        // A deviated well starts from the string at rest on its walls. The
+        // settle steps with the run's IMEX operator: it is linearised with
+        // every load the settle switches off already off.
+        let settling = model.grid.hole.is_some() && numerics.settle;
+        let op = (settling || numerics.integrator == Scheme::Imex).then(|| pool.install(|| model.linear_operator()));
+        let settle_report = match (&op, settling) {
+            (Some(op), true) => {
+                let settings = SettleSettings {
+                    damping: numerics.settle_damping,
+                    residual: numerics.settle_residual,
+                    max_time: numerics.settle_time,
+                };
+                Some(pool.install(|| settle(&model, &mut y0, op.clone(), tol.clone(), limits, settings))?)
             }
+            _ => None,
+        };
+        let stepper = match (numerics.integrator, op) {
+            (Scheme::Imex, Some(op)) => Integrator::Imex(Box::new(ArkImex::new(op, tol, limits))),
+            _ => Integrator::Dopri5(DormandPrince::new(y0.len(), tol, limits)),
         };
         let sampler = Sampler::new(Vec::new(), 0.0, 0.0, 0.0, y0.len());
         Ok(Simulation {
