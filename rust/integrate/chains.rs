@@ -93,6 +93,30 @@ struct Coupling {
     h: usize,
     lower: Vec<f64>,
     upper: Vec<f64>,
+    /// Leading blocks whose slots are `first[j] + k·step` (all of them but the
+    /// last, with its absent slots, in the Timoshenko chains): their
+    /// components are addressed without reading `index`, which would cost as
+    /// much memory traffic as the components themselves.
+    stride: Stride,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Stride {
+    step: usize,
+    first: [usize; 4],
+    blocks: usize,
+}
+
+impl Stride {
+    fn of(ch: &Chain) -> Stride {
+        let (b, n) = (ch.b, ch.n_blocks());
+        let mut first = [0; 4];
+        first[..b].copy_from_slice(&ch.index[..b]);
+        let step = if n > 1 { ch.index[b].wrapping_sub(ch.index[0]) } else { 0 };
+        let regular = |k: usize| (0..b).all(|j| ch.index[k * b + j] == first[j].wrapping_add(k.wrapping_mul(step)));
+        let blocks = if first[..b].contains(&ABSENT) { 0 } else { (0..n).take_while(|&k| regular(k)).count() };
+        Stride { step, first, blocks }
+    }
 }
 
 impl Coupling {
@@ -119,7 +143,7 @@ impl Coupling {
                 upper.extend_from_slice(&ch.upper[(k * b + r) * b..(k * b + r) * b + h]);
             }
         }
-        Coupling { h, lower, upper }
+        Coupling { h, lower, upper, stride: Stride::of(ch) }
     }
 }
 
@@ -314,21 +338,27 @@ impl ChainOperator {
         assert!(f.c.is_finite(), "solve with a failed factorisation");
         assert_eq!(x.len(), self.dim, "vector of the operator's dimension");
         let n_max = self.max_blocks();
-        for k in 0..n_max {
+        // Segments of SEGMENT stations, every chain swept over a segment in
+        // turn: the inner loops are monomorphic (no per-block dispatch) and a
+        // segment's stations stay in cache for all chains. The chains are
+        // independent, so the order does not change any result.
+        for k0 in (0..n_max).step_by(SEGMENT) {
             for ((ch, cp), (cf, z)) in
                 self.chains.iter().zip(&self.couplings).zip(f.chains.iter().zip(&mut self.scratch))
             {
-                if k < ch.n_blocks() {
-                    by_shape!(ch.b, cp.h, forward_block(ch, cp, cf, f.c, k, x, z));
+                let k1 = (k0 + SEGMENT).min(ch.n_blocks());
+                if k0 < k1 {
+                    by_shape!(ch.b, cp.h, forward_segment(ch, cp, cf, f.c, k0..k1, x, z));
                 }
             }
         }
-        for k in (0..n_max).rev() {
+        for k0 in (0..n_max).step_by(SEGMENT).rev() {
             for ((ch, cp), (cf, z)) in
                 self.chains.iter().zip(&self.couplings).zip(f.chains.iter().zip(&mut self.scratch))
             {
-                if k < ch.n_blocks() {
-                    by_shape!(ch.b, cp.h, backward_block(ch, cf, k, z, x));
+                let k1 = (k0 + SEGMENT).min(ch.n_blocks());
+                if k0 < k1 {
+                    by_shape!(ch.b, cp.h, backward_segment(ch, cp, cf, k0..k1, z, x));
                 }
             }
         }
@@ -337,8 +367,15 @@ impl ChainOperator {
 
 /// Block k of a chain's components of y (0 at absent slots).
 #[inline(always)]
-fn block_of<const B: usize>(ch: &Chain, k: usize, y: &[f64]) -> [f64; B] {
+fn block_of<const B: usize>(ch: &Chain, cp: &Coupling, k: usize, y: &[f64]) -> [f64; B] {
     let mut v = [0.0; B];
+    let st = &cp.stride;
+    if k < st.blocks {
+        for j in 0..B {
+            v[j] = y[st.first[j] + k * st.step];
+        }
+        return v;
+    }
     for (j, &i) in ch.index[k * B..(k + 1) * B].iter().enumerate() {
         if i != ABSENT {
             v[j] = y[i];
@@ -349,7 +386,14 @@ fn block_of<const B: usize>(ch: &Chain, k: usize, y: &[f64]) -> [f64; B] {
 
 /// Writes block k of a chain's components into x (nothing at absent slots).
 #[inline(always)]
-fn set_block<const B: usize>(ch: &Chain, k: usize, v: &[f64; B], x: &mut [f64]) {
+fn set_block<const B: usize>(ch: &Chain, cp: &Coupling, k: usize, v: &[f64; B], x: &mut [f64]) {
+    let st = &cp.stride;
+    if k < st.blocks {
+        for j in 0..B {
+            x[st.first[j] + k * st.step] = v[j];
+        }
+        return;
+    }
     for (j, &i) in ch.index[k * B..(k + 1) * B].iter().enumerate() {
         if i != ABSENT {
             x[i] = v[j];
@@ -381,20 +425,20 @@ fn apply_block<const B: usize, const H: usize>(
     out: &mut [f64],
 ) {
     let n = ch.n_blocks();
-    let yk = block_of::<B>(ch, k, y);
+    let yk = block_of::<B>(ch, cp, k, y);
     let mut acc = [0.0; B];
     mul_add::<B, B>(&mut acc, &ch.diag[k * B * B..], &yk, 1.0);
     if k > 0 {
-        mul_add::<H, B>(&mut acc, &cp.lower[k * H * B..], &block_of::<B>(ch, k - 1, y), 1.0);
+        mul_add::<H, B>(&mut acc, &cp.lower[k * H * B..], &block_of::<B>(ch, cp, k - 1, y), 1.0);
     }
     if k + 1 < n {
-        mul_add::<B, H>(&mut acc, &cp.upper[k * B * H..], &block_of::<B>(ch, k + 1, y), 1.0);
+        mul_add::<B, H>(&mut acc, &cp.upper[k * B * H..], &block_of::<B>(ch, cp, k + 1, y), 1.0);
     } else {
         for r in 0..B {
             acc[r] += tail[r] * yk[r];
         }
     }
-    set_block::<B>(ch, k, &acc, out);
+    set_block::<B>(ch, cp, k, &acc, out);
 }
 
 /// LU with partial pivoting of a b×b row-major block, in place. Err if singular.
@@ -535,7 +579,7 @@ fn forward_block<const B: usize, const H: usize>(
     x: &[f64],
     z: &mut [f64],
 ) {
-    let mut r = block_of::<B>(ch, k, x);
+    let mut r = block_of::<B>(ch, cp, k, x);
     if k > 0 {
         mul_add::<H, B>(&mut r, &cp.lower[k * H * B..], &z[(k - 1) * B..], c);
     }
@@ -544,17 +588,56 @@ fn forward_block<const B: usize, const H: usize>(
     z[k * B..(k + 1) * B].copy_from_slice(&zk);
 }
 
+/// Stations per segment of a solve's sweeps (see [`ChainOperator::solve_in_place`]).
+const SEGMENT: usize = 32;
+
+/// Forward sweep over blocks `ks` in increasing order.
+fn forward_segment<const B: usize, const H: usize>(
+    ch: &Chain,
+    cp: &Coupling,
+    f: &ChainFactor,
+    c: f64,
+    ks: std::ops::Range<usize>,
+    x: &[f64],
+    z: &mut [f64],
+) {
+    for k in ks {
+        forward_block::<B, H>(ch, cp, f, c, k, x, z);
+    }
+}
+
+/// Backward sweep over blocks `ks` in decreasing order.
+fn backward_segment<const B: usize, const H: usize>(
+    ch: &Chain,
+    cp: &Coupling,
+    f: &ChainFactor,
+    ks: std::ops::Range<usize>,
+    z: &mut [f64],
+    x: &mut [f64],
+) {
+    for k in ks.rev() {
+        backward_block::<B, H>(ch, cp, f, k, z, x);
+    }
+}
+
 /// Backward sweep, block k: x_k = z_k − U'_k x_{k+1}; z then holds x_k for
 /// block k − 1, and x_k is written into x.
 #[inline(always)]
-fn backward_block<const B: usize, const H: usize>(ch: &Chain, f: &ChainFactor, k: usize, z: &mut [f64], x: &mut [f64]) {
+fn backward_block<const B: usize, const H: usize>(
+    ch: &Chain,
+    cp: &Coupling,
+    f: &ChainFactor,
+    k: usize,
+    z: &mut [f64],
+    x: &mut [f64],
+) {
     let mut xk = [0.0; B];
     xk.copy_from_slice(&z[k * B..(k + 1) * B]);
     if k + 1 < ch.n_blocks() {
         mul_add::<B, H>(&mut xk, &f.upper_solved[k * B * H..], &z[(k + 1) * B..], -1.0);
     }
     z[k * B..(k + 1) * B].copy_from_slice(&xk);
-    set_block::<B>(ch, k, &xk, x);
+    set_block::<B>(ch, cp, k, &xk, x);
 }
 
 #[cfg(test)]
