@@ -12,9 +12,9 @@ Two windows of the paper's string (Table 2) in wall contact, as issue
   ``--until`` under the given numerics.
 
 For each run: wall time, accepted steps, and the statistics the issue judges
-by — GRMS per probe, dominant and revolution frequency, whirl class and slip
-ratio (drillstring.whirl.analyse_start), nodes in contact — plus the share of
-contacting nodes in the static (rolling) state of Eq. 18.
+by — GRMS per probe, dominant and revolution frequency, whirl class, slip
+ratio and contact share (drillstring.whirl.analyse_start), nodes in contact —
+plus the share of contacting nodes in the static (rolling) state of Eq. 18.
 
 Usage:
     python benchmarks/wall_contact.py kicked OUT.nc [--set numerics.rtol=1e-7 ...]
@@ -68,7 +68,7 @@ def report(paths: list[str], settle: float) -> None:
         for k in range(r.sizes["probe"]):
             print(f"  probe {float(r.probe[k]):g} m: {a['mode'][k]}, GRMS {a['grms'][k]:.3f} g, "
                   f"dominant {a['dominant_frequency'][k]:.3f} Hz, revolution {a['revolution_frequency'][k]:.3f} Hz, "
-                  f"slip ratio {a['slip_ratio'][k]:.3f}")
+                  f"slip ratio {a['slip_ratio'][k]:.3f}, contact share {a['contact_share'][k]:.3f}")
 
 
 def window(source: str, duration: float, settings: list[str], threads: int) -> None:

@@ -49,16 +49,20 @@ def windows(result, start: float, width: float = 0.5):
 F_BW = formulas.backward_whirl_frequency(100.0, COLLAR.od, HOLE)  # 4.67 Hz
 
 
-def test_backward_kick_settles_into_pure_rolling_at_the_theoretical_frequency():
+@pytest.mark.parametrize("law", ["rolling-check", "regularised"])
+def test_backward_kick_settles_into_pure_rolling_at_the_theoretical_frequency(law):
     """Kicked at the rolling speed Ω r_o backwards, a collar with friction
     (μ = 0.2) locks into pure-rolling backward whirl on the wall: the contact
     point does not slip, so the centre revolves at f_rot r_o/(r_w − r_o)
     (Vandiver et al. 1990). 3 %: the penalty wall lets the collar sink
     F_n/k_p ≈ 0.1 mm into it (R ≈ 1.001, −0.1 % in frequency) and the
     contact point slips at v_s-level speeds (slip ratio ≲ 1 %); 3 % is the
-    issue's bar and still separates rolling from sliding whirl (≥ 10 % off)."""
+    issue's bar and still separates rolling from sliding whirl (≥ 10 % off).
+    The same with the regularised friction law, whose contact point creeps
+    at below v_s instead of sticking: rolling is the same kinematics."""
     kick = Kick(t=1.0, from_bit=1.0, to_bit=29.0, direction="backward", speed=1.0, speed_unit="rolling")
-    result = run_collar(collar_case(0.2, [kick]), 3.5)
+    case = collar_case(0.2, [kick])
+    result = run_collar(replace(case, contact=replace(case.contact, friction_law=law)), 3.5)
     modes = metrics.whirl_modes(result, window=1.0, settle=2.0)
     for k in range(result.sizes["probe"]):
         last = modes.isel(window=-1, probe=k)

@@ -193,6 +193,11 @@ class Contact:
         kc: contact damping per unit length, N·s/m².
         mu_d: kinetic friction coefficient, dimensionless.
         v_s: slip speed below which the static (rolling) check is made, m/s.
+        friction_law: ``"rolling-check"`` (default, the paper's: below v_s the
+            static friction of Eqs. 17–19, limited to the Coulomb cone) or
+            ``"regularised"`` (below v_s, −μ_d|f_n| v_slip/v_s: no static
+            solve; faster on the wall, the contact point creeps where it
+            would stick; docs/model.md, "Friction law").
         literal_static_friction: solve Eq. 18 as printed instead of the
             tangent-plane form (for comparison only).
         min_clearance: nodes whose radial clearance is below this take no
@@ -204,6 +209,7 @@ class Contact:
     kc: float = _num("N·s/m²", core="kc")
     mu_d: float = _num("", core="mu_d")
     v_s: float = _num("m/s", core="v_s")
+    friction_law: str = _core_choice("friction_law", "rolling-check", "regularised")
     literal_static_friction: bool = _core_switch("literal_static_friction")
     min_clearance: float = _num("m", core="min_clearance")
 

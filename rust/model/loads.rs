@@ -4,7 +4,7 @@
 //! friction moment and the drilling-fluid torque.
 
 use super::boundary::smooth_sign;
-use super::params::Params;
+use super::params::{FrictionLaw, Params};
 use nalgebra::{Matrix2, Matrix3, Vector2, Vector3};
 use std::f64::consts::PI;
 
@@ -129,6 +129,10 @@ pub fn friction(
     let speed = slip.norm();
     let (ff, state) = if speed > p.v_s {
         (-cap * slip / speed, FrictionState::Kinetic)
+    } else if p.friction_law == FrictionLaw::Regularised {
+        // Continuous at v_s and linear below it: a stiff but smooth damper of
+        // rate ≈ μ_d|f_n|/(v_s ρS) instead of the static solve.
+        (-cap * slip / p.v_s, FrictionState::Static)
     } else {
         match static_friction(nc, p, u, v, omega, lin, ang) {
             Some(fs) if fs.norm() <= cap => (fs, FrictionState::Static),

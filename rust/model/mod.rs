@@ -16,5 +16,5 @@ pub mod state;
 pub use disturbance::{Disturbances, Kick, KickDirection, KickSpeed, Push};
 pub use grid::{Grid, GridSpec, HoleInterval, SectionSpec, StabilizerSpec};
 pub use hole::{HoleFrame, HolePath, SurveyStation};
-pub use params::{BitTorqueLaw, Params};
+pub use params::{BitTorqueLaw, FrictionLaw, Params};
 pub use rhs::{FrictionState, Model, NodeDiagnostics};

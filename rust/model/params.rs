@@ -13,6 +13,19 @@ pub enum BitTorqueLaw {
 }
 text_setting!(BitTorqueLaw { Regularised => "regularised", Constant => "constant" });
 
+/// The wall friction law below the stick threshold v_s (model.md §3 (friction)).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FrictionLaw {
+    /// The paper's: the rolling check of Eqs. 17–19 (static friction from the
+    /// per-node solve, limited to the Coulomb cone).
+    RollingCheck,
+    /// −μ_d|f_n| v_slip/v_s below v_s (Coulomb's law made continuous; no
+    /// static solve): the contact point creeps at v_s·|f|/(μ_d|f_n|) where
+    /// the rolling check would hold it. An option, for speed; see the docs.
+    Regularised,
+}
+text_setting!(FrictionLaw { RollingCheck => "rolling-check", Regularised => "regularised" });
+
 settings! {
     /// Everything the right-hand side needs besides the grid (Table 1 of the
     /// paper at 100 rpm and 70 kN by default). SI units.
@@ -58,6 +71,8 @@ settings! {
         mu_d: f64 = 0.2, "";
         /// Stick threshold v_s of the slip speed.
         v_s: f64 = 0.01, "m/s";
+        /// Friction below v_s: "rolling-check" (Eqs. 17–19, the paper's) or "regularised" (−μ_d|f_n| v_slip/v_s).
+        friction_law: FrictionLaw = FrictionLaw::RollingCheck, "text";
         /// Width ε of the smooth sign tanh(x/ε) applied to spins.
         sign_eps: f64 = 0.5, "rad/s";
         /// Nodes with a clearance below this take no contact, friction or fluid torque.

@@ -186,6 +186,48 @@ fn static_friction_keeps_rolling_contact_at_rest() {
     assert!(slip > 1.0, "literal Eq. 18 slip acceleration {slip} m/s²");
 }
 
+/// model.md §3 (friction law "regularised"): below v_s the friction is
+/// −μ_d|f_n| v_slip/v_s (no static solve), above it Coulomb's −μ_d|f_n| ŝ as
+/// with the rolling check, so the two laws agree exactly while sliding and the
+/// regularised force is continuous at |v_slip| = v_s. Checked on a spinning
+/// collar node pressed 10 mm in, its centroid velocity set so that the
+/// contact point slips at 0.3, 0.999, 1.001 and 2 v_s along −Y (to round-off).
+#[test]
+fn regularised_friction_is_linear_below_v_s_and_coulomb_above() {
+    use crate::model::FrictionLaw;
+    for ratio in [0.3, 0.999, 1.001, 2.0] {
+        let mut forces = Vec::new();
+        for law in [FrictionLaw::Regularised, FrictionLaw::RollingCheck] {
+            let p =
+                Params { rotary_speed: 10.0, t_ramp: 0.0, gravity_on: false, friction_law: law, ..Params::default() };
+            let mut m = model(short_spec(50.0, 30.0), p);
+            let mut y = m.initial_state();
+            for k in 0..m.n_nodes() {
+                y[node_offset(k) + OMEGA + 2] = 10.0;
+            }
+            let (i, ro, rc) = collar_node(&m);
+            y[node_offset(i) + X] = rc + 0.01;
+            // Contact point velocity v + r_o Ω × u = (0, v_y + 10 r_o, 0) with u = x̂.
+            let slip = -ratio * m.params.v_s;
+            y[node_offset(i) + V + 1] = slip - 10.0 * ro;
+            eval(&mut m, 0.0, &y);
+            let d = &m.diagnostics()[i];
+            let cap = m.params.mu_d * d.contact_force;
+            let ff = Vector3::from(d.friction_force);
+            if law == FrictionLaw::Regularised {
+                let want = Vector3::new(0.0, -cap * slip / m.params.v_s.max(slip.abs()), 0.0);
+                assert!((ff - want).norm() < 1e-9 * cap, "slip {ratio} v_s: {ff:?} vs {want:?}");
+                let state = if ratio > 1.0 { FrictionState::Kinetic } else { FrictionState::Static };
+                assert_eq!(d.friction, state);
+            }
+            forces.push(ff);
+        }
+        if ratio > 1.0 {
+            assert!((forces[0] - forces[1]).norm() < 1e-12 * forces[1].norm(), "sliding: the laws differ");
+        }
+    }
+}
+
 /// Eq. 18 assembled as printed: the 9×9 system in (v̇, f_s, Ω̇), with the
 /// rolling rows projected on the tangents and u·f_s = 0 unless `literal`.
 fn static_friction_9x9(
