@@ -21,7 +21,8 @@ Usage:
     python benchmarks/wall_contact.py --from p205.nc OUT.nc --until 210 --settle 206 [--set ...]
     python benchmarks/wall_contact.py --report A.nc B.nc ... --settle 20
     python benchmarks/wall_contact.py --window 0.3 --from RESULT.nc [--threads 2]
-        (cost only: T simulated seconds from the file's last checkpoint, nothing written)
+        (cost only: T simulated seconds from the file's last checkpoint, nothing
+        written, and which unknowns hold the step: Solver.error_profile)
 
 Run one case per core (``--threads 1``, the default here) side by side.
 Figures belong in BENCHMARKS.md, never in tests.
@@ -81,14 +82,19 @@ def window(source: str, duration: float, settings: list[str], threads: int) -> N
     # The checkpoint replaces the state: a deviated well need not settle first.
     solver = ds.Solver(with_settings(case, settings) if settings else case, threads=threads, settle=False)
     start(solver)
+    solver.track_error_profile()
     t0, w = solver.t, time.perf_counter()
     solver.advance(t0 + duration)
     wall = time.perf_counter() - w
+    profile = solver.error_profile()
     st = solver.stats
     state = solver.diagnostics()["friction_state"]
     print(f"{source} from t = {t0:g} s, {duration:g} s on {threads} thread(s): {wall:.2f} s wall = "
           f"{wall / duration:.1f} s per simulated s; {st['accepted']} steps (mean {duration / st['accepted']:.2e} s), "
           f"{st['rejected']} rejected; sliding/rolling nodes at the end {np.sum(state == 1)}/{np.sum(state == 2)}")
+    top = ", ".join(f"{k} {v:.2f}" for k, v in list(profile["by_field"].items())[:5])
+    on_wall = float(profile["by_node"][solver.diagnostics()["contact_force"] > 0].sum())
+    print(f"  what holds the step (shares of the error estimate): {top}; on nodes in contact at the end {on_wall:.2f}")
 
 
 def main() -> None:

@@ -454,6 +454,17 @@ impl PySolver {
         Ok(d)
     }
 
+    /// Starts (zeroed) or stops the IMEX stepper's error profile; false for
+    /// Dormand–Prince (which has none).
+    fn track_error_profile(&mut self, on: bool) -> bool {
+        self.sim.stepper.track_error_profile(on)
+    }
+    /// Per state component, Σ over accepted steps of the squared scaled error
+    /// estimate (dimensionless), or None if not tracked.
+    fn error_profile<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
+        self.sim.stepper.error_profile().map(|e| PyArray1::from_slice(py, e))
+    }
+
     /// Surface torque at the current state, N·m (positive when the rotary drives the string).
     fn surface_torque(&mut self, py: Python<'_>) -> f64 {
         py.detach(|| self.sim.derivatives());

@@ -251,6 +251,40 @@ class Solver:
         """
         return dict(self._core.diagnostics())
 
+    def track_error_profile(self, on: bool = True) -> None:
+        """Start (zeroed) or stop recording which unknowns hold the step.
+
+        While on, every accepted IMEX step adds each state component's
+        squared scaled error estimate (e_i/(atol_i + rtol|y_i|))² to a sum;
+        :meth:`error_profile` reports it. Costs one pass over the state per
+        step. Raises ValueError for the ``dopri5`` integrator.
+        """
+        if not self._core.track_error_profile(bool(on)):
+            raise ValueError("numerics.integrator = 'dopri5' has no error profile; use 'imex'")
+
+    def error_profile(self) -> dict[str, Any]:
+        """Where the step's error estimate lies since :meth:`track_error_profile`.
+
+        Returns ``by_field``: {name: share of the total} for the 19 unknowns
+        of a station (``v_x`` … ``gamma_z``, largest first), and ``by_node``:
+        (N+1,) share of node i's unknowns and element i's (dimensionless,
+        summing to 1 over both). Raises ValueError if not tracked.
+        """
+        raw = self._core.error_profile()
+        if raw is None:
+            raise ValueError("no error profile: call track_error_profile() before advance()")
+        names = [f"{name}_{c}" for name, (_, n, _) in STATE_FIELDS.items()
+                 for c in (("0", "1", "2", "3") if n == 4 else ("X", "Y", "Z") if name == "x" else ("x", "y", "z"))]
+        station = 19
+        stations = (raw.size - 13) // station + 1
+        padded = np.zeros(stations * station)
+        padded[: raw.size] = raw
+        table = padded.reshape(stations, station)
+        total = float(table.sum()) or 1.0
+        by_field = dict(sorted(((n, float(v) / total) for n, v in zip(names, table.sum(axis=0))),
+                               key=lambda kv: -kv[1]))
+        return {"by_field": by_field, "by_node": table.sum(axis=1) / total}
+
     def surface_torque(self) -> float:
         """Torque the rotary applies at the surface, N·m (positive when driving)."""
         return float(self._core.surface_torque())

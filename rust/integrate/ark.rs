@@ -102,6 +102,9 @@ pub struct ArkImex {
     err_parts: Vec<ErrorPart>,
     err_old: f64,
     stats: Stats,
+    /// Per component, the sum over accepted steps of the squared scaled
+    /// error estimate (empty unless tracked; see [`Self::track_error_profile`]).
+    error_profile: Vec<f64>,
 }
 
 impl ArkImex {
@@ -134,7 +137,21 @@ impl ArkImex {
             err_parts: vec![(0.0, 0.0, 0); n_chunks(n)],
             err_old: 1e-4,
             stats: Stats::default(),
+            error_profile: Vec::new(),
         }
+    }
+
+    /// Starts (zeroed) or stops accumulating the error profile: per state
+    /// component, Σ over accepted steps of (e_i / (atol_i + rtol·|y_i|))²,
+    /// e the filtered error estimate — which unknowns hold the step. Off by
+    /// default; when on, one extra pass over the state per accepted step.
+    pub fn track_error_profile(&mut self, on: bool) {
+        self.error_profile = if on { vec![0.0; self.y.len()] } else { Vec::new() };
+    }
+
+    /// The accumulated error profile, if tracked (dimensionless, per component).
+    pub fn error_profile(&self) -> Option<&[f64]> {
+        (!self.error_profile.is_empty()).then_some(&self.error_profile[..])
     }
 
     /// Derivative f at the current state, same units as y per s.
@@ -357,6 +374,12 @@ impl Stepper for ArkImex {
             }
 
             if err <= 1.0 {
+                if !self.error_profile.is_empty() {
+                    for (i, acc) in self.error_profile.iter_mut().enumerate() {
+                        let r = self.err_vec[i] / (atol[i] + rtol * self.y[i].abs().max(self.y_prev[i].abs()));
+                        *acc += r * r;
+                    }
+                }
                 let h_new = CONTROL.accepted(&trial, err, self.err_old, rejected_last);
                 self.err_old = err.max(1e-4);
                 std::mem::swap(&mut self.y, &mut self.y_prev);

@@ -148,6 +148,24 @@ impl Integrator {
     pub fn restore<S: OdeSystem>(&mut self, sys: &mut S, cp: &StepperCheckpoint, y: &[f64]) {
         each!(self, s => s.restore(sys, cp, y))
     }
+    /// Tracks the IMEX stepper's error profile ([`ArkImex::track_error_profile`]);
+    /// false (nothing tracked) for Dormand–Prince.
+    pub fn track_error_profile(&mut self, on: bool) -> bool {
+        match self {
+            Integrator::Imex(s) => {
+                s.track_error_profile(on);
+                true
+            }
+            Integrator::Dopri5(_) => false,
+        }
+    }
+    /// See [`ArkImex::error_profile`].
+    pub fn error_profile(&self) -> Option<&[f64]> {
+        match self {
+            Integrator::Imex(s) => s.error_profile(),
+            Integrator::Dopri5(_) => None,
+        }
+    }
     /// `"dopri5"` or `"imex"`.
     pub fn name(&self) -> &'static str {
         match self {
