@@ -95,6 +95,8 @@ fn bench(c: &mut Criterion) {
     group.throughput(Throughput::Elements(n_nodes));
     let mut op = op;
     let mut fact = op.new_factorization();
+    // Factorised once up front, so that `solve` can also be benchmarked alone.
+    op.factor_into(5e-5, &mut fact).unwrap();
     group.bench_function("factorise", |b| b.iter(|| op.factor_into(5e-5, &mut fact).unwrap()));
     let mut x = y.clone();
     group.bench_function("solve", |b| b.iter(|| op.solve_in_place(&fact, &mut x)));
