@@ -135,14 +135,16 @@ fn pressed_node_settles_at_f_over_kp() {
 
 /// A rigidly spinning collar (Ω_z = 10 rad/s) with one node pressed 10 mm in.
 fn pressed_spinning(literal: bool, friction: bool, rolling: bool) -> (Model, Vec<f64>, Vec<f64>, usize) {
-    let p = Params {
-        rotary_speed: 10.0,
-        t_ramp: 0.0,
-        gravity_on: false,
-        literal_static_friction: literal,
-        friction_on: friction,
-        ..Params::default()
-    };
+    let p = Params { literal_static_friction: literal, friction_on: friction, ..Params::default() };
+    pressed_with_slip(p, rolling.then_some(0.0))
+}
+
+/// The pressed spinning collar of [`pressed_spinning`] under `p` (rotary
+/// speed, ramp and gravity overridden), its centroid velocity set so that
+/// the contact point slips at `slip` m/s along Y (None: v = 0, the contact
+/// point slips at r_o Ω).
+fn pressed_with_slip(p: Params, slip: Option<f64>) -> (Model, Vec<f64>, Vec<f64>, usize) {
+    let p = Params { rotary_speed: 10.0, t_ramp: 0.0, gravity_on: false, ..p };
     let mut m = model(short_spec(50.0, 30.0), p);
     let mut y = m.initial_state();
     for k in 0..m.n_nodes() {
@@ -150,9 +152,9 @@ fn pressed_spinning(literal: bool, friction: bool, rolling: bool) -> (Model, Vec
     }
     let (i, ro, rc) = collar_node(&m);
     y[node_offset(i) + X] = rc + 0.01;
-    if rolling {
-        // u = (1, 0, 0) in body and inertial components; v = −r_o Ω × u keeps the contact point at rest.
-        y[node_offset(i) + V + 1] = -10.0 * ro;
+    if let Some(s) = slip {
+        // u = (1, 0, 0) in body and inertial components: v + r_o Ω × u = (0, v_y + r_o Ω, 0).
+        y[node_offset(i) + V + 1] = s - 10.0 * ro;
     }
     let dy = eval(&mut m, 0.0, &y);
     (m, y, dy, i)
@@ -198,19 +200,9 @@ fn regularised_friction_is_linear_below_v_s_and_coulomb_above() {
     for ratio in [0.3, 0.999, 1.001, 2.0] {
         let mut forces = Vec::new();
         for law in [FrictionLaw::Regularised, FrictionLaw::RollingCheck] {
-            let p =
-                Params { rotary_speed: 10.0, t_ramp: 0.0, gravity_on: false, friction_law: law, ..Params::default() };
-            let mut m = model(short_spec(50.0, 30.0), p);
-            let mut y = m.initial_state();
-            for k in 0..m.n_nodes() {
-                y[node_offset(k) + OMEGA + 2] = 10.0;
-            }
-            let (i, ro, rc) = collar_node(&m);
-            y[node_offset(i) + X] = rc + 0.01;
-            // Contact point velocity v + r_o Ω × u = (0, v_y + 10 r_o, 0) with u = x̂.
-            let slip = -ratio * m.params.v_s;
-            y[node_offset(i) + V + 1] = slip - 10.0 * ro;
-            eval(&mut m, 0.0, &y);
+            let p = Params { friction_law: law, ..Params::default() };
+            let slip = -ratio * p.v_s;
+            let (m, _, _, i) = pressed_with_slip(p, Some(slip));
             let d = &m.diagnostics()[i];
             let cap = m.params.mu_d * d.contact_force;
             let ff = Vector3::from(d.friction_force);
