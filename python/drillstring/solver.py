@@ -273,10 +273,14 @@ class Solver:
         raw = self._core.error_profile()
         if raw is None:
             raise ValueError("no error profile: call track_error_profile() before advance()")
+        # A station is node i's unknowns then element i's, in STATE_FIELDS order;
+        # the bit station has no element.
+        suffixes = {3: "xyz", 4: "0123"}
         names = [f"{name}_{c}" for name, (_, n, _) in STATE_FIELDS.items()
-                 for c in (("0", "1", "2", "3") if n == 4 else ("X", "Y", "Z") if name == "x" else ("x", "y", "z"))]
-        station = 19
-        stations = (raw.size - 13) // station + 1
+                 for c in ("XYZ" if name == "x" else suffixes[n])]
+        node_dof = sum(n for where, n, _ in STATE_FIELDS.values() if where == "node")
+        station = len(names)
+        stations = (raw.size - node_dof) // station + 1
         padded = np.zeros(stations * station)
         padded[: raw.size] = raw
         table = padded.reshape(stations, station)

@@ -130,8 +130,9 @@ pub fn friction(
     let (ff, state) = if speed > p.v_s {
         (-cap * slip / speed, FrictionState::Kinetic)
     } else if p.friction_law == FrictionLaw::Regularised {
-        // Continuous at v_s and linear below it: a stiff but smooth damper of
-        // rate ≈ μ_d|f_n|/(v_s ρS) instead of the static solve.
+        // Continuous at v_s and linear below it: a smooth damper of rate
+        // μ_d|f_n| A/v_s (A the contact point's inverse mass) instead of the
+        // static solve.
         (-cap * slip / p.v_s, FrictionState::Static)
     } else {
         match static_friction(nc, p, u, v, omega, lin, ang) {
