@@ -18,6 +18,7 @@ import xarray as xr
 
 import drillstring as ds
 from drillstring.casefile import loads_case, save_case
+from drillstring.results import ResultFile
 
 
 def small_case(duration: float = 0.3) -> ds.Case:
@@ -70,8 +71,12 @@ def same_results(a: Path, b: Path) -> None:
             np.testing.assert_array_equal(x[name].values, y[name].values, err_msg=name)
         for k in ("solver_accepted", "solver_rejected", "solver_rhs_evals", "simulated_time"):
             assert x.attrs[k] == y.attrs[k], k
-    with xr.open_dataset(a, group="checkpoint") as x, xr.open_dataset(b, group="checkpoint") as y:
-        np.testing.assert_array_equal(x.y.values, y.y.values)
+    finals = []
+    for path in (a, b):
+        with ResultFile(path, None, (), {}, mode="r") as f:
+            finals.append(f.read_checkpoint())
+    np.testing.assert_array_equal(finals[0]["y"], finals[1]["y"])
+    assert finals[0]["t"] == finals[1]["t"]
 
 
 @pytest.fixture
@@ -147,6 +152,31 @@ def test_killed_run_keeps_its_samples_and_resumes(tmp_path, case_file, reference
     q = cli("resume", str(out), "--quiet")
     assert q.wait(timeout=300) == 0, q.stderr.read()
     same_results(out, reference)
+
+
+def test_torn_checkpoint_falls_back_to_the_other_slot(tmp_path):
+    """A kill while a checkpoint is being written leaves its slot with a
+    checksum that does not match: resume takes the other slot (the previous
+    checkpoint, here the one written at t = 0) and still reproduces the
+    uninterrupted run bit for bit. One changed value must be detected
+    (CRC-32 catches every single-word change)."""
+    case = small_case(0.03)
+    kw = dict(probes=case.run.probes, probe_rate=case.run.probe_rate, snapshot_rate=case.run.snapshot_rate,
+              progress=False)
+    path, reference = tmp_path / "torn.nc", tmp_path / "reference.nc"
+    for p in (path, reference):
+        ds.simulate(case, 0.03, path=p, **kw).close()
+    with ResultFile(path, None, (), {}, mode="r") as f:
+        final = f.read_checkpoint()
+    assert final["t"] == pytest.approx(0.03)
+    with h5py.File(path, "r+") as h:
+        slots = [h["checkpoint"][name] for name in ("slot0", "slot1")]
+        newest = max(slots, key=lambda d: d[1])  # [crc32, sequence, ...]
+        newest[10] = newest[10] * (1 + 2**-52) + 2**-1074
+    with ResultFile(path, None, (), {}, mode="r") as f:
+        assert f.read_checkpoint()["t"] == 0.0
+    ds.resume(path, progress=False).close()
+    same_results(path, reference)
 
 
 def test_finished_run_extends_to_a_longer_duration(tmp_path):

@@ -20,10 +20,12 @@ Layout of a result file (readable with plain ``xarray.open_dataset``):
   (``case_toml``), operating point, target and reached simulated time,
   ``status`` (running, interrupted, complete, failed), solver statistics, wall
   time;
-- group ``checkpoint``: the full state vector ``y`` and, as attributes, the
-  integrator and sampler memory and the number of samples written when it
-  was taken. Written every ``run.checkpoint_every`` seconds of wall time and
-  at the end, and on Ctrl-C.
+- group ``checkpoint``: two slots ``slot0`` and ``slot1``, written in turn,
+  each one float64 record [CRC-32, sequence number, the integrator and
+  sampler memory and the number of samples written when it was taken (named
+  by the attribute ``fields``), the full state vector ``y``]. Written every
+  ``run.checkpoint_every`` seconds of wall time, at the end, and on Ctrl-C
+  or SIGTERM; ``resume`` takes the newest slot whose checksum holds.
 
 Crash safety with compression: a compressed HDF5 chunk that is rewritten
 moves, and HDF5 would reuse the space it left — so a kill between rewriting
@@ -34,13 +36,18 @@ with a checkpoint, and the file is created with HDF5's free-space strategy
 "none" (space a moved chunk leaves is never reused). The file is flushed after
 every write: a killed run keeps its whole chunks and everything up to its last
 checkpoint, and ``resume`` truncates the series to the checkpoint and goes
-on. A file read while its run goes on lags by up to a chunk (2048 probe
+on. A checkpoint is not written in place over the last one: a kill in the
+middle of it (the CLI's periodic checkpoint is several HDF5 writes) would
+leave a new state with old counters, and a resume that silently differs.
+The samples it counts are flushed first, then its slot, the older of the two,
+is overwritten; a torn slot fails its checksum and the other one is used. A file read while its run goes on lags by up to a chunk (2048 probe
 samples, about 2.6 MB of snapshots).
 """
 
 from __future__ import annotations
 
 import os
+import zlib
 from typing import Any
 
 import h5netcdf
@@ -126,6 +133,8 @@ def _stored(name: str, values: Any) -> np.ndarray:
 _COMPRESSION = {"compression": "gzip", "compression_opts": 4, "shuffle": True}
 # Rows per chunk along time: probe and surface series (2 s at 1 kHz) ...
 _SERIES_CHUNK = 2048
+# The two checkpoint slots, written alternately (see ResultFile.checkpoint).
+_CP_SLOTS = ("slot0", "slot1")
 
 
 def _snapshot_chunk(n_nodes: int) -> int:
@@ -226,6 +235,8 @@ class ResultFile:
         self._writable = mode != "r"
         # Samples not yet written (the partial last chunk), per time dimension.
         self._pending: dict[str, dict[str, np.ndarray]] = {}
+        # Sequence number of the newest checkpoint on file (None: not looked up yet).
+        self._cp_sequence: int | None = None
         try:
             # No attribute creation order: every flush re-creates
             # _NCProperties and every chunk re-sets the statistics, and the
@@ -340,34 +351,87 @@ class ResultFile:
 
     def checkpoint(self, cp: dict[str, Any]) -> None:
         """Writes every pending sample, then stores a `Solver.checkpoint()`
-        and the sample counts it belongs to."""
+        and the sample counts it belongs to, in the older of the two slots.
+
+        The samples are flushed before the slot is written, so a slot on
+        disk never counts samples that are not; the slot is one raw write
+        at a fixed place in the file with its own checksum, so a kill while
+        it is written leaves it invalid and the other slot intact."""
         self._write_all()
-        f = self._f
-        group = f.groups["checkpoint"] if "checkpoint" in f.groups else f.create_group("checkpoint")
-        y = np.asarray(cp["y"], dtype=np.float64)
-        if "y" in group.variables:
-            group.variables["y"][:] = y
-        else:
-            group.dimensions["state"] = y.size
-            group.create_variable("y", ("state",), data=y)
-        for key, value in cp.items():
-            if key != "y":
-                group.attrs[key] = int(value) if isinstance(value, (bool, np.bool_)) else value
+        self.flush()
         n_probe, n_snap = self.sizes()
-        group.attrs["n_probe_samples"] = n_probe
-        group.attrs["n_snapshots"] = n_snap
+        scalars = {k: v for k, v in cp.items() if k != "y"}
+        scalars.update(n_probe_samples=n_probe, n_snapshots=n_snap)
+        y = np.asarray(cp["y"], dtype=np.float64)
+        group = self._checkpoint_group(scalars, y.size)
+        if self._cp_sequence is None:
+            newest = self._newest_slot()
+            self._cp_sequence = -1 if newest is None else newest[0]
+        self._cp_sequence += 1
+        values = np.concatenate([[float(self._cp_sequence)], [float(v) for v in scalars.values()], y])
+        record = np.concatenate([[float(zlib.crc32(values.tobytes()))], values])
+        group.variables[_CP_SLOTS[self._cp_sequence % 2]][:] = record
         self.flush()
 
-    def read_checkpoint(self) -> dict[str, Any]:
-        """The stored checkpoint (with ``n_probe_samples`` and ``n_snapshots``,
-        the sample counts it belongs to)."""
-        if "checkpoint" not in self._f.groups or "y" not in self._f.groups["checkpoint"].variables:
-            raise ValueError(f"{self.path}: no checkpoint in this file (not a drillstring result file?)")
+    def _checkpoint_group(self, scalars: dict[str, Any], n_y: int) -> Any:
+        """The checkpoint group with its two slots, made on first use: each
+        slot is [crc32, sequence, scalars in the order of attribute
+        ``fields``, y]; the scalars named in ``integer_fields`` (counts and
+        flags, exact in float64 below 2**53) are read back as integers."""
+        f = self._f
+        keys = list(scalars)
+        if "checkpoint" in f.groups and _CP_SLOTS[0] in f.groups["checkpoint"].variables:
+            group = f.groups["checkpoint"]
+            if _scalar(group.attrs["fields"]).split() != keys or group.dimensions["record"].size != 2 + len(keys) + n_y:
+                raise ValueError(f"{self.path}: the checkpoint layout on file does not match this run's")
+            return group
+        group = f.groups["checkpoint"] if "checkpoint" in f.groups else f.create_group("checkpoint")
+        group.dimensions["record"] = 2 + len(keys) + n_y
+        for name in _CP_SLOTS:  # contiguous, allocated and filled now: an invalid slot
+            group.create_variable(name, ("record",), data=np.full(2 + len(keys) + n_y, np.nan))
+        group.attrs["fields"] = " ".join(keys)
+        group.attrs["integer_fields"] = " ".join(k for k, v in scalars.items() if not isinstance(v, float))
+        return group
+
+    def _newest_slot(self) -> tuple[int, dict[str, Any]] | None:
+        """(sequence, checkpoint) of the newest intact slot whose samples are
+        all on file, or None."""
         group = self._f.groups["checkpoint"]
-        cp: dict[str, Any] = {k: _scalar(v) for k, v in group.attrs.items()}
-        cp["y"] = np.asarray(group.variables["y"][:], dtype=np.float64)
-        if "started" not in cp or "n_probe_samples" not in cp:
-            raise ValueError(f"{self.path}: the checkpoint group is incomplete")
+        keys = _scalar(group.attrs["fields"]).split()
+        n_probe, n_snap = self.sizes()
+        best = None
+        for name in _CP_SLOTS:
+            record = np.asarray(group.variables[name][:], dtype=np.float64)
+            values = record[1:]
+            if not np.isfinite(record[0]) or float(zlib.crc32(values.tobytes())) != record[0]:
+                continue  # never written, or torn by a kill
+            cp: dict[str, Any] = dict(zip(keys, values[1:1 + len(keys)].tolist()))
+            if cp["n_probe_samples"] > n_probe or cp["n_snapshots"] > n_snap:
+                continue
+            for key in _scalar(group.attrs["integer_fields"]).split():
+                cp[key] = int(cp[key])
+            cp["y"] = values[1 + len(keys):].copy()
+            if best is None or values[0] > best[0]:
+                best = (int(values[0]), cp)
+        return best
+
+    def read_checkpoint(self) -> dict[str, Any]:
+        """The newest intact checkpoint (with ``n_probe_samples`` and
+        ``n_snapshots``, the sample counts it belongs to)."""
+        group = self._f.groups.get("checkpoint")
+        if group is not None and _CP_SLOTS[0] in group.variables:
+            newest = self._newest_slot()
+            if newest is None:
+                raise ValueError(f"{self.path}: no intact checkpoint in this file (both slots torn or unwritten)")
+            self._cp_sequence, cp = newest
+        elif group is not None and "y" in group.variables:
+            # Files written before the two slots: y and attributes.
+            cp = {k: _scalar(v) for k, v in group.attrs.items()}
+            cp["y"] = np.asarray(group.variables["y"][:], dtype=np.float64)
+            if "started" not in cp or "n_probe_samples" not in cp:
+                raise ValueError(f"{self.path}: the checkpoint group is incomplete")
+        else:
+            raise ValueError(f"{self.path}: no checkpoint in this file (not a drillstring result file?)")
         cp["started"] = bool(cp["started"])
         return cp
 
