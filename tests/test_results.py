@@ -11,6 +11,7 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
+import h5netcdf
 import h5py
 import numpy as np
 import pytest
@@ -177,6 +178,34 @@ def test_torn_checkpoint_falls_back_to_the_other_slot(tmp_path):
         assert f.read_checkpoint()["t"] == 0.0
     ds.resume(path, progress=False).close()
     same_results(path, reference)
+
+
+def test_file_with_the_earlier_single_checkpoint_still_resumes(tmp_path):
+    """Result files written before the two slots hold one checkpoint, y as a
+    variable and the scalars as attributes of group ``checkpoint``; they
+    still resume, and extending one continues exactly as extending the same
+    run stored in slots does (same steps, same samples, bit for bit)."""
+    case = small_case(0.02)
+    kw = dict(probes=case.run.probes, probe_rate=case.run.probe_rate, snapshot_rate=case.run.snapshot_rate,
+              progress=False)
+    old, new = tmp_path / "old.nc", tmp_path / "new.nc"
+    for p in (old, new):
+        ds.simulate(case, 0.02, path=p, **kw).close()
+    with ResultFile(old, None, (), {}, mode="r") as f:
+        cp = f.read_checkpoint()
+    with h5py.File(old, "r+") as h:  # back to the earlier layout
+        for name in ("slot0", "slot1", "record"):
+            del h["checkpoint"][name]
+    with h5netcdf.File(old, "a") as f:
+        group = f.groups["checkpoint"]
+        group.dimensions["state"] = cp["y"].size
+        group.create_variable("y", ("state",), data=cp["y"])
+        for key, value in cp.items():
+            if key != "y":
+                group.attrs[key] = int(value) if isinstance(value, bool) else value
+    for p in (old, new):
+        ds.resume(p, duration=0.04, progress=False).close()
+    same_results(old, new)
 
 
 def test_finished_run_extends_to_a_longer_duration(tmp_path):

@@ -40,7 +40,8 @@ on. A checkpoint is not written in place over the last one: a kill in the
 middle of it (the CLI's periodic checkpoint is several HDF5 writes) would
 leave a new state with old counters, and a resume that silently differs.
 The samples it counts are flushed first, then its slot, the older of the two,
-is overwritten; a torn slot fails its checksum and the other one is used. A file read while its run goes on lags by up to a chunk (2048 probe
+is overwritten; a torn slot fails its checksum and the other one is used.
+A file read while its run goes on lags by up to a chunk (2048 probe
 samples, about 2.6 MB of snapshots).
 """
 
