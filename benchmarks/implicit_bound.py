@@ -35,6 +35,7 @@ os.environ.setdefault("HDF5_USE_FILE_LOCKING", "FALSE")
 
 import numpy as np  # noqa: E402
 from scipy.integrate import solve_ivp  # noqa: E402
+from scipy.sparse import diags  # noqa: E402
 from scipy.sparse.linalg import eigs  # noqa: E402
 
 import drillstring as ds  # noqa: E402
@@ -76,17 +77,30 @@ def main() -> None:
         return solver
 
     solver = restored(case)
+    t0, y0 = float(cp["t"]), np.asarray(cp["y"])
+    index = layout(solver)
     if args.method == "spectrum":
         frictionless = replace(case, contact=replace(case.contact, mu_d=0.0))
         friction = (solver.jacobian() - restored(frictionless).jacobian()).tocsr()
         friction.eliminate_zeros()
         stations = np.unique(friction.nonzero()[0] // 19).size
-        lam = eigs(friction, k=6, which="LM", return_eigenvectors=False, maxiter=5000, tol=1e-6)
+        def largest(matrix, k: int) -> str:
+            lam = eigs(matrix, k=k, which="LM", return_eigenvectors=False, maxiter=5000, tol=1e-6)
+            return ", ".join(f"{z.real:.3g}{z.imag:+.2g}j" for z in sorted(lam, key=abs, reverse=True))
+
         print(f"{case.contact.friction_law}: friction Jacobian on {stations} stations, largest eigenvalues (1/s): "
-              + ", ".join(f"{z.real:.3g}{z.imag:+.2g}j" for z in sorted(lam, key=abs, reverse=True)))
+              + largest(friction, 6))
+        # The rows of one label's nodes only (the others' masked): which nodes are stiff.
+        label = solver.diagnostics()["friction_state"]
+        node_fields = [name for name, (where, _, _) in STATE_FIELDS.items() if where == "node"]
+        node_rows = np.concatenate([index[name] for name in node_fields], axis=1)
+        for name, code in (("static", 2), ("kinetic or capped", 1)):
+            nodes = np.flatnonzero(label == code)
+            if nodes.size:
+                mask = np.zeros(y0.size)
+                mask[node_rows[nodes].ravel()] = 1.0
+                print(f"  rows of the {nodes.size} {name} nodes only: " + largest(diags(mask) @ friction, 4))
         return
-    t0, y0 = float(cp["t"]), np.asarray(cp["y"])
-    index = layout(solver)
     num = case.numerics
     atol = np.empty(y0.size)
     for name in index:
