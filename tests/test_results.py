@@ -155,18 +155,23 @@ def test_killed_run_keeps_its_samples_and_resumes(tmp_path, case_file, reference
     same_results(out, reference)
 
 
+def twin_runs(tmp_path: Path, duration: float, *names: str) -> list[Path]:
+    """The same small run written to each of the named files."""
+    case = small_case(duration)
+    paths = [tmp_path / name for name in names]
+    for path in paths:
+        ds.simulate(case, duration, probes=case.run.probes, probe_rate=case.run.probe_rate,
+                    snapshot_rate=case.run.snapshot_rate, path=path, progress=False).close()
+    return paths
+
+
 def test_torn_checkpoint_falls_back_to_the_other_slot(tmp_path):
     """A kill while a checkpoint is being written leaves its slot with a
     checksum that does not match: resume takes the other slot (the previous
     checkpoint, here the one written at t = 0) and still reproduces the
     uninterrupted run bit for bit. One changed value must be detected
     (CRC-32 catches every single-word change)."""
-    case = small_case(0.03)
-    kw = dict(probes=case.run.probes, probe_rate=case.run.probe_rate, snapshot_rate=case.run.snapshot_rate,
-              progress=False)
-    path, reference = tmp_path / "torn.nc", tmp_path / "reference.nc"
-    for p in (path, reference):
-        ds.simulate(case, 0.03, path=p, **kw).close()
+    path, reference = twin_runs(tmp_path, 0.03, "torn.nc", "reference.nc")
     with ResultFile(path, None, (), {}, mode="r") as f:
         final = f.read_checkpoint()
     assert final["t"] == pytest.approx(0.03)
@@ -185,12 +190,7 @@ def test_file_with_the_earlier_single_checkpoint_still_resumes(tmp_path):
     variable and the scalars as attributes of group ``checkpoint``; they
     still resume, and extending one continues exactly as extending the same
     run stored in slots does (same steps, same samples, bit for bit)."""
-    case = small_case(0.02)
-    kw = dict(probes=case.run.probes, probe_rate=case.run.probe_rate, snapshot_rate=case.run.snapshot_rate,
-              progress=False)
-    old, new = tmp_path / "old.nc", tmp_path / "new.nc"
-    for p in (old, new):
-        ds.simulate(case, 0.02, path=p, **kw).close()
+    old, new = twin_runs(tmp_path, 0.02, "old.nc", "new.nc")
     with ResultFile(old, None, (), {}, mode="r") as f:
         cp = f.read_checkpoint()
     with h5py.File(old, "r+") as h:  # back to the earlier layout
