@@ -220,6 +220,52 @@ fn regularised_friction_is_linear_below_v_s_and_coulomb_above() {
     }
 }
 
+/// Why the rolling check is stiff for the explicit part of the IMEX step
+/// (docs/integrators.md, "Cost and its limits"): on a rolling node the static
+/// friction of Eq. 18 answers every change of the axial elastic force, taking
+/// up the share 1/(1 + S r_o²/I) of it — the axial row of the contact point's
+/// inverse mass, 1/ρS against r_o²/ρ_s I through the tilt of the section
+/// (u = e_x: t1 = e_y, t2 = e_z, J diagonal, so the reduced 2×2 system is
+/// diagonal). So ∂v̇_z/∂Γ_z of the element below keeps the share
+/// (S r_o²/I)/(1 + S r_o²/I) of its frictionless value; the regularised law,
+/// which reads only the slip, keeps all of it. At this state (straight
+/// strains, κ = 0) Γ_z enters the node's angular balance through nothing
+/// else, so the ratio is exact up to the central difference's round-off
+/// (δΓ = 10⁻⁹ on Γ ≈ 10⁻⁵ of a linear dependence: ≈ 10⁻⁷ relative); 10⁻⁵.
+#[test]
+fn static_friction_takes_up_a_fixed_share_of_the_axial_elastic_force() {
+    use crate::model::FrictionLaw;
+    let axial_response = |p: Params| -> (f64, f64, FrictionState) {
+        let (mut m, y, _, i) = pressed_with_slip(p, Some(0.0));
+        let state = m.diagnostics()[i].friction;
+        let (rho_area, j_bend) = m.node_mass(i);
+        let ro = m.grid.node_r_contact[i];
+        let col = elem_offset(i) + GAMMA + 2;
+        let h = 1e-9;
+        let (mut up, mut down) = (y.clone(), y.clone());
+        up[col] += h;
+        down[col] -= h;
+        let dv = (eval(&mut m, 0.0, &up)[node_offset(i) + V + 2] - eval(&mut m, 0.0, &down)[node_offset(i) + V + 2])
+            / (2.0 * h);
+        (dv, rho_area * ro * ro / j_bend, state)
+    };
+    for law in [FrictionLaw::RollingCheck, FrictionLaw::Regularised] {
+        let p = Params { friction_law: law, ..Params::default() };
+        let (with, s_ro2_over_i, state) = axial_response(p.clone());
+        let (without, _, _) = axial_response(Params { mu_d: 0.0, ..p });
+        assert!(without.abs() > 1e6, "the axial elastic response {without} 1/s² must be stiff");
+        let expected = match law {
+            FrictionLaw::RollingCheck => {
+                assert_eq!(state, FrictionState::Static, "the node must roll");
+                s_ro2_over_i / (1.0 + s_ro2_over_i)
+            }
+            FrictionLaw::Regularised => 1.0,
+        };
+        let ratio = with / without;
+        assert!((ratio - expected).abs() < 1e-5, "{law:?}: share kept {ratio}, expected {expected}");
+    }
+}
+
 /// Eq. 18 assembled as printed: the 9×9 system in (v̇, f_s, Ω̇), with the
 /// rolling rows projected on the tangents and u·f_s = 0 unless `literal`.
 fn static_friction_9x9(
