@@ -143,6 +143,38 @@ def test_killed_study_reruns_only_missing_cases(tmp_path):
         np.testing.assert_array_equal(before[k], after[k])
 
 
+@pytest.mark.parametrize("killed_at", ["before the checkpoint group", "before its slots were written"])
+def test_case_killed_before_its_first_checkpoint_runs_afresh(tmp_path, killed_at):
+    """A case killed right after its file was made (status 'running', no
+    intact checkpoint yet: the moment a killed study often catches the case
+    that a freed worker had just started) is run again from t = 0 instead of
+    failing on a resume with nothing to resume; it ends as a clean run does."""
+    import h5py
+
+    from drillstring.casefile import dumps_case
+    from drillstring.runner import run_case
+
+    case = tiny_base()
+    toml = dumps_case(case)
+    clean, killed = tmp_path / "clean.nc", tmp_path / "killed.nc"
+    for path in (clean, killed):
+        run_case(toml, str(path), threads=1)
+    with h5py.File(killed, "r+") as h:
+        h.attrs["status"] = "running"
+        group = h["checkpoint"]
+        if killed_at == "before the checkpoint group":
+            del h["checkpoint"]
+        else:
+            for name in ("slot0", "slot1"):
+                group[name][...] = np.nan
+    run_case(toml, str(killed), threads=1)
+    with xr.open_dataset(killed) as r:
+        assert r.attrs["status"] == "complete"
+    before, after = data_of(clean), data_of(killed)
+    for k in before:
+        np.testing.assert_array_equal(before[k], after[k], err_msg=k)
+
+
 def test_summary_matches_metrics_from_files(tmp_path):
     """The index row of a finished case equals the summary computed afresh
     from its result file, and its GRMS equals metrics.max_grms on the probe

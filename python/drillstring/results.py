@@ -398,6 +398,8 @@ class ResultFile:
         """(sequence, checkpoint) of the newest intact slot whose samples are
         all on file, or None."""
         group = self._f.groups["checkpoint"]
+        if "fields" not in group.attrs or "integer_fields" not in group.attrs:
+            return None  # killed while the slots were being made
         keys = _scalar(group.attrs["fields"]).split()
         n_probe, n_snap = self.sizes()
         best = None

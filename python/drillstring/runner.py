@@ -50,6 +50,8 @@ def file_status(path: str, case_toml: str) -> str | None:
         f = ResultFile(path, None, (), {}, mode="r")
         try:
             attrs = f.attrs()
+            if attrs.get("status") in ("running", "interrupted"):
+                f.read_checkpoint()  # killed before its first checkpoint landed: nothing to resume
         finally:
             f.close()
     except (OSError, KeyError, ValueError):
