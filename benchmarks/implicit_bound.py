@@ -83,7 +83,8 @@ def main() -> None:
         frictionless = replace(case, contact=replace(case.contact, mu_d=0.0))
         friction = (solver.jacobian() - restored(frictionless).jacobian()).tocsr()
         friction.eliminate_zeros()
-        stations = np.unique(friction.nonzero()[0] // 19).size
+        station = sum(n for _, n, _ in STATE_FIELDS.values())
+        stations = np.unique(friction.nonzero()[0] // station).size
         def largest(matrix, k: int) -> str:
             lam = eigs(matrix, k=k, which="LM", return_eigenvectors=False, maxiter=5000, tol=1e-6)
             return ", ".join(f"{z.real:.3g}{z.imag:+.2g}j" for z in sorted(lam, key=abs, reverse=True))

@@ -381,15 +381,16 @@ class ResultFile:
         flags, exact in float64 below 2**53) are read back as integers."""
         f = self._f
         keys = list(scalars)
+        size = 2 + len(keys) + n_y
         if "checkpoint" in f.groups and _CP_SLOTS[0] in f.groups["checkpoint"].variables:
             group = f.groups["checkpoint"]
-            if _scalar(group.attrs["fields"]).split() != keys or group.dimensions["record"].size != 2 + len(keys) + n_y:
+            if _scalar(group.attrs["fields"]).split() != keys or group.dimensions["record"].size != size:
                 raise ValueError(f"{self.path}: the checkpoint layout on file does not match this run's")
             return group
         group = f.groups["checkpoint"] if "checkpoint" in f.groups else f.create_group("checkpoint")
-        group.dimensions["record"] = 2 + len(keys) + n_y
+        group.dimensions["record"] = size
         for name in _CP_SLOTS:  # contiguous, allocated and filled now: an invalid slot
-            group.create_variable(name, ("record",), data=np.full(2 + len(keys) + n_y, np.nan))
+            group.create_variable(name, ("record",), data=np.full(size, np.nan))
         group.attrs["fields"] = " ".join(keys)
         group.attrs["integer_fields"] = " ".join(k for k, v in scalars.items() if not isinstance(v, float))
         return group
