@@ -454,6 +454,13 @@ impl PySolver {
         Ok(d)
     }
 
+    /// Holds every node's friction branch as the last evaluation took it
+    /// (true) or lets the law decide again (false). Experiment hook.
+    fn hold_friction(&mut self, on: bool) {
+        let m = &mut self.sim.model;
+        m.held = if on { m.diagnostics().iter().map(|d| d.branch).collect() } else { Vec::new() };
+    }
+
     /// Starts (zeroed) or stops the IMEX stepper's error profile; false for
     /// Dormand–Prince (which has none).
     fn track_error_profile(&mut self, on: bool) -> bool {

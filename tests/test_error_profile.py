@@ -65,3 +65,31 @@ def test_error_profile_needs_tracking_and_the_imex_stepper():
     explicit = ds.Solver(replace(case, numerics=replace(case.numerics, integrator="dopri5")), threads=1)
     with pytest.raises(ValueError, match="dopri5"):
         explicit.track_error_profile()
+
+
+def test_held_friction_branches_stay_held_and_change_nothing_where_decided():
+    """Solver.hold_friction (integrator experiments): holding the branches
+    the law took at a state leaves that state's derivatives bit for bit
+    (same branch, same formula); at a state where every contact point slides
+    at 0.5 m/s along the axis (≫ v_s, so the free law of model.md §3 makes every contact
+    kinetic) the held rolling nodes keep the static state of Eq. 18; released,
+    the law decides again."""
+    import numpy as np
+
+    solver = rolling_collar("rolling-check")
+    free = solver.derivatives()
+    before = solver.diagnostics()["friction_state"]
+    rolling = before == 2
+    assert rolling.sum() > 5
+    solver.hold_friction()
+    held = solver.derivatives()
+    assert all(np.array_equal(free[k], held[k]) for k in free)
+    state = solver.state()
+    v = state["v"].copy()
+    on_wall = before > 0
+    v[on_wall, 2] += 0.5  # axial: tangent to the wall, so a slip of ≥ 0.5 m/s
+    solver.set_state(v=v)
+    assert np.array_equal(solver.diagnostics()["friction_state"], before)
+    solver.hold_friction(False)
+    after = solver.diagnostics()["friction_state"]
+    assert np.all(after[on_wall] == 1), after[on_wall]

@@ -251,6 +251,19 @@ class Solver:
         """
         return dict(self._core.diagnostics())
 
+    def hold_friction(self, on: bool = True) -> None:
+        """Hold every contacting node's friction branch as the last evaluation
+        took it (rolling, capped at the cone or sliding; model.md §3), or, with
+        ``on=False``, let the friction law decide again at every evaluation.
+
+        For integrator research (benchmarks/implicit_bound.py ``--hold``):
+        while held, :meth:`derivatives` and :meth:`jacobian` are smooth in the
+        friction, and a held rolling node keeps the static solve of Eq. 18
+        even beyond the friction cone. :meth:`advance` must not be called
+        while held (its runs would not be the model's).
+        """
+        self._core.hold_friction(bool(on))
+
     def track_error_profile(self, on: bool = True) -> None:
         """Start (zeroed) or stop recording which unknowns hold the step.
 

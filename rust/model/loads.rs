@@ -39,6 +39,17 @@ pub struct NodeConst {
     pub md: f64,
 }
 
+/// Which branch of the friction law a node takes (the rolling check's static,
+/// capped or sliding force); `Free` lets the law decide.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum FrictionBranch {
+    #[default]
+    Free,
+    Slide,
+    Cap,
+    Roll,
+}
+
 /// Friction state of a node.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 #[repr(u8)]
@@ -108,9 +119,12 @@ pub fn wall_contact(
 /// Friction force and moment per length on a contacting node (model.md §3 (friction)).
 ///
 /// `lin` and `ang` are the linear- and angular-momentum right-hand sides
-/// without friction (k1..k6 of Eq. 18), N/m and N. Returns (f_f, m_f, state),
-/// with m_f = r_o u × f_f (deviation 2).
+/// without friction (k1..k6 of Eq. 18), N/m and N. Returns (f_f, m_f, state,
+/// branch), with m_f = r_o u × f_f (deviation 2). A `held` branch other than
+/// `Free` is taken whatever the slip and the cone (integrator experiments:
+/// `Model::held`).
 #[inline]
+#[allow(clippy::too_many_arguments)]
 pub fn friction(
     nc: &NodeConst,
     p: &Params,
@@ -119,7 +133,8 @@ pub fn friction(
     omega: &Vector3<f64>,
     lin: &Vector3<f64>,
     ang: &Vector3<f64>,
-) -> (Vector3<f64>, Vector3<f64>, FrictionState) {
+    held: FrictionBranch,
+) -> (Vector3<f64>, Vector3<f64>, FrictionState, FrictionBranch) {
     let u = &c.u;
     let ro = nc.r_contact;
     let cap = p.mu_d * c.force.norm();
@@ -127,6 +142,23 @@ pub fn friction(
     let vc = v + ro * omega.cross(u);
     let slip = if p.literal_static_friction { vc } else { vc - u.dot(&vc) * u };
     let speed = slip.norm();
+    let slide = || if speed > 0.0 { -cap * slip / speed } else { Vector3::zeros() };
+    match held {
+        FrictionBranch::Free => {}
+        FrictionBranch::Slide => {
+            let ff = slide();
+            return (ff, ro * u.cross(&ff), FrictionState::Kinetic, held);
+        }
+        FrictionBranch::Roll | FrictionBranch::Cap => {
+            let fs = static_friction(nc, p, u, v, omega, lin, ang).unwrap_or_else(Vector3::zeros);
+            let (ff, state) = if held == FrictionBranch::Roll || fs.norm() == 0.0 {
+                (fs, FrictionState::Static)
+            } else {
+                (cap * fs / fs.norm(), FrictionState::Kinetic)
+            };
+            return (ff, ro * u.cross(&ff), state, held);
+        }
+    }
     let (ff, state) = if speed > p.v_s {
         (-cap * slip / speed, FrictionState::Kinetic)
     } else if p.friction_law == FrictionLaw::Regularised {
@@ -143,7 +175,12 @@ pub fn friction(
             None => (Vector3::zeros(), FrictionState::Kinetic),
         }
     };
-    (ff, ro * u.cross(&ff), state)
+    let branch = match state {
+        FrictionState::Static => FrictionBranch::Roll,
+        _ if speed > p.v_s || p.friction_law == FrictionLaw::Regularised => FrictionBranch::Slide,
+        _ => FrictionBranch::Cap,
+    };
+    (ff, ro * u.cross(&ff), state, branch)
 }
 
 /// Static friction f_s that keeps the contact point rolling: the system of

@@ -15,8 +15,8 @@ use super::disturbance::{kick_velocity, kicked_body_velocity, Kick, Push};
 use super::grid::Grid;
 use super::hole::{HoleFrame, HolePath};
 use super::kinematics::{quaternion_of, quaternion_rate, rotation, Q_STRAIGHT};
-pub use super::loads::FrictionState;
 use super::loads::{buoyed_weight, eccentric_load, fluid_torque, friction, wall_contact, NodeConst};
+pub use super::loads::{FrictionBranch, FrictionState};
 use super::params::{BitTorqueLaw, Params};
 use super::state::*;
 use crate::error::{Error, Location};
@@ -62,6 +62,8 @@ pub struct NodeDiagnostics {
     pub friction: FrictionState,
     /// Friction force per length f_f, body components, N/m.
     pub friction_force: [f64; 3],
+    /// The friction law's branch taken.
+    pub branch: FrictionBranch,
 }
 
 /// The semi-discrete drill-string model: an ODE system y' = f(t, y).
@@ -84,6 +86,8 @@ pub struct Model {
     /// Viscous damping rate added to every node's velocity and spin (1/s):
     /// zero in a run, positive only in the static settle of a deviated well.
     pub settle_damping: f64,
+    /// Friction branches held per node (empty: the law decides).
+    pub held: Vec<FrictionBranch>,
 }
 
 impl Model {
@@ -138,6 +142,7 @@ impl Model {
             pushes: Vec::new(),
             push_now: Vec::new(),
             settle_damping: 0.0,
+            held: Vec::new(),
             grid,
             params,
             elem,
@@ -430,7 +435,7 @@ impl Model {
         }
         let pushes = &self.push_now;
         let work = &self.work;
-        let env = NodeEnv { hole: self.grid.hole.as_ref(), pushes, damping: self.settle_damping };
+        let env = NodeEnv { hole: self.grid.hole.as_ref(), pushes, damping: self.settle_damping, held: &self.held };
         dy.par_chunks_mut(CHUNK * STATION).zip(self.diag.par_chunks_mut(CHUNK)).enumerate().for_each(
             |(c, (out, diag))| {
                 for (k, d) in diag.iter_mut().enumerate() {
@@ -551,6 +556,7 @@ struct NodeEnv<'a> {
     /// Settle damping rate, 1/s (0 in a run); when positive, contacting nodes
     /// also get a critical normal damping 2√(k_p ρS) (u·v).
     damping: f64,
+    held: &'a [FrictionBranch],
 }
 
 /// Momentum balances, loads, attitude and position of node i ≥ 1.
@@ -624,7 +630,9 @@ fn node_pass(
                 lin -= 2.0 * (p.kp * nc.rho_area).sqrt() * c.u.dot(&v) * c.u;
             }
             if p.friction_on {
-                let (ff, mf, state) = friction(nc, p, &c, &v, &omega, &lin, &ang);
+                let held = env.held.get(i).copied().unwrap_or_default();
+                let (ff, mf, state, branch) = friction(nc, p, &c, &v, &omega, &lin, &ang, held);
+                diag.branch = branch;
                 lin += ff;
                 ang += mf;
                 diag.friction = state;
