@@ -84,6 +84,10 @@ def main() -> None:
                     help="--method ark: per step trial, the error and its shares by field")
     ap.add_argument("--grow-min", type=float, default=1.2,
                     help="--method ark: smallest growth taken (the core's 1.2: below it a step keeps its size)")
+    ap.add_argument("--fixed", type=float, default=None, metavar="H",
+                    help="--method ark: every step H s, accepted whatever its error (printed with --verbose)")
+    ap.add_argument("--curve", type=float, nargs="*", default=None, metavar="H",
+                    help="--method ark: only one trial step from the checkpoint per H, its error estimate")
     ap.add_argument("--refresh", type=int, default=1, help="--method ark: steps between Jacobians")
     ap.add_argument("--set", dest="settings", nargs="*", default=[], metavar="KEY=VALUE")
     args = ap.parse_args()
@@ -191,6 +195,22 @@ B_HAT = np.array([2756255671327.0 / 12835298489170.0, -10771552573575.0 / 222019
 C = np.array([0.0, 2.0 * GAMMA, 3.0 / 5.0, 1.0])
 
 
+def ark_trial(J, eye, t: float, y: np.ndarray, f0: np.ndarray, h: float, rhs) -> tuple[np.ndarray, np.ndarray]:
+    """One step of the ARK method from (t, y), f0 = f(y), with implicit part J:
+    the new state and the error estimate filtered by (I − hγJ)⁻¹."""
+    from scipy.sparse.linalg import splu
+
+    lu = splu((eye - h * GAMMA * J).tocsc())
+    k, g = [f0], [J @ y]
+    for i in range(1, 4):
+        r = y + h * sum(AE[i, j] * (k[j] - g[j]) + AI[i, j] * g[j] for j in range(i))
+        stage = lu.solve(r)
+        g.append((stage - r) / (h * GAMMA))
+        k.append(rhs(t + C[i] * h, stage))
+    y_new = y + h * sum(B[i] * k[i] for i in range(4))
+    return y_new, lu.solve(h * sum((B[i] - B_HAT[i]) * k[i] for i in range(4)))
+
+
 def ark_run(args, case, solver, restored, rhs, t0: float, y0: np.ndarray, atol: np.ndarray, index) -> None:
     """The IMEX method of the core with another implicit part J, a sparse matrix
     frozen over each step (any J is a consistent split f = J·y + (f − J·y);
@@ -199,9 +219,9 @@ def ark_run(args, case, solver, restored, rhs, t0: float, y0: np.ndarray, atol: 
     plus the friction's rows of the nodes in the static state at the step's
     start, ``full`` the whole Jacobian (friction of every contacting node).
     Sparse LU of I − hγJ every step; same error estimate (filtered), norm
-    and PI controller as the core, without the step ladder."""
+    and PI controller as the core, without the step ladder. ``--fixed`` takes
+    every step at one size, ``--curve`` only trial steps from the checkpoint."""
     from scipy.sparse import identity
-    from scipy.sparse.linalg import splu
 
     dry = restored(replace(case, contact=replace(case.contact, mu_d=0.0)))
     node_fields = [name for name, (where, _, _) in STATE_FIELDS.items() if where == "node"]
@@ -229,7 +249,7 @@ def ark_run(args, case, solver, restored, rhs, t0: float, y0: np.ndarray, atol: 
     t, y, f0 = t0, y0.copy(), rhs(t0, y0)
     h, err_old, rejected_last = 1e-4, 1e-4, False
     accepted = rejected = since = 0
-    steps, taken = [], []
+    steps, taken, errors = [], [], []
     station = sum(n for _, n, _ in STATE_FIELDS.values())
 
     def hold(on: bool) -> None:
@@ -239,18 +259,20 @@ def ark_run(args, case, solver, restored, rhs, t0: float, y0: np.ndarray, atol: 
     hold(True)
     J, n_implicit = jacobian(t, y)
     eye = identity(y.size, format="csc")
+    if args.curve:
+        # One trial step from the checkpoint per h: how the error estimate grows with h.
+        for h in args.curve:
+            y_new, e = ark_trial(J, eye, t, y, f0, h, rhs)
+            w = (e / (atol + rtol * np.maximum(np.abs(y), np.abs(y_new)))) ** 2
+            shares = {name: float(w[ix].sum() / w.sum()) for name, ix in index.items()}
+            top = max(shares, key=shares.get)
+            print(f"ark ({args.implicit}{', branches held' if args.hold else ''}) one step of {h:.3g} s: "
+                  f"error estimate {np.sqrt(w.mean()):.3g} (largest share {top} {shares[top]:.2f})", flush=True)
+        return
     t_end = t0 + args.window
     while t < t_end - 1e-12:
-        h = min(h, h_max, t_end - t)
-        lu = splu((eye - h * GAMMA * J).tocsc())
-        k, g = [f0], [J @ y]
-        for i in range(1, 4):
-            r = y + h * sum(AE[i, j] * (k[j] - g[j]) + AI[i, j] * g[j] for j in range(i))
-            stage = lu.solve(r)
-            g.append((stage - r) / (h * GAMMA))
-            k.append(rhs(t + C[i] * h, stage))
-        y_new = y + h * sum(B[i] * k[i] for i in range(4))
-        e = lu.solve(h * sum((B[i] - B_HAT[i]) * k[i] for i in range(4)))
+        h = min(args.fixed or h, h_max, t_end - t)
+        y_new, e = ark_trial(J, eye, t, y, f0, h, rhs)
         scale = atol + rtol * np.maximum(np.abs(y), np.abs(y_new))
         err = float(np.sqrt(np.mean((e / scale) ** 2))) if np.all(np.isfinite(e)) else np.inf
         if args.verbose:
@@ -261,11 +283,12 @@ def ark_run(args, case, solver, restored, rhs, t0: float, y0: np.ndarray, atol: 
             top = int(np.argmax(w))
             print(f"    h {h:.3g} err {err:.3g} shares " + " ".join(f"{n} {v:.2f}" for n, v in names.items() if v > 0.02)
                   + f"; worst index {top} (station {top // station}, offset {top % station})")
-        if err <= 1.0:
+        if err <= 1.0 or args.fixed:
             accepted += 1
             since += 1
             steps.append(h)
             taken.append(n_implicit)
+            errors.append(err)
             t, y = t + h, y_new
             # The next step's first stage, the branches decided afresh there
             # (y_new ≠ Y_4: the explicit tableau is not stiffly accurate).
@@ -293,7 +316,8 @@ def ark_run(args, case, solver, restored, rhs, t0: float, y0: np.ndarray, atol: 
     held = ", branches held" if args.hold else ""
     print(f"ark ({args.implicit}{held}, Jacobian every {args.refresh} steps): {accepted} steps, {rejected} rejected, "
           f"mean step {args.window / accepted:.3g} s (median {np.median(steps):.3g}), "
-          f"{np.mean(taken):.0f} friction nodes implicit on average; {time.perf_counter() - started:.1f} s wall")
+          f"{np.mean(taken):.0f} friction nodes implicit on average; error estimate of the accepted steps: mean "
+          f"{np.mean(errors):.3g}, last {errors[-1]:.3g}; {time.perf_counter() - started:.1f} s wall")
 
 
 if __name__ == "__main__":
