@@ -454,11 +454,15 @@ impl PySolver {
         Ok(d)
     }
 
-    /// Holds every node's friction branch as the last evaluation took it
-    /// (true) or lets the law decide again (false). Experiment hook.
+    /// Holds every node's friction (branch, and a capped or sliding force's
+    /// direction) as the last evaluation took it (true) or lets the law
+    /// decide again (false). Experiment hook.
     fn hold_friction(&mut self, on: bool) {
         let m = &mut self.sim.model;
-        m.held = if on { m.diagnostics().iter().map(|d| d.branch).collect() } else { Vec::new() };
+        if on {
+            m.mark_friction();
+        }
+        m.holding = on;
     }
 
     /// Starts (zeroed) or stops the IMEX stepper's error profile; false for

@@ -64,6 +64,8 @@ settings! {
         h_max: f64 = 1e-3, "s";
         /// Most steps (accepted and rejected) one `advance` call may take (2⁶² is no limit in practice, and fits a TOML integer).
         max_steps: u64 = 1 << 62, "int";
+        /// IMEX: each contacting node's friction branch (rolling, capped, sliding) and the direction of a capped or sliding force decided at the step's start and held over its stages (docs/integrators.md "Held friction"); false decides them at every evaluation.
+        hold_friction: bool = false, "bool";
         /// Deviated wells: damping rate of the static settle before the run (docs/model.md "Well paths").
         settle_damping: f64 = 2.0, "1/s";
         /// Deviated wells: static residual the settle must reach, largest node acceleration in g.
@@ -97,6 +99,13 @@ impl Numerics {
         check("settle_damping", self.settle_damping, self.settle_damping > 0.0, "must be positive (1/s)")?;
         check("settle_residual", self.settle_residual, self.settle_residual > 0.0, "must be positive (g)")?;
         check("settle_time", self.settle_time, self.settle_time > 0.0, "must be positive (s)")?;
+        if self.hold_friction && self.integrator == Scheme::Dopri5 {
+            return Err(Error::invalid(
+                "hold_friction",
+                true,
+                "applies to the imex integrator only (integrator = \"dopri5\")",
+            ));
+        }
         Ok(())
     }
 }
@@ -152,6 +161,7 @@ impl Simulation {
         disturbances.validate(grid.length())?;
         let mut model = Model::new(grid, params)?;
         model.set_pushes(&disturbances.pushes);
+        model.hold_per_step = numerics.hold_friction;
         let mut y0 = model.initial_state();
         let tol = Tolerances { rtol: numerics.rtol, atol: model.atol_vector(numerics.atol()) };
         let limits = StepLimits { h_min: numerics.h_min, h_max: numerics.h_max, max_steps: numerics.max_steps };
@@ -311,6 +321,9 @@ impl Simulation {
             events_done,
             ..
         } = self;
+        // A caller's hold (an experiment between runs) never leaks into a run:
+        // only the IMEX stepper holds, and only over a step's stages.
+        model.holding = false;
         pool.install(|| {
             if !*started {
                 handle_events(model, disturbances, events, events_done, *t_pending, pending);

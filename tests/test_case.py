@@ -182,6 +182,8 @@ BAD_CASES = [
      ["numerics.h_min = 0.0 s", "must be positive"]),
     ("h-min-above-h-max", lambda: group("numerics", h_min=0.1, h_max=0.01),
      ["numerics.h_min = 0.1 s", "must be smaller than h_max = 0.01 s"]),
+    ("hold-friction-dopri5", lambda: group("numerics", integrator="dopri5", hold_friction=True),
+     ["numerics.hold_friction = True", "applies to the imex integrator only"]),
     ("max-steps-zero", lambda: group("numerics", max_steps=0),
      ["numerics.max_steps = 0", "must be at least 1"]),
     ("max-steps-fraction", lambda: group("numerics", max_steps=1.5),

@@ -49,8 +49,8 @@ def windows(result, start: float, width: float = 0.5):
 F_BW = formulas.backward_whirl_frequency(100.0, COLLAR.od, HOLE)  # 4.67 Hz
 
 
-@pytest.mark.parametrize("law", ["rolling-check", "regularised"])
-def test_backward_kick_settles_into_pure_rolling_at_the_theoretical_frequency(law):
+@pytest.mark.parametrize("law, hold", [("rolling-check", False), ("regularised", False), ("rolling-check", True)])
+def test_backward_kick_settles_into_pure_rolling_at_the_theoretical_frequency(law, hold):
     """Kicked at the rolling speed Ω r_o backwards, a collar with friction
     (μ = 0.2) locks into pure-rolling backward whirl on the wall: the contact
     point does not slip, so the centre revolves at f_rot r_o/(r_w − r_o)
@@ -59,10 +59,14 @@ def test_backward_kick_settles_into_pure_rolling_at_the_theoretical_frequency(la
     contact point slips at v_s-level speeds (slip ratio ≲ 1 %); 3 % is the
     issue's bar and still separates rolling from sliding whirl (≥ 10 % off).
     The same with the regularised friction law, whose contact point creeps
-    at below v_s instead of sticking: rolling is the same kinematics."""
+    at below v_s instead of sticking: rolling is the same kinematics. And
+    with the rolling check's friction held over each IMEX step
+    (numerics.hold_friction): a numerical treatment, the same physics."""
     kick = Kick(t=1.0, from_bit=1.0, to_bit=29.0, direction="backward", speed=1.0, speed_unit="rolling")
     case = collar_case(0.2, [kick])
-    result = run_collar(replace(case, contact=replace(case.contact, friction_law=law)), 3.5)
+    case = replace(case, contact=replace(case.contact, friction_law=law),
+                   numerics=replace(case.numerics, hold_friction=hold))
+    result = run_collar(case, 3.5)
     modes = metrics.whirl_modes(result, window=1.0, settle=2.0)
     for k in range(result.sizes["probe"]):
         last = modes.isel(window=-1, probe=k)

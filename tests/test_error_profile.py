@@ -68,9 +68,10 @@ def test_error_profile_needs_tracking_and_the_imex_stepper():
 
 
 def test_held_friction_branches_stay_held_and_change_nothing_where_decided():
-    """Solver.hold_friction (integrator experiments): holding the branches
-    the law took at a state leaves that state's derivatives bit for bit
-    (same branch, same formula); at a state where every contact point slides
+    """Solver.hold_friction (integrator experiments; numerics.hold_friction
+    over each step): holding the branches and force directions the law took
+    at a state leaves that state's derivatives to round-off (same branch,
+    same force); at a state where every contact point slides
     at 0.5 m/s along the axis (≫ v_s, so the free law of model.md §3 makes every contact
     kinetic) the held rolling nodes keep the static state of Eq. 18; released,
     the law decides again."""
@@ -83,7 +84,11 @@ def test_held_friction_branches_stay_held_and_change_nothing_where_decided():
     assert rolling.sum() > 5
     solver.hold_friction()
     held = solver.derivatives()
-    assert all(np.array_equal(free[k], held[k]) for k in free)
+    for k in free:
+        # The held direction is the free force's, rotated to inertial axes and
+        # back and re-normalised: equal to a few ulps of the largest term.
+        scale = np.abs(free[k]).max()
+        np.testing.assert_allclose(held[k], free[k], rtol=0, atol=1e-12 * scale)
     state = solver.state()
     v = state["v"].copy()
     on_wall = before > 0

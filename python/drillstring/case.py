@@ -244,6 +244,10 @@ class Numerics:
             (at most 0.5).
         grading: largest ratio of adjacent element lengths, dimensionless.
         quaternion_stabilization: rate of the |q| drift-correction term, 1/s.
+        hold_friction: IMEX only: each contacting node's friction branch
+            (rolling, capped, sliding) and the direction of a capped or
+            sliding force decided at a step's start and held over its stages
+            (docs/integrators.md "Held friction"; off by default).
         settle_damping: deviated wells: damping rate of the static settle
             that lays the string on the walls before the run, 1/s.
         settle_residual: deviated wells: static residual the settle reaches,
@@ -269,6 +273,7 @@ class Numerics:
     stabilizer_element_length: float = _num("m", 0.5)
     grading: float = _num("", 2.0)
     quaternion_stabilization: float = _num("1/s", core="quaternion_stabilization")
+    hold_friction: bool = _core_switch("hold_friction")
     settle_damping: float = _num("1/s", core="settle_damping")
     settle_residual: float = _num("g", core="settle_residual")
     settle_time: float = _num("s", core="settle_time")
@@ -1009,6 +1014,8 @@ def _validate_numerics(f: _Fields) -> None:
     h_min, h_max = f.get("h_min"), f.get("h_max")
     if h_min is not None and h_max is not None and h_min > 0 and h_min >= h_max:
         f.fail("h_min", f"must be smaller than h_max = {_fmt(h_max, 's')}")
+    if f.obj.hold_friction and f.obj.integrator == "dopri5":
+        f.fail("hold_friction", "applies to the imex integrator only (integrator = 'dopri5')")
     max_steps = f.get("max_steps")
     if max_steps is not None and max_steps < 1:
         f.fail("max_steps", "must be at least 1")

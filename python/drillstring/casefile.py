@@ -162,6 +162,7 @@ HELP: dict[str, str] = {
     "numerics.stabilizer_element_length": "largest element across a stabilizer (<= 0.5)",
     "numerics.grading": "largest ratio of adjacent element lengths",
     "numerics.quaternion_stabilization": "rate of the |q| drift correction",
+    "numerics.hold_friction": "imex: friction branches and directions held over each step",
     "numerics.settle_damping": "deviated wells: damping rate of the static settle",
     "numerics.settle_residual": "deviated wells: static residual the settle reaches (g)",
     "numerics.settle_time": "deviated wells: longest static settle (simulated s)",

@@ -252,15 +252,17 @@ class Solver:
         return dict(self._core.diagnostics())
 
     def hold_friction(self, on: bool = True) -> None:
-        """Hold every contacting node's friction branch as the last evaluation
-        took it (rolling, capped at the cone or sliding; model.md §3), or, with
+        """Hold every contacting node's friction as the last evaluation took it
+        — its branch (rolling, capped at the cone or sliding; model.md §3) and
+        the inertial direction of a capped or sliding force — or, with
         ``on=False``, let the friction law decide again at every evaluation.
 
-        For integrator research (benchmarks/implicit_bound.py ``--hold``):
-        while held, :meth:`derivatives` and :meth:`jacobian` are smooth in the
+        What ``numerics.hold_friction`` does over each IMEX step, by hand, for
+        integrator research (benchmarks/implicit_bound.py ``--hold``): while
+        held, :meth:`derivatives` and :meth:`jacobian` are smooth in the
         friction, and a held rolling node keeps the static solve of Eq. 18
-        even beyond the friction cone. :meth:`advance` must not be called
-        while held (its runs would not be the model's).
+        even beyond the friction cone. :meth:`advance` releases it (only the
+        stepper holds during a run).
         """
         self._core.hold_friction(bool(on))
 

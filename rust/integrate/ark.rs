@@ -14,6 +14,11 @@
 //!   damped components do not inflate it.
 //! - The PI controller, error norm, non-finite handling and limits are those
 //!   of the Dormand–Prince stepper, with the exponents of a 3(2) pair.
+//! - A system's switching laws may be held over a step's stages as f(y_n)
+//!   took them ([`OdeSystem::mark_branches`] after every f at a step point,
+//!   [`OdeSystem::hold_branches`] around the stages; the wall friction's
+//!   branches and directions under `numerics.hold_friction`,
+//!   docs/integrators.md "Held friction"), so that no stage crosses a switch.
 //! - Dense output is the cubic Hermite interpolant of y_n, y_{n+1} and
 //!   f(y_n), f(y_{n+1}) (3rd order, like the method); f(y_{n+1}) is the
 //!   first stage of the next step, so it costs nothing extra. Its time
@@ -173,6 +178,7 @@ impl ArkImex {
         self.y.copy_from_slice(y);
         self.y_prev.copy_from_slice(y);
         sys.rhs(cp.t, &self.y, &mut self.k[0]);
+        sys.mark_branches();
         self.h = cp.h;
         self.h_prev = 0.0;
         self.err_old = cp.err_old;
@@ -231,52 +237,9 @@ impl ArkImex {
         let h = (100.0 * h0).min(h1).min(self.limits.h_max).max(self.limits.h_min);
         Self::on_ladder(h).max(self.limits.h_min)
     }
-}
 
-#[allow(clippy::too_many_arguments)]
-/// out = y + h Σ_j (ae_j k_j + ai_j g_j) over the first `m` stages, in parallel chunks.
-fn stage_rhs(
-    out: &mut [f64],
-    y: &[f64],
-    h: f64,
-    ae: &[f64; 4],
-    ai: &[f64; 4],
-    k: &[Vec<f64>; 4],
-    g: &[Vec<f64>; 3],
-    m: usize,
-) {
-    out.par_chunks_mut(CHUNK).enumerate().for_each(|(c, o)| {
-        let range = c * CHUNK..c * CHUNK + o.len();
-        // One stage at a time over the chunk, so that each pass vectorises;
-        // per element the sums are formed in the same order as a scalar loop.
-        o.fill(0.0);
-        for j in 0..m {
-            // f = N + L·Y: a^E on N = k − g, a^I on L·Y = g.
-            let (a_n, a_l) = (ae[j], ai[j] - ae[j]);
-            for ((v, &kv), &gv) in o.iter_mut().zip(&k[j][range.clone()]).zip(&g[j][range.clone()]) {
-                *v += a_n * kv + a_l * gv;
-            }
-        }
-        for (v, &yv) in o.iter_mut().zip(&y[range]) {
-            *v = yv + h * *v;
-        }
-    });
-}
-
-impl Stepper for ArkImex {
-    fn reset<S: OdeSystem>(&mut self, sys: &mut S, t: f64, y: &[f64]) {
-        self.t = t;
-        self.t_prev = t;
-        self.y.copy_from_slice(y);
-        self.y_prev.copy_from_slice(y);
-        sys.rhs(t, &self.y, &mut self.k[0]);
-        self.stats.rhs_evals += 1;
-        self.err_old = 1e-4;
-        self.h = self.initial_step(sys);
-        self.h_prev = 0.0;
-    }
-
-    fn step<S: OdeSystem>(&mut self, sys: &mut S, t_stop: f64) -> Result<(), IntegrationError> {
+    /// [`Stepper::step`] with the branches held (see there).
+    fn attempt<S: OdeSystem>(&mut self, sys: &mut S, t_stop: f64) -> Result<(), IntegrationError> {
         let mut rejected_last = false;
         // Stiff diagonal terms at the chain ends, frozen at the step's start.
         let mut tail = [(0usize, 0.0f64); MAX_TAIL];
@@ -387,7 +350,9 @@ impl Stepper for ArkImex {
                 std::mem::swap(&mut self.f_prev, &mut self.k[0]);
                 self.t_prev = t;
                 self.t = trial.end(t, t_stop);
+                sys.hold_branches(false);
                 sys.rhs(self.t, &self.y, &mut self.k[0]);
+                sys.mark_branches();
                 self.stats.rhs_evals += 1;
                 self.h_prev = h;
                 self.h = h_new;
@@ -408,6 +373,61 @@ impl Stepper for ArkImex {
                 });
             }
         }
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+/// out = y + h Σ_j (ae_j k_j + ai_j g_j) over the first `m` stages, in parallel chunks.
+fn stage_rhs(
+    out: &mut [f64],
+    y: &[f64],
+    h: f64,
+    ae: &[f64; 4],
+    ai: &[f64; 4],
+    k: &[Vec<f64>; 4],
+    g: &[Vec<f64>; 3],
+    m: usize,
+) {
+    out.par_chunks_mut(CHUNK).enumerate().for_each(|(c, o)| {
+        let range = c * CHUNK..c * CHUNK + o.len();
+        // One stage at a time over the chunk, so that each pass vectorises;
+        // per element the sums are formed in the same order as a scalar loop.
+        o.fill(0.0);
+        for j in 0..m {
+            // f = N + L·Y: a^E on N = k − g, a^I on L·Y = g.
+            let (a_n, a_l) = (ae[j], ai[j] - ae[j]);
+            for ((v, &kv), &gv) in o.iter_mut().zip(&k[j][range.clone()]).zip(&g[j][range.clone()]) {
+                *v += a_n * kv + a_l * gv;
+            }
+        }
+        for (v, &yv) in o.iter_mut().zip(&y[range]) {
+            *v = yv + h * *v;
+        }
+    });
+}
+
+impl Stepper for ArkImex {
+    fn reset<S: OdeSystem>(&mut self, sys: &mut S, t: f64, y: &[f64]) {
+        self.t = t;
+        self.t_prev = t;
+        self.y.copy_from_slice(y);
+        self.y_prev.copy_from_slice(y);
+        sys.rhs(t, &self.y, &mut self.k[0]);
+        sys.mark_branches();
+        self.stats.rhs_evals += 1;
+        self.err_old = 1e-4;
+        self.h = self.initial_step(sys);
+        self.h_prev = 0.0;
+    }
+
+    /// One accepted step. A system's switching laws are held over its stages
+    /// as f(y_n) took them ([`OdeSystem::hold_branches`]) and decided afresh
+    /// at y_{n+1}.
+    fn step<S: OdeSystem>(&mut self, sys: &mut S, t_stop: f64) -> Result<(), IntegrationError> {
+        sys.hold_branches(true);
+        let result = self.attempt(sys, t_stop);
+        sys.hold_branches(false);
+        result
     }
 
     fn t(&self) -> f64 {

@@ -32,6 +32,12 @@ pub trait OdeSystem {
     fn stiff_diagonal(&self, _t: f64, _y: &[f64], _out: &mut [(usize, f64)]) -> usize {
         0
     }
+    /// For IMEX steppers: the last `rhs` call was at an accepted step point
+    /// (or the start): remember the branches of any switching law it took.
+    fn mark_branches(&mut self) {}
+    /// For IMEX steppers: evaluate with the marked branches held (true) over
+    /// a step's stages, or let the laws decide again (false).
+    fn hold_branches(&mut self, _on: bool) {}
 }
 
 /// Error control: per-component absolute tolerance plus a relative one.

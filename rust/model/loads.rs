@@ -50,6 +50,17 @@ pub enum FrictionBranch {
     Roll,
 }
 
+/// A node's friction as held over an IMEX step (`numerics.hold_friction`):
+/// its branch and, for a capped or sliding force, the force's direction.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct HeldFriction {
+    pub branch: FrictionBranch,
+    /// Unit direction of a held capped or sliding force (inertial components
+    /// in `Model::held`, body components where [`friction`] takes it); zero:
+    /// the law's own direction (−ŝ sliding, f_s/|f_s| capped).
+    pub along: Vector3<f64>,
+}
+
 /// Friction state of a node.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 #[repr(u8)]
@@ -120,9 +131,10 @@ pub fn wall_contact(
 ///
 /// `lin` and `ang` are the linear- and angular-momentum right-hand sides
 /// without friction (k1..k6 of Eq. 18), N/m and N. Returns (f_f, m_f, state,
-/// branch), with m_f = r_o u × f_f (deviation 2). A `held` branch other than
-/// `Free` is taken whatever the slip and the cone (integrator experiments:
-/// `Model::held`).
+/// branch taken), with m_f = r_o u × f_f (deviation 2). A `held` branch other
+/// than `Free` is taken whatever the slip and the cone, a held capped or
+/// sliding force along `held.along` if that is not zero (body components;
+/// `numerics.hold_friction`).
 #[inline]
 #[allow(clippy::too_many_arguments)]
 pub fn friction(
@@ -133,7 +145,7 @@ pub fn friction(
     omega: &Vector3<f64>,
     lin: &Vector3<f64>,
     ang: &Vector3<f64>,
-    held: FrictionBranch,
+    held: &HeldFriction,
 ) -> (Vector3<f64>, Vector3<f64>, FrictionState, FrictionBranch) {
     let u = &c.u;
     let ro = nc.r_contact;
@@ -142,21 +154,32 @@ pub fn friction(
     let vc = v + ro * omega.cross(u);
     let slip = if p.literal_static_friction { vc } else { vc - u.dot(&vc) * u };
     let speed = slip.norm();
-    let slide = || if speed > 0.0 { -cap * slip / speed } else { Vector3::zeros() };
-    match held {
+    // A held capped or sliding force keeps its direction, projected on the
+    // tangent plane (the contact point moves round the wall within a step).
+    let along = held.along - u.dot(&held.along) * u;
+    let held_along = |fallback: Vector3<f64>| {
+        if along.norm() > 0.0 {
+            cap * along.normalize()
+        } else {
+            fallback
+        }
+    };
+    match held.branch {
         FrictionBranch::Free => {}
         FrictionBranch::Slide => {
-            let ff = slide();
-            return (ff, ro * u.cross(&ff), FrictionState::Kinetic, held);
+            let ff = held_along(if speed > 0.0 { -cap * slip / speed } else { Vector3::zeros() });
+            return (ff, ro * u.cross(&ff), FrictionState::Kinetic, held.branch);
         }
-        FrictionBranch::Roll | FrictionBranch::Cap => {
+        FrictionBranch::Roll => {
             let fs = static_friction(nc, p, u, v, omega, lin, ang).unwrap_or_else(Vector3::zeros);
-            let (ff, state) = if held == FrictionBranch::Roll || fs.norm() == 0.0 {
-                (fs, FrictionState::Static)
-            } else {
-                (cap * fs / fs.norm(), FrictionState::Kinetic)
-            };
-            return (ff, ro * u.cross(&ff), state, held);
+            return (fs, ro * u.cross(&fs), FrictionState::Static, held.branch);
+        }
+        FrictionBranch::Cap => {
+            let ff = held_along(match static_friction(nc, p, u, v, omega, lin, ang) {
+                Some(fs) if fs.norm() > 0.0 => cap * fs / fs.norm(),
+                _ => Vector3::zeros(),
+            });
+            return (ff, ro * u.cross(&ff), FrictionState::Kinetic, held.branch);
         }
     }
     let (ff, state) = if speed > p.v_s {
@@ -175,9 +198,11 @@ pub fn friction(
             None => (Vector3::zeros(), FrictionState::Kinetic),
         }
     };
+    // The regularised law is continuous: nothing to hold.
     let branch = match state {
+        _ if p.friction_law == FrictionLaw::Regularised => FrictionBranch::Free,
         FrictionState::Static => FrictionBranch::Roll,
-        _ if speed > p.v_s || p.friction_law == FrictionLaw::Regularised => FrictionBranch::Slide,
+        _ if speed > p.v_s => FrictionBranch::Slide,
         _ => FrictionBranch::Cap,
     };
     (ff, ro * u.cross(&ff), state, branch)

@@ -17,4 +17,4 @@ pub use disturbance::{Disturbances, Kick, KickDirection, KickSpeed, Push};
 pub use grid::{Grid, GridSpec, HoleInterval, SectionSpec, StabilizerSpec};
 pub use hole::{HoleFrame, HolePath, SurveyStation};
 pub use params::{BitTorqueLaw, FrictionLaw, Params};
-pub use rhs::{FrictionBranch, FrictionState, Model, NodeDiagnostics};
+pub use rhs::{FrictionBranch, FrictionState, HeldFriction, Model, NodeDiagnostics};

@@ -16,7 +16,7 @@ use super::grid::Grid;
 use super::hole::{HoleFrame, HolePath};
 use super::kinematics::{quaternion_of, quaternion_rate, rotation, Q_STRAIGHT};
 use super::loads::{buoyed_weight, eccentric_load, fluid_torque, friction, wall_contact, NodeConst};
-pub use super::loads::{FrictionBranch, FrictionState};
+pub use super::loads::{FrictionBranch, FrictionState, HeldFriction};
 use super::params::{BitTorqueLaw, Params};
 use super::state::*;
 use crate::error::{Error, Location};
@@ -64,6 +64,8 @@ pub struct NodeDiagnostics {
     pub friction_force: [f64; 3],
     /// The friction law's branch taken.
     pub branch: FrictionBranch,
+    /// Friction force per length, inertial components, N/m.
+    pub friction_inertial: [f64; 3],
 }
 
 /// The semi-discrete drill-string model: an ODE system y' = f(t, y).
@@ -86,8 +88,14 @@ pub struct Model {
     /// Viscous damping rate added to every node's velocity and spin (1/s):
     /// zero in a run, positive only in the static settle of a deviated well.
     pub settle_damping: f64,
-    /// Friction branches held per node (empty: the law decides).
-    pub held: Vec<FrictionBranch>,
+    /// Each node's friction as the last step point decided it
+    /// ([`Model::mark_friction`]), N + 1 entries; evaluations use it while
+    /// `holding` (numerics.hold_friction, or a caller's experiment).
+    pub held: Vec<HeldFriction>,
+    pub holding: bool,
+    /// numerics.hold_friction: the stepper's hooks (`OdeSystem::mark_branches`,
+    /// `hold_branches`) act; off, they do nothing.
+    pub hold_per_step: bool,
 }
 
 impl Model {
@@ -142,7 +150,9 @@ impl Model {
             pushes: Vec::new(),
             push_now: Vec::new(),
             settle_damping: 0.0,
-            held: Vec::new(),
+            held: vec![HeldFriction::default(); n + 1],
+            holding: false,
+            hold_per_step: false,
             grid,
             params,
             elem,
@@ -352,6 +362,17 @@ impl Model {
     pub fn element_resultants(&self, j: usize) -> (Vector3<f64>, Vector3<f64>) {
         (self.work[j].force, self.work[j].moment)
     }
+    /// Remembers each node's friction as the last evaluation took it — branch,
+    /// and the inertial direction of a capped or sliding force — for
+    /// evaluations while `holding`. No allocation.
+    pub fn mark_friction(&mut self) {
+        for (h, d) in self.held.iter_mut().zip(&self.diag) {
+            let f = Vector3::from(d.friction_inertial);
+            let directed = matches!(d.branch, FrictionBranch::Cap | FrictionBranch::Slide) && f.norm() > 0.0;
+            *h = HeldFriction { branch: d.branch, along: if directed { f.normalize() } else { Vector3::zeros() } };
+        }
+    }
+
     /// Node diagnostics of the last evaluation.
     pub fn diagnostics(&self) -> &[NodeDiagnostics] {
         &self.diag
@@ -435,7 +456,8 @@ impl Model {
         }
         let pushes = &self.push_now;
         let work = &self.work;
-        let env = NodeEnv { hole: self.grid.hole.as_ref(), pushes, damping: self.settle_damping, held: &self.held };
+        let held: &[HeldFriction] = if self.holding { &self.held } else { &[] };
+        let env = NodeEnv { hole: self.grid.hole.as_ref(), pushes, damping: self.settle_damping, held };
         dy.par_chunks_mut(CHUNK * STATION).zip(self.diag.par_chunks_mut(CHUNK)).enumerate().for_each(
             |(c, (out, diag))| {
                 for (k, d) in diag.iter_mut().enumerate() {
@@ -556,7 +578,8 @@ struct NodeEnv<'a> {
     /// Settle damping rate, 1/s (0 in a run); when positive, contacting nodes
     /// also get a critical normal damping 2√(k_p ρS) (u·v).
     damping: f64,
-    held: &'a [FrictionBranch],
+    /// Held friction per node (empty: the law decides).
+    held: &'a [HeldFriction],
 }
 
 /// Momentum balances, loads, attitude and position of node i ≥ 1.
@@ -630,9 +653,14 @@ fn node_pass(
                 lin -= 2.0 * (p.kp * nc.rho_area).sqrt() * c.u.dot(&v) * c.u;
             }
             if p.friction_on {
-                let held = env.held.get(i).copied().unwrap_or_default();
-                let (ff, mf, state, branch) = friction(nc, p, &c, &v, &omega, &lin, &ang, held);
+                let held = match env.held.get(i) {
+                    Some(h) => HeldFriction { along: rot.transpose() * h.along, ..*h },
+                    None => HeldFriction::default(),
+                };
+                let (ff, mf, state, branch) = friction(nc, p, &c, &v, &omega, &lin, &ang, &held);
                 diag.branch = branch;
+                let fi = rot * ff;
+                diag.friction_inertial = [fi.x, fi.y, fi.z];
                 lin += ff;
                 ang += mf;
                 diag.friction = state;
@@ -666,6 +694,16 @@ impl OdeSystem for Model {
     /// The bit's regularised torque law −T_b tanh(Ω_z/ε) r(t) is a damper of
     /// rate T_b r/(ε ℓ J_z) ≈ 2·10⁴ 1/s while the bit barely turns: its
     /// derivative on the bit's Ω_z, for implicit treatment.
+    /// numerics.hold_friction: the friction of the evaluation at the step
+    /// point just made is the one the next step's stages hold.
+    fn mark_branches(&mut self) {
+        if self.hold_per_step {
+            self.mark_friction();
+        }
+    }
+    fn hold_branches(&mut self, on: bool) {
+        self.holding = on && self.hold_per_step;
+    }
     fn stiff_diagonal(&self, t: f64, y: &[f64], out: &mut [(usize, f64)]) -> usize {
         let p = &self.params;
         if p.bit_torque == 0.0 || p.bit_torque_law == BitTorqueLaw::Constant || out.is_empty() {

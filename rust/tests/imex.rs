@@ -379,25 +379,48 @@ fn imex_agrees_with_dormand_prince_on_the_model() {
 }
 
 /// Bit-identical results on 1 and 2 threads with the IMEX stepper (the block
-/// solves run chain by chain, each in a fixed order).
+/// solves run chain by chain, each in a fixed order), with the friction
+/// decided at every evaluation and held per step (numerics.hold_friction);
+/// and with it held, a run continued from a checkpoint after 10 steps ends
+/// bit for bit where the unbroken run does (the marked friction is
+/// recomputed from the restored state).
 #[test]
 fn imex_identical_with_one_and_two_threads() {
-    let run = |threads: usize| {
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+    let model = |hold: bool| {
         let mut m = Model::new(Grid::build(&table2_spec(None)).unwrap(), Params::default()).unwrap();
+        m.hold_per_step = hold;
+        m
+    };
+    let run = |threads: usize, hold: bool, split: Option<usize>| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        let mut m = model(hold);
         let y0 = whirling_state(&m);
         let tol = Tolerances { rtol: 1e-5, atol: m.atol_vector([1e-6, 1e-5, 1e-8, 1e-7, 1e-8, 1e-10]) };
         pool.install(|| {
             let mut st = ArkImex::new(m.linear_operator(), tol, StepLimits::default());
             st.reset(&mut m, 10.0, &y0);
-            for _ in 0..20 {
+            for k in 0..20 {
+                if split == Some(k) {
+                    let (cp, y) = (st.checkpoint(), st.y().to_vec());
+                    m = model(hold);
+                    st = ArkImex::new(m.linear_operator(), st.tol.clone(), st.limits);
+                    st.restore(&mut m, &cp, &y);
+                }
                 st.step(&mut m, f64::INFINITY).unwrap();
             }
             (st.y().to_vec(), st.stats())
         })
     };
-    let (y1, s1) = run(1);
-    let (y2, s2) = run(2);
-    assert_eq!(s1, s2);
-    assert!(y1.iter().zip(&y2).all(|(a, b)| a.to_bits() == b.to_bits()));
+    let same = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits());
+    for hold in [false, true] {
+        let (y1, s1) = run(1, hold, None);
+        let (y2, s2) = run(2, hold, None);
+        assert_eq!(s1, s2);
+        assert!(same(&y1, &y2), "hold_friction = {hold}: 1 and 2 threads differ");
+    }
+    let (y_free, _) = run(1, false, None);
+    let (y_held, _) = run(1, true, None);
+    assert!(!same(&y_free, &y_held), "holding the friction must change the steps");
+    let (y_resumed, _) = run(1, true, Some(10));
+    assert!(same(&y_held, &y_resumed), "a resumed held run must continue bit for bit");
 }

@@ -124,3 +124,14 @@ fn step_limit_is_an_error() {
     let e = advance(&mut st, &mut sys, 100.0, 50, |_, _| true).unwrap_err();
     assert!(matches!(e, IntegrationError::TooManySteps { max_steps: 50, .. }));
 }
+
+/// numerics.hold_friction is a treatment of the IMEX stages: asked of
+/// Dormand–Prince it is refused, and the error names the field and why.
+#[test]
+fn hold_friction_is_refused_for_dormand_prince() {
+    use crate::simulation::{Numerics, Scheme};
+    let n = Numerics { integrator: Scheme::Dopri5, hold_friction: true, ..Numerics::default() };
+    let message = n.validate().unwrap_err().to_string();
+    assert!(message.contains("hold_friction") && message.contains("imex"), "{message}");
+    assert!(Numerics { hold_friction: true, ..Numerics::default() }.validate().is_ok());
+}

@@ -266,15 +266,17 @@ fn static_friction_takes_up_a_fixed_share_of_the_axial_elastic_force() {
     }
 }
 
-/// Held friction branches (`Model::held`, for integrator experiments): each
-/// branch gives its force of model.md §3 (friction) whatever the slip —
-/// rolling the static solve of Eq. 18 (contact point kept rolling, Eq. 17,
-/// even where |f_s| exceeds the cone), capped μ_d|f_n| along f_s (Eq. 19),
-/// sliding Coulomb's −μ_d|f_n| ŝ; `Free` is the law itself. Checked on the
-/// pressed spinning collar node to round-off (f in N/m, scale μ_d|f_n|).
+/// Held friction (`Model::held`, numerics.hold_friction): each branch gives
+/// its force of model.md §3 (friction) whatever the slip — rolling the static
+/// solve of Eq. 18 (contact point kept rolling, Eq. 17, even where |f_s|
+/// exceeds the cone), capped μ_d|f_n| along f_s (Eq. 19), sliding Coulomb's
+/// −μ_d|f_n| ŝ — and a held direction replaces the law's for the capped and
+/// sliding forces (projected on the wall's tangent plane, magnitude μ_d|f_n|);
+/// `mark_friction` records what an evaluation took. Checked on the pressed
+/// spinning collar node to round-off (f in N/m, scale μ_d|f_n|).
 #[test]
-fn held_friction_branches_give_their_own_force() {
-    use crate::model::FrictionBranch;
+fn held_friction_gives_its_own_force() {
+    use crate::model::{FrictionBranch, HeldFriction};
     let p = Params::default();
     let v_s = p.v_s;
     let (mut m, y_roll, _, i) = pressed_with_slip(p.clone(), Some(0.2 * v_s));
@@ -283,30 +285,43 @@ fn held_friction_branches_give_their_own_force() {
     let f_static = Vector3::from(m.diagnostics()[i].friction_force);
     assert!(f_static.norm() < cap);
     let (_, y_slide, _, _) = pressed_with_slip(p.clone(), Some(2.0 * v_s));
-    let hold = |m: &mut Model, b: FrictionBranch, y: &[f64]| {
-        m.held = vec![FrictionBranch::Free; m.n_nodes()];
-        m.held[i] = b;
+    let hold = |m: &mut Model, branch: FrictionBranch, along: Vector3<f64>, y: &[f64]| {
+        m.held[i] = HeldFriction { branch, along };
+        m.holding = true;
         let dy = eval(m, 0.0, y);
+        m.holding = false;
         let d = m.diagnostics()[i];
         (dy, Vector3::from(d.friction_force), d.friction, d.branch)
     };
+    let zero = Vector3::zeros();
     // Held rolling while the contact point slides at 2 v_s: still the static solve.
-    let (dy, _, state, branch) = hold(&mut m, FrictionBranch::Roll, &y_slide);
+    let (dy, _, state, branch) = hold(&mut m, FrictionBranch::Roll, zero, &y_slide);
     assert_eq!((state, branch), (FrictionState::Static, FrictionBranch::Roll));
     let slip_acc = tangential_slip_acceleration(&m, &y_slide, &dy, i);
     assert!(slip_acc < 1e-8, "held rolling: tangential slip acceleration {slip_acc} m/s²");
-    // Held sliding while the free law would roll: Coulomb against the slip (−Y here).
-    let (_, f, state, _) = hold(&mut m, FrictionBranch::Slide, &y_roll);
+    // Held sliding while the free law would roll: Coulomb against the slip (+Y here).
+    let (_, f, state, _) = hold(&mut m, FrictionBranch::Slide, zero, &y_roll);
     assert_eq!(state, FrictionState::Kinetic);
     assert!((f - Vector3::new(0.0, -cap, 0.0)).norm() < 1e-9 * cap, "held sliding force {f}, cap {cap}");
     // Held capped: the cone's edge along the static demand.
-    let (_, f, state, _) = hold(&mut m, FrictionBranch::Cap, &y_roll);
+    let (_, f, state, _) = hold(&mut m, FrictionBranch::Cap, zero, &y_roll);
     assert_eq!(state, FrictionState::Kinetic);
     assert!((f - cap * f_static / f_static.norm()).norm() < 1e-9 * cap, "held capped force {f}");
-    // Free again: the law decides (sliding at 2 v_s).
-    m.held.clear();
+    // A held direction (inertial; u = X here, and the straight string's body
+    // axes are (X, −Y, −Z)): its normal part is dropped, the force is
+    // μ_d|f_n| along the rest, (0, 0, 1) inertial = (0, 0, −1) body.
+    let along = Vector3::new(0.6, 0.0, 0.8);
+    for branch in [FrictionBranch::Slide, FrictionBranch::Cap] {
+        let (_, f, _, _) = hold(&mut m, branch, along, &y_slide);
+        assert!((f - Vector3::new(0.0, 0.0, -cap)).norm() < 1e-9 * cap, "{branch:?} along {along}: {f}");
+    }
+    // Free: the law decides (sliding at 2 v_s), and mark_friction records its
+    // branch and the unit direction of its force, −Y body = +Y inertial.
     eval(&mut m, 0.0, &y_slide);
     assert_eq!(m.diagnostics()[i].branch, FrictionBranch::Slide);
+    m.mark_friction();
+    assert_eq!(m.held[i].branch, FrictionBranch::Slide);
+    assert!((m.held[i].along - Vector3::new(0.0, 1.0, 0.0)).norm() < 1e-12, "{}", m.held[i].along);
 }
 
 /// Eq. 18 assembled as printed: the 9×9 system in (v̇, f_s, Ω̇), with the
