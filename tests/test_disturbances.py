@@ -264,3 +264,28 @@ def test_constant_bit_torque_law_acts_from_the_start():
         rate = solver.derivatives()["omega"][-1, 2]
         theory = -case.bit_torque / (props["control_length"][-1] * 2 * props["inertia"][-1])
         assert rate == pytest.approx(expected * theory, rel=1e-9, abs=1e-9)
+
+
+def test_held_friction_keeps_the_whirl_statistics_of_the_reference():
+    """numerics.hold_friction against the unheld stepper at a tenth of the
+    tolerance (rtol 1e-7), the issue's accuracy bar, on the kicked collar of
+    the test above in rolling whirl over 2–4 s: per probe GRMS within 3 %,
+    the dominant frequency in the same bin (1/2 Hz over 2 s), contact share
+    within 2 points and the same whirl class. The held scheme's own error (a
+    branch or direction change takes effect one step late) is invisible to
+    the error estimate, so only a comparison like this one can bound it.
+    Measured: GRMS −1.7 / −2.0 % (the default stepper +0.1 %), the same
+    4.50 Hz bin, contact share 1, slip ratio 0.010 against 0.003 — the held
+    contact points slip a little more; on the paper's string the GRMS stays
+    within 0.5 % (BENCHMARKS.md)."""
+    from drillstring import whirl
+
+    kick = Kick(t=1.0, from_bit=1.0, to_bit=29.0, direction="backward", speed=1.0, speed_unit="rolling")
+    case = collar_case(0.2, [kick])
+    reference = replace(case, numerics=replace(case.numerics, rtol=1e-7))
+    held = replace(case, numerics=replace(case.numerics, hold_friction=True))
+    ref, new = (whirl.analyse_start(run_collar(c, 4.0), settle=2.0, window=1.0) for c in (reference, held))
+    assert list(ref["mode"]) == list(new["mode"]) and "backward whirl (rolling)" in set(ref["mode"])
+    np.testing.assert_allclose(new["grms"], ref["grms"], rtol=0.03)
+    assert np.all(np.abs(new["dominant_frequency"] - ref["dominant_frequency"]) < 0.5)
+    assert np.all(np.abs(new["contact_share"] - ref["contact_share"]) <= 0.02)
