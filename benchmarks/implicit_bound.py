@@ -17,9 +17,10 @@ implicit part: the model's sparse Jacobian refreshed every step, without
 friction (``--implicit frictionless``: about the core's L plus the contact's
 penalty and the geometry), with the friction of the rolling nodes
 (``static``) or with all of it (``full``); ``--hold`` also holds each node's
-friction branch (rolling, capped, sliding) over the step, decided at its
-start (``Solver.hold_friction``), so that the stages see a smooth right-hand
-side. Any implicit part is a consistent split f = J·y + (f − J·y): only the
+friction branch (rolling, capped, sliding) and the direction of a capped or
+sliding force over the step, decided at its start (``Solver.hold_friction``,
+what ``numerics.hold_friction`` does in the core), so that the stages see a
+smooth right-hand side. Any implicit part is a consistent split f = J·y + (f − J·y): only the
 stability changes, so the step it takes says whether the friction's stiffness
 (and its branch switches) or the accuracy of the solution holds the step.
 
@@ -145,8 +146,8 @@ def main() -> None:
 
     calls = {"f": 0, "jac": 0}
 
-    def put(t: float, y: np.ndarray) -> None:
-        solver.set_state(t=t, **{name: y[i] for name, i in index.items()})
+    def put(t: float, y: np.ndarray, into: ds.Solver | None = None) -> None:
+        (into or solver).set_state(t=t, **{name: y[i] for name, i in index.items()})
 
     def rhs(t: float, y: np.ndarray) -> np.ndarray:
         calls["f"] += 1
@@ -162,7 +163,7 @@ def main() -> None:
         return solver.jacobian()
 
     if args.method == "ark":
-        ark_run(args, case, solver, restored, rhs, t0, y0, atol, index)
+        ark_run(args, case, solver, restored, put, rhs, t0, y0, atol, index)
         return
 
     r = solve_ivp(rhs, (t0, t0 + args.window), y0, method=args.method, rtol=num.rtol, atol=atol, jac=jac)
@@ -195,6 +196,11 @@ B_HAT = np.array([2756255671327.0 / 12835298489170.0, -10771552573575.0 / 222019
 C = np.array([0.0, 2.0 * GAMMA, 3.0 / 5.0, 1.0])
 
 
+def field_shares(w: np.ndarray, index: dict[str, np.ndarray]) -> dict[str, float]:
+    """Share of each state field in a sum of squared scaled errors w."""
+    return {name: float(w[ix].sum() / w.sum()) for name, ix in index.items()}
+
+
 def ark_trial(J, eye, t: float, y: np.ndarray, f0: np.ndarray, h: float, rhs) -> tuple[np.ndarray, np.ndarray]:
     """One step of the ARK method from (t, y), f0 = f(y), with implicit part J:
     the new state and the error estimate filtered by (I − hγJ)⁻¹."""
@@ -211,7 +217,7 @@ def ark_trial(J, eye, t: float, y: np.ndarray, f0: np.ndarray, h: float, rhs) ->
     return y_new, lu.solve(h * sum((B[i] - B_HAT[i]) * k[i] for i in range(4)))
 
 
-def ark_run(args, case, solver, restored, rhs, t0: float, y0: np.ndarray, atol: np.ndarray, index) -> None:
+def ark_run(args, case, solver, restored, put, rhs, t0: float, y0: np.ndarray, atol: np.ndarray, index) -> None:
     """The IMEX method of the core with another implicit part J, a sparse matrix
     frozen over each step (any J is a consistent split f = J·y + (f − J·y);
     only stability depends on it): ``frictionless`` the model's Jacobian with
@@ -231,9 +237,9 @@ def ark_run(args, case, solver, restored, rhs, t0: float, y0: np.ndarray, atol: 
     expo1, beta = 1.0 / 3.0 - 0.04 * 0.75, 0.04
 
     def jacobian(t: float, y: np.ndarray):
-        def at(solver):
-            solver.set_state(t=t, **{name: y[i] for name, i in index.items()})
-            return solver.jacobian()
+        def at(s: ds.Solver):
+            put(t, y, s)
+            return s.jacobian()
         j0 = at(dry)
         if args.implicit == "frictionless":
             return j0.tocsc(), 0
@@ -264,7 +270,7 @@ def ark_run(args, case, solver, restored, rhs, t0: float, y0: np.ndarray, atol: 
         for h in args.curve:
             y_new, e = ark_trial(J, eye, t, y, f0, h, rhs)
             w = (e / (atol + rtol * np.maximum(np.abs(y), np.abs(y_new)))) ** 2
-            shares = {name: float(w[ix].sum() / w.sum()) for name, ix in index.items()}
+            shares = field_shares(w, index)
             top = max(shares, key=shares.get)
             print(f"ark ({args.implicit}{', branches held' if args.hold else ''}) one step of {h:.3g} s: "
                   f"error estimate {np.sqrt(w.mean()):.3g} (largest share {top} {shares[top]:.2f})", flush=True)
@@ -277,11 +283,9 @@ def ark_run(args, case, solver, restored, rhs, t0: float, y0: np.ndarray, atol: 
         err = float(np.sqrt(np.mean((e / scale) ** 2))) if np.all(np.isfinite(e)) else np.inf
         if args.verbose:
             w = (e / scale) ** 2
-            names = {}
-            for name, ix in index.items():
-                names[name] = float(w[ix].sum() / w.sum())
+            shares = field_shares(w, index)
             top = int(np.argmax(w))
-            print(f"    h {h:.3g} err {err:.3g} shares " + " ".join(f"{n} {v:.2f}" for n, v in names.items() if v > 0.02)
+            print(f"    h {h:.3g} err {err:.3g} shares " + " ".join(f"{n} {v:.2f}" for n, v in shares.items() if v > 0.02)
                   + f"; worst index {top} (station {top // station}, offset {top % station})")
         if err <= 1.0 or args.fixed:
             accepted += 1

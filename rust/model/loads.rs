@@ -156,8 +156,8 @@ pub fn friction(
     let speed = slip.norm();
     // A held capped or sliding force keeps its direction, projected on the
     // tangent plane (the contact point moves round the wall within a step).
-    let along = held.along - u.dot(&held.along) * u;
     let held_along = |fallback: Vector3<f64>| {
+        let along = held.along - u.dot(&held.along) * u;
         if along.norm() > 0.0 {
             cap * along.normalize()
         } else {

@@ -691,9 +691,6 @@ impl OdeSystem for Model {
     fn locate(&self, index: usize) -> Location {
         Model::locate(self, index)
     }
-    /// The bit's regularised torque law −T_b tanh(Ω_z/ε) r(t) is a damper of
-    /// rate T_b r/(ε ℓ J_z) ≈ 2·10⁴ 1/s while the bit barely turns: its
-    /// derivative on the bit's Ω_z, for implicit treatment.
     /// numerics.hold_friction: the friction of the evaluation at the step
     /// point just made is the one the next step's stages hold.
     fn mark_branches(&mut self) {
@@ -704,6 +701,9 @@ impl OdeSystem for Model {
     fn hold_branches(&mut self, on: bool) {
         self.holding = on && self.hold_per_step;
     }
+    /// The bit's regularised torque law −T_b tanh(Ω_z/ε) r(t) is a damper of
+    /// rate T_b r/(ε ℓ J_z) ≈ 2·10⁴ 1/s while the bit barely turns: its
+    /// derivative on the bit's Ω_z, for implicit treatment.
     fn stiff_diagonal(&self, t: f64, y: &[f64], out: &mut [(usize, f64)]) -> usize {
         let p = &self.params;
         if p.bit_torque == 0.0 || p.bit_torque_law == BitTorqueLaw::Constant || out.is_empty() {
