@@ -20,6 +20,7 @@ import xarray as xr
 import drillstring as ds
 from drillstring.casefile import loads_case, save_case
 from drillstring.results import ResultFile
+from drillstring.superblock import settle_end_of_allocation
 
 
 def small_case(duration: float = 0.3) -> ds.Case:
@@ -139,15 +140,19 @@ def test_interrupted_run_resumes_bit_for_bit(tmp_path, case_file, reference, sig
 
 
 def test_killed_run_keeps_its_samples_and_resumes(tmp_path, case_file, reference):
-    """SIGKILL (no chance to clean up): the file still opens with what was
-    flushed, and resume from the last periodic checkpoint (every 0.5 s of
-    wall time here) reproduces the uninterrupted run bit for bit."""
+    """SIGKILL (no chance to clean up): the file opens with what was flushed
+    once its end-of-allocation address is settled (what `resume` does first;
+    a kill inside a flush can leave it short of the last blocks written, see
+    test_kill_points.py for every kill point), and resume from the last
+    periodic checkpoint (every 0.5 s of wall time here) reproduces the
+    uninterrupted run bit for bit."""
     out = tmp_path / "killed.nc"
     p = cli("run", str(case_file), "--out", str(out), "--quiet")
     wait_for_samples(out)
     time.sleep(1.0)
     p.send_signal(signal.SIGKILL)
     p.wait(timeout=60)
+    settle_end_of_allocation(out)
     with xr.open_dataset(out) as r:
         assert r.sizes["time_probe"] > 0 and np.isfinite(r.probe_x.values).all()
     q = cli("resume", str(out), "--quiet")

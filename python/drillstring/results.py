@@ -41,6 +41,21 @@ middle of it (the CLI's periodic checkpoint is several HDF5 writes) would
 leave a new state with old counters, and a resume that silently differs.
 The samples it counts are flushed first, then its slot, the older of the two,
 is overwritten; a torn slot fails its checksum and the other one is used.
+
+A kill inside a flush: HDF5 writes the new chunks, then the metadata that
+points to them, in address order, and the superblock with the
+end-of-allocation address (EOA) last. Three rules keep every such moment
+recoverable (tests/test_kill_points.py rebuilds the file after each single
+write of a streamed run and resumes it): each series' chunk index is made
+with the file, not by its first chunk (that would point the variable at
+index nodes not yet on disk); every attribute the run updates is made with
+the file and rewritten only when it changed (new attributes, and rewritten
+strings in HDF5's global heap, take new blocks that a kill can catch
+referenced and not written); and before a killed file is opened for writing
+its EOA is moved up to the blocks the kill caught written but not yet counted
+(drillstring.superblock; HDF5 would refuse to read them, and a writer would
+truncate them away). A kill before the first checkpoint is on disk leaves
+nothing to resume.
 A file read while its run goes on lags by up to a chunk (2048 probe
 samples, about 2.6 MB of snapshots).
 """
@@ -54,6 +69,8 @@ from typing import Any
 import h5netcdf
 import numpy as np
 import xarray as xr
+
+from .superblock import settle_end_of_allocation
 
 __all__ = ["open_result", "ResultFile", "MemoryResult", "PROBE_VARS", "SURFACE_VARS", "SNAPSHOT_VARS"]
 
@@ -244,6 +261,8 @@ class ResultFile:
             # tracked creation index overflows after 65 535 such updates
             # (a 300 s paper run failed there after 1.5 h).
             kw = {"track_order": False, "fs_strategy": "none"} if mode == "w" else {}
+            if mode == "a" and os.path.exists(self.path):
+                settle_end_of_allocation(self.path)  # a kill inside a flush
             self._f = h5netcdf.File(self.path, mode, **kw)
         except OSError as e:
             raise ValueError(f"{self.path}: cannot open as a result file ({e})") from None
@@ -289,6 +308,15 @@ class ResultFile:
                 v.attrs.update({"units": unit, "long_name": long_name})
                 if name == "friction_state":
                     v.attrs.update(_FLAGS)
+        # Every series' chunk index is made now, not by its first chunk: that
+        # write would point the variable at index nodes not yet on disk, and
+        # a kill in between would lose the whole file (one row written and
+        # dropped; HDF5 keeps the emptied index).
+        for dim in _TIME_KEYS:
+            f.resize_dimension(dim, 1)
+            for name in self._names(dim):
+                f.variables[name][0] = 0
+            f.resize_dimension(dim, 0)
 
     def flush(self) -> None:
         """Writes everything to disk. h5netcdf's own flush only settles its
@@ -346,8 +374,13 @@ class ResultFile:
             self._write(dim, whole_chunks=False)
 
     def set_attrs(self, **attrs: Any) -> None:
+        """Sets global attributes, rewriting only those that changed: a string
+        attribute lives in HDF5's global heap, and rewriting it every chunk
+        would keep allocating heap blocks that a kill could catch referenced
+        but not yet written."""
         for key, value in attrs.items():
-            self._f.attrs[key] = value
+            if key not in self._f.attrs or _scalar(self._f.attrs[key]) != value:
+                self._f.attrs[key] = value
         self.flush()
 
     def checkpoint(self, cp: dict[str, Any]) -> None:

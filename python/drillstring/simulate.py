@@ -36,6 +36,7 @@ from .case import Case
 from .casefile import dumps_case, loads_case
 from .results import MemoryResult, ResultFile, open_result
 from .solver import Solver, check_sampling
+from .superblock import settle_end_of_allocation
 
 __all__ = ["simulate", "resume", "Terminated"]
 
@@ -187,9 +188,9 @@ def simulate(
         "checkpoint_every": float(checkpoint_every),
         "threads": int(case.numerics.threads if threads is None else threads),
         "case_toml": dumps_case(case),
-        "status": "running",
-        "simulated_time": 0.0,
-        "wall_time": 0.0,
+        # All that the run updates, made now: new attributes later would
+        # allocate file space that a kill could catch referenced, not written.
+        **_progress_attrs(solver, "running", 0.0),
         "wall_time_units": "s",
     }
     fields = case.run.snapshot_fields
@@ -224,11 +225,15 @@ def resume(
     Returns:
         The whole result, read lazily from the file.
     """
+    settle_end_of_allocation(path)  # killed inside a flush: the blocks it wrote become readable
     stored_file = ResultFile(path, None, (), {}, mode="r")
     try:
         stored = stored_file.attrs()
         cp = stored_file.read_checkpoint()
         probes = stored_file.probes()
+    except (KeyError, RuntimeError, OSError) as e:  # HDF5's errors on a torn file
+        raise ValueError(f"{os.fspath(path)}: cannot be read ({e}); a run killed before its first checkpoint "
+                         "was on disk leaves nothing to resume: run the case again") from None
     finally:
         stored_file.close()
     case = loads_case(stored["case_toml"], source=os.fspath(path))
@@ -300,6 +305,16 @@ def _sigterm_as_interrupt() -> Iterator[None]:
         signal.signal(signal.SIGTERM, previous)
 
 
+def _progress_attrs(solver: Solver, status: str, wall_time: float) -> dict[str, Any]:
+    """The attributes a run updates as it goes: solver statistics, status,
+    simulated time (s) and wall time (s)."""
+    stats = solver.stats
+    attrs: dict[str, Any] = {f"solver_{k}": stats[k] for k in _STATS}
+    attrs.update(status=status, simulated_time=float(solver.t), solver_integrator=stats["integrator"],
+                 wall_time=wall_time)
+    return attrs
+
+
 def _drive(solver: Solver, sink: Any, t_final: float, progress: bool,
            checkpoint_every: float, wall_before: float) -> None:
     """Advance `solver` to `t_final`, handing samples to `sink` (a
@@ -320,10 +335,7 @@ def _drive(solver: Solver, sink: Any, t_final: float, progress: bool,
             sink.append(solver.take_samples())
             if checkpoint:
                 sink.checkpoint(solver.checkpoint())
-            stats = solver.stats
-            attrs = {f"solver_{k}": stats[k] for k in _STATS}
-            attrs.update(status=status, simulated_time=float(solver.t), solver_integrator=stats["integrator"],
-                         wall_time=wall_before + time.perf_counter() - started)
+            attrs = _progress_attrs(solver, status, wall_before + time.perf_counter() - started)
             sink.attrs.update(attrs) if isinstance(sink, MemoryResult) else sink.set_attrs(**attrs)
 
     try:
