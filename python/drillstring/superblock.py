@@ -44,19 +44,11 @@ def lookup3(data: bytes, initval: int = 0) -> int:
     while n - i > 12:
         x, y, z = struct.unpack_from("<III", data, i)
         a, b, c = (a + x) & _MASK, (b + y) & _MASK, (c + z) & _MASK
-        # mix(a, b, c)
-        a = ((a - c) & _MASK) ^ _rot(c, 4)
-        c = (c + b) & _MASK
-        b = ((b - a) & _MASK) ^ _rot(a, 6)
-        a = (a + c) & _MASK
-        c = ((c - b) & _MASK) ^ _rot(b, 8)
-        b = (b + a) & _MASK
-        a = ((a - c) & _MASK) ^ _rot(c, 16)
-        c = (c + b) & _MASK
-        b = ((b - a) & _MASK) ^ _rot(a, 19)
-        a = (a + c) & _MASK
-        c = ((c - b) & _MASK) ^ _rot(b, 4)
-        b = (b + a) & _MASK
+        # mix(a, b, c): six rounds of one shape, the roles of a, b, c turning
+        for r in (4, 6, 8, 16, 19, 4):
+            a = ((a - c) & _MASK) ^ _rot(c, r)
+            c = (c + b) & _MASK
+            a, b, c = b, c, a
         i += 12
     if n == i:
         return c
