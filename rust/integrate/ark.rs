@@ -267,10 +267,10 @@ impl ArkImex {
                 }
             };
             // Stage 1 is y_n itself (k[0] = f(y_n) is known).
-            self.op.apply(&self.y, &mut self.g[0]);
+            awake(|| self.op.apply(&self.y, &mut self.g[0]));
             for i in 1..4 {
                 stage_rhs(&mut self.rhs, &self.y, h, &AE[i], &AI[i], &self.k, &self.g, i);
-                self.op.solve(&self.cache[slot], &self.rhs, &mut self.stage);
+                awake(|| self.op.solve(&self.cache[slot], &self.rhs, &mut self.stage));
                 if i < 3 {
                     // L·Y_i from the stage equation Y_i = r_i + hγ L·Y_i: no product with L.
                     let inv = 1.0 / (h * GAMMA);
@@ -310,7 +310,7 @@ impl ArkImex {
                 );
             }
             if self.filter_error {
-                self.op.solve_in_place(&self.cache[slot], &mut self.err_vec);
+                awake(|| self.op.solve_in_place(&self.cache[slot], &mut self.err_vec));
                 self.stats.solves += 1;
             }
             let (atol, rtol) = (&self.tol.atol, self.tol.rtol);
@@ -478,6 +478,32 @@ impl Stepper for ArkImex {
         }
         true
     }
+}
+
+/// Runs the serial `work` (a block sweep) while one other worker of the
+/// pool, if there is one, spins instead of falling asleep: the next parallel
+/// section then finds it awake, where waking it costs tens of µs on a VM
+/// (two threads made an IMEX step slower than one before this). The same
+/// work on the same thread: results do not change.
+fn awake<R: Send>(work: impl FnOnce() -> R + Send) -> R {
+    use std::sync::atomic::{AtomicBool, Ordering};
+    if rayon::current_num_threads() < 2 {
+        return work();
+    }
+    let done = AtomicBool::new(false);
+    let (r, ()) = rayon::join(
+        || {
+            let r = work();
+            done.store(true, Ordering::Release);
+            r
+        },
+        || {
+            while !done.load(Ordering::Acquire) {
+                std::hint::spin_loop();
+            }
+        },
+    );
+    r
 }
 
 #[cfg(test)]
