@@ -64,8 +64,9 @@ def _stream_run(monkeypatch, log: _WriteLog) -> tuple[int, list[float]]:
     steps of simulated time (so the writes do not depend on the machine's
     speed): chunks of 16 probe samples and 2 snapshots so that it appends
     whole chunks many times, a checkpoint every other append. Returns the
-    number of writes made when the first checkpoint was on file, and the
-    checkpoint times."""
+    number of writes made when the file got its name (the rename of the
+    file made under a temporary one: before it, a kill leaves no file), and
+    the checkpoint times."""
     case = small_case(0.025)
     solver = Solver(case)
     solver.configure_sampling(case.run.probes, case.run.probe_rate, case.run.snapshot_rate)
@@ -76,13 +77,16 @@ def _stream_run(monkeypatch, log: _WriteLog) -> tuple[int, list[float]]:
             super().__init__(log, mode, **kw)
 
     times = [0.0]
+    renamed: list[int] = []
     with monkeypatch.context() as m:
         m.setattr(results, "_SERIES_CHUNK", 16)
         m.setattr(results, "_snapshot_chunk", lambda n_nodes: 2)
         m.setattr(results.h5netcdf, "File", Recorded)
+        m.setattr(results.os, "replace", lambda src, dst: renamed.append(len(log.ops)))
         f = results.ResultFile("recorded.nc", solver, case.run.probes, _progress_attrs(solver, "running", 0.0))
         f.checkpoint(solver.checkpoint())
-        first = len(log.ops)
+        # Named once the first checkpoint is flushed, not before, and once only.
+        assert renamed == [len(log.ops)]
         for k, t in enumerate(np.arange(1, 6) * 0.005):
             solver.advance(float(t))
             f.append(solver.take_samples())
@@ -92,12 +96,15 @@ def _stream_run(monkeypatch, log: _WriteLog) -> tuple[int, list[float]]:
             f.set_attrs(**_progress_attrs(solver, "running", float(k)))
         f.set_attrs(status="complete")
         f.close()
-    return first, times
+    assert len(renamed) == 1
+    return renamed[0], times
 
 
-def test_every_kill_point_after_the_first_checkpoint_resumes(monkeypatch, tmp_path):
-    """At every write after the first checkpoint landed, the file as a kill
-    there would leave it reopens for `resume` (which first moves the EOA up
+def test_every_kill_point_resumes_or_leaves_no_file(monkeypatch, tmp_path):
+    """A new result file is made under a temporary name and gets its own once
+    its first checkpoint is on disk: a kill before that leaves no file under
+    the name. At every write after it, the file as a kill there would leave
+    it reopens for `resume` (which first moves the EOA up
     to blocks the kill caught written but not yet counted, see
     drillstring.superblock), holds an intact checkpoint, and after truncation
     to it holds exactly the uninterrupted run's samples up to that
@@ -162,6 +169,7 @@ def test_unchanged_attributes_are_not_rewritten(tmp_path):
     solver.configure_sampling(case.run.probes, case.run.probe_rate, case.run.snapshot_rate)
     path = tmp_path / "attrs.nc"
     with results.ResultFile(path, solver, case.run.probes, _progress_attrs(solver, "running", 0.0)) as f:
+        f.checkpoint(solver.checkpoint())  # as a run does first; the file now has its name
         size = path.stat().st_size
         for k in range(400):
             f.set_attrs(**_progress_attrs(solver, "running", float(k)))

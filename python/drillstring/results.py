@@ -54,8 +54,10 @@ strings in HDF5's global heap, take new blocks that a kill can catch
 referenced and not written); and before a killed file is opened for writing
 its EOA is moved up to the blocks the kill caught written but not yet counted
 (drillstring.superblock; HDF5 would refuse to read them, and a writer would
-truncate them away). A kill before the first checkpoint is on disk leaves
-nothing to resume.
+truncate them away). A new file is made under the name ``<path>.partial``
+and renamed to its own (atomically) once its first checkpoint is on disk:
+a kill before that leaves no file under the name (and an old file there,
+overwritten with ``--force``, stays until then).
 A file read while its run goes on lags by up to a chunk (2048 probe
 samples, about 2.6 MB of snapshots).
 """
@@ -255,6 +257,11 @@ class ResultFile:
         self._pending: dict[str, dict[str, np.ndarray]] = {}
         # Sequence number of the newest checkpoint on file (None: not looked up yet).
         self._cp_sequence: int | None = None
+        # A new file is made under this name and renamed to `path` once its
+        # first checkpoint is on disk (or when closed): until then a kill
+        # leaves no file at `path` — and an old file there stays — instead of
+        # one torn before it held anything to resume.
+        self._staged = f"{self.path}.partial" if mode == "w" else None
         try:
             # No attribute creation order: every flush re-creates
             # _NCProperties and every chunk re-sets the statistics, and the
@@ -263,7 +270,7 @@ class ResultFile:
             kw = {"track_order": False, "fs_strategy": "none"} if mode == "w" else {}
             if mode == "a" and os.path.exists(self.path):
                 settle_end_of_allocation(self.path)  # a kill inside a flush
-            self._f = h5netcdf.File(self.path, mode, **kw)
+            self._f = h5netcdf.File(self._staged or self.path, mode, **kw)
         except OSError as e:
             raise ValueError(f"{self.path}: cannot open as a result file ({e})") from None
         try:
@@ -274,6 +281,8 @@ class ResultFile:
             self.flush()
         except BaseException:
             self._f.close()
+            if self._staged is not None:
+                os.remove(self._staged)
             raise
 
     def _create(self, solver: Any, probes: tuple[float, ...], snapshot_fields: tuple[str, ...]) -> None:
@@ -406,6 +415,14 @@ class ResultFile:
         record = np.concatenate([[float(zlib.crc32(values.tobytes()))], values])
         group.variables[_CP_SLOTS[self._cp_sequence % 2]][:] = record
         self.flush()
+        if os.name != "nt":  # Windows renames no open file: there, at close
+            self._publish()
+
+    def _publish(self) -> None:
+        """Gives a new file its name (see ``_staged``); the rename is atomic."""
+        if self._staged is not None:
+            os.replace(self._staged, self.path)
+            self._staged = None
 
     def _checkpoint_group(self, scalars: dict[str, Any], n_y: int) -> Any:
         """The checkpoint group with its two slots, made on first use: each
@@ -502,6 +519,7 @@ class ResultFile:
             finally:
                 self._f.close()
                 self._f = None
+                self._publish()
 
 
 def _scalar(value: Any) -> Any:
