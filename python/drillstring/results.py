@@ -46,7 +46,7 @@ A kill inside a flush: HDF5 writes the new chunks, then the metadata that
 points to them, in address order, and the superblock with the
 end-of-allocation address (EOA) last. Three rules keep every such moment
 recoverable (tests/test_kill_points.py rebuilds the file after each single
-write of a streamed run and resumes it): each series' chunk index is made
+write of a streamed run and reopens it as resume does): each series' chunk index is made
 with the file, not by its first chunk (that would point the variable at
 index nodes not yet on disk); every attribute the run updates is made with
 the file and rewritten only when it changed (new attributes, and rewritten
