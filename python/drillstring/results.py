@@ -44,20 +44,20 @@ is overwritten; a torn slot fails its checksum and the other one is used.
 
 A kill inside a flush: HDF5 writes the new chunks, then the metadata that
 points to them, in address order, and the superblock with the
-end-of-allocation address (EOA) last. Three rules keep every such moment
+end-of-allocation address (EOA) last. Four rules keep every such moment
 recoverable (tests/test_kill_points.py rebuilds the file after each single
-write of a streamed run and reopens it as resume does): each series' chunk index is made
-with the file, not by its first chunk (that would point the variable at
-index nodes not yet on disk); every attribute the run updates is made with
-the file and rewritten only when it changed (new attributes, and rewritten
-strings in HDF5's global heap, take new blocks that a kill can catch
-referenced and not written); and before a killed file is opened for writing
-its EOA is moved up to the blocks the kill caught written but not yet counted
-(drillstring.superblock; HDF5 would refuse to read them, and a writer would
-truncate them away). A new file is made under the name ``<path>.partial``
-and renamed to its own (atomically) once its first checkpoint is on disk:
-a kill before that leaves no file under the name (and an old file there,
-overwritten with ``--force``, stays until then).
+write of a streamed run and reopens it as resume does). Each series' chunk
+index is made with the file, not by its first chunk (that would point the
+variable at index nodes not yet on disk). Every attribute the run updates
+is made with the file and rewritten only when it changed (new attributes,
+and rewritten strings in HDF5's global heap, take new blocks that a kill
+can catch referenced and not written). Before a killed file is opened for
+writing, its EOA is moved up to the blocks the kill caught written but not
+yet counted (drillstring.superblock; HDF5 would refuse to read them, and a
+writer would truncate them away). And a new file is made under the name
+``<path>.partial`` and renamed to its own (atomically) once its first
+checkpoint is on disk: a kill before that leaves no file under the name
+(and an old file there, overwritten with ``--force``, stays until then).
 A file read while its run goes on lags by up to a chunk (2048 probe
 samples, about 2.6 MB of snapshots).
 """

@@ -72,8 +72,9 @@ def settle_end_of_allocation(path: str | os.PathLike[str]) -> bool:
     Returns True if it did. Leaves alone a file whose EOA is already at or
     beyond its end, a file that is not HDF5 with a version 2 or 3 superblock
     at byte 0, a file it cannot open for writing (HDF5 reports all of those
-    when it opens them) and a superblock whose checksum does not hold. Raises ValueError if another process holds the
-    file (HDF5's lock: a run still writing it).
+    when it opens them) and a superblock whose checksum does not hold.
+    Raises ValueError if another process holds the file (HDF5's lock: a run
+    still writing it).
     """
     try:
         f = open(path, "r+b")

@@ -156,18 +156,20 @@ pub fn friction(
     let speed = slip.norm();
     // A held capped or sliding force keeps its direction, projected on the
     // tangent plane (the contact point moves round the wall within a step).
-    let held_along = |fallback: Vector3<f64>| {
+    // The law's own direction is worked out only without a held one (the
+    // capped force's needs the static solve).
+    let held_along = |fallback: &dyn Fn() -> Vector3<f64>| {
         let along = held.along - u.dot(&held.along) * u;
         if along.norm() > 0.0 {
             cap * along.normalize()
         } else {
-            fallback
+            fallback()
         }
     };
     match held.branch {
         FrictionBranch::Free => {}
         FrictionBranch::Slide => {
-            let ff = held_along(if speed > 0.0 { -cap * slip / speed } else { Vector3::zeros() });
+            let ff = held_along(&|| if speed > 0.0 { -cap * slip / speed } else { Vector3::zeros() });
             return (ff, ro * u.cross(&ff), FrictionState::Kinetic, held.branch);
         }
         FrictionBranch::Roll => {
@@ -175,7 +177,7 @@ pub fn friction(
             return (fs, ro * u.cross(&fs), FrictionState::Static, held.branch);
         }
         FrictionBranch::Cap => {
-            let ff = held_along(match static_friction(nc, p, u, v, omega, lin, ang) {
+            let ff = held_along(&|| match static_friction(nc, p, u, v, omega, lin, ang) {
                 Some(fs) if fs.norm() > 0.0 => cap * fs / fs.norm(),
                 _ => Vector3::zeros(),
             });
