@@ -92,6 +92,12 @@ def window(source: str, duration: float, settings: list[str], threads: int) -> N
     print(f"{source} from t = {t0:g} s, {duration:g} s on {threads} thread(s): {wall:.2f} s wall = "
           f"{wall / duration:.1f} s per simulated s; {st['accepted']} steps (mean {duration / st['accepted']:.2e} s), "
           f"{st['rejected']} rejected; sliding/rolling nodes at the end {np.sum(state == 1)}/{np.sum(state == 2)}")
+    if st.get("window_steps", 0) > 0:
+        tried = st["window_steps"] + st["window_rejected"]
+        stations = len(solver.diagnostics()["friction_state"])
+        print(f"  multirate windows: {st['window_steps']} steps, {st['window_rejected']} rejected, "
+              f"{st['window_station_steps'] / tried:.0f} stations a step on average "
+              f"(= {st['window_station_steps'] / stations:.0f} steps of the whole string)")
     top = ", ".join(f"{k} {v:.2f}" for k, v in list(profile["by_field"].items())[:5])
     on_wall = float(profile["by_node"][solver.diagnostics()["contact_force"] > 0].sum())
     print(f"  what holds the step (shares of the error estimate): {top}; on nodes in contact at the end {on_wall:.2f}")

@@ -621,6 +621,10 @@ impl PySolver {
             factorizations: if cp.contains("factorizations")? { u("factorizations")? } else { 0 },
             solves: if cp.contains("solves")? { u("solves")? } else { 0 },
             h_last: f64_of(cp, "h_last")?,
+            // The multirate window counters are not checkpointed: they count
+            // from the process's start (a diagnostic; the layout of result
+            // files' checkpoints stays as it was).
+            ..Stats::default()
         };
         let t = f64_of(cp, "t")?;
         let c = Checkpoint {
@@ -653,6 +657,9 @@ impl PySolver {
         d.set_item("rhs_evals", s.rhs_evals)?;
         d.set_item("factorizations", s.factorizations)?;
         d.set_item("solves", s.solves)?;
+        d.set_item("window_steps", s.window_steps)?;
+        d.set_item("window_rejected", s.window_rejected)?;
+        d.set_item("window_station_steps", s.window_station_steps)?;
         d.set_item("integrator", self.sim.stepper.name())?;
         d.set_item("h_last", s.h_last)?;
         d.set_item("max_quat_drift", self.sim.sampler.max_quat_drift)?;

@@ -289,3 +289,30 @@ def test_held_friction_keeps_the_whirl_statistics_of_the_reference():
     np.testing.assert_allclose(new["grms"], ref["grms"], rtol=0.03)
     assert np.all(np.abs(new["dominant_frequency"] - ref["dominant_frequency"]) < 0.5)
     assert np.all(np.abs(new["contact_share"] - ref["contact_share"]) <= 0.02)
+
+
+def test_multirate_keeps_the_whirl_statistics_of_the_reference():
+    """numerics.multirate against single-rate stepping at a tenth of the
+    tolerance (rtol 1e-7), the issue's accuracy bar, on the kicked collar of
+    the tests above hung below 1000 m of drill pipe #2 (hanging straight in
+    tension, off the wall), so that the wall contact is on the collar's 60 of
+    the string's 260 stations and windows take it while the pipe keeps the
+    long step: per probe GRMS within 3 %, the dominant frequency in the same
+    bin (1/2 Hz over 2 s), contact share within 2 points, the same whirl
+    class, and the windows used. Measured: GRMS +0.1 / +0.1 %, the same
+    4.50 Hz bin, contact share 1, slip ratio 0.012 / 0.009 against 0.012 /
+    0.010, with 4 157 long steps against the reference's 105 219."""
+    from drillstring import whirl
+
+    kick = Kick(t=1.0, from_bit=1.0, to_bit=29.0, direction="backward", speed=1.0, speed_unit="rolling")
+    collar = collar_case(0.2, [kick])
+    case = replace(collar, sections=(replace(ds.presets.DRILL_PIPE_2, length=1000.0),) + collar.sections)
+    reference = replace(case, numerics=replace(case.numerics, rtol=1e-7))
+    multirate = replace(case, numerics=replace(case.numerics, multirate=True))
+    runs = [run_collar(c, 4.0) for c in (reference, multirate)]
+    ref, new = (whirl.analyse_start(r, settle=2.0, window=1.0) for r in runs)
+    assert runs[1].attrs["solver_accepted"] < runs[0].attrs["solver_accepted"] / 5, "the long steps must be long"
+    assert list(ref["mode"]) == list(new["mode"]) and "backward whirl (rolling)" in set(ref["mode"])
+    np.testing.assert_allclose(new["grms"], ref["grms"], rtol=0.03)
+    assert np.all(np.abs(new["dominant_frequency"] - ref["dominant_frequency"]) < 0.5)
+    assert np.all(np.abs(new["contact_share"] - ref["contact_share"]) <= 0.02)

@@ -31,12 +31,14 @@
 use super::chains::{ChainOperator, Factorization};
 use super::control::{Controller, Trial};
 use super::dopri5::StepperCheckpoint;
+use super::multirate::Multirate;
 use super::vecops::{error_norm, first_nonfinite, n_chunks, scaled_rms, ErrorPart, CHUNK};
 use super::{OdeSystem, Stats, StepLimits, Stepper, Tolerances};
 use crate::error::IntegrationError;
 use rayon::prelude::*;
+use std::ops::Range;
 
-const GAMMA: f64 = 1767732205903.0 / 4055673282236.0;
+pub(super) const GAMMA: f64 = 1767732205903.0 / 4055673282236.0;
 /// Explicit tableau A^E (strictly lower).
 const AE: [[f64; 4]; 4] = [
     [0.0; 4],
@@ -65,9 +67,9 @@ const C: [f64; 4] = [0.0, 2.0 * GAMMA, 3.0 / 5.0, 1.0];
 /// the PI share), growth limited to 5× per step, and no growth below 1.2×
 /// (as in RADAU5): a small rise would land on the next rung, cost a
 /// factorisation and often fall back at the next step.
-const CONTROL: Controller =
+pub(super) const CONTROL: Controller =
     Controller { safety: 0.9, fac_min: 0.2, fac_max: 5.0, beta: 0.04, expo1: 1.0 / 3.0 - 0.04 * 0.75, grow_min: 1.2 };
-const NONFINITE_SHRINK: f64 = 0.25;
+pub(super) const NONFINITE_SHRINK: f64 = 0.25;
 /// Rungs per octave of the step-size ladder.
 const LADDER: f64 = 8.0;
 /// Factorisations kept for reuse: two octaves of the ladder (rejections in
@@ -94,17 +96,14 @@ pub struct ArkImex {
     h_prev: f64,
     y: Vec<f64>,
     y_prev: Vec<f64>,
-    /// f(Y_i) of the current step; k[0] = f(y_n).
-    k: [Vec<f64>; 4],
-    /// L·Y_i for the first three stages.
-    g: [Vec<f64>; 3],
+    /// The current step's stages; s.k[0] = f(y_n).
+    s: Stages,
     /// f(y_{n}) of the last accepted step's start, for dense output.
     f_prev: Vec<f64>,
-    /// Stage right-hand side r_i, stage value Y_i, error vector.
-    rhs: Vec<f64>,
-    stage: Vec<f64>,
-    err_vec: Vec<f64>,
     err_parts: Vec<ErrorPart>,
+    /// numerics.multirate: the windows of stations that took shorter steps
+    /// within the last one (none: it was a single-rate step).
+    pub(super) multirate: Option<Box<Multirate>>,
     err_old: f64,
     stats: Stats,
     /// Per component, the sum over accepted steps of the squared scaled
@@ -133,12 +132,9 @@ impl ArkImex {
             h_prev: 0.0,
             y: z(),
             y_prev: z(),
-            k: [z(), z(), z(), z()],
-            g: [z(), z(), z()],
+            s: Stages::new(n),
             f_prev: z(),
-            rhs: z(),
-            stage: z(),
-            err_vec: z(),
+            multirate: None,
             err_parts: vec![(0.0, 0.0, 0); n_chunks(n)],
             err_old: 1e-4,
             stats: Stats::default(),
@@ -161,7 +157,7 @@ impl ArkImex {
 
     /// Derivative f at the current state, same units as y per s.
     pub fn derivative(&self) -> &[f64] {
-        &self.k[0]
+        &self.s.k[0]
     }
 
     /// What a continuation needs besides y (see [`super::DormandPrince::checkpoint`]).
@@ -177,12 +173,15 @@ impl ArkImex {
         self.t_prev = cp.t;
         self.y.copy_from_slice(y);
         self.y_prev.copy_from_slice(y);
-        sys.rhs(cp.t, &self.y, &mut self.k[0]);
+        sys.rhs(cp.t, &self.y, &mut self.s.k[0]);
         sys.mark_branches();
         self.h = cp.h;
         self.h_prev = 0.0;
         self.err_old = cp.err_old;
         self.stats = cp.stats;
+        if let Some(mr) = self.multirate.as_deref_mut() {
+            mr.clear();
+        }
     }
 
     /// Sets the size of the next trial step, s (it is put on the ladder).
@@ -190,10 +189,11 @@ impl ArkImex {
         self.h = h;
     }
 
-    /// The largest ladder rung 2^(k/8) s not above `h`.
-    fn on_ladder(h: f64) -> f64 {
-        let k = (LADDER * h.log2() + 1e-9).floor();
-        (k / LADDER).exp2()
+    /// Turns multirate stepping on for a state of `stations` stations of
+    /// `len` components each (the last may be shorter), or off (None); see
+    /// the `multirate` module.
+    pub fn set_multirate(&mut self, layout: Option<(usize, usize)>) {
+        self.multirate = layout.map(|(n, len)| Box::new(Multirate::new(n, len, self.y.len())));
     }
 
     /// A factorisation of I − cL, from the cache or made now (slot index).
@@ -214,18 +214,19 @@ impl ArkImex {
     fn initial_step<S: OdeSystem>(&mut self, sys: &mut S) -> f64 {
         let (atol, rtol) = (&self.tol.atol, self.tol.rtol);
         let d0 = scaled_rms(&self.y, &self.y, atol, rtol);
-        let d1 = scaled_rms(&self.k[0], &self.y, atol, rtol);
+        let d1 = scaled_rms(&self.s.k[0], &self.y, atol, rtol);
         let h0 = if d0 < 1e-5 || d1 < 1e-5 { 1e-6 } else { 0.01 * d0 / d1 };
         let h0 = h0.min(self.limits.h_max);
+        let s = &mut self.s;
         for i in 0..self.y.len() {
-            self.stage[i] = self.y[i] + h0 * self.k[0][i];
+            s.stage[i] = self.y[i] + h0 * s.k[0][i];
         }
-        sys.rhs(self.t + h0, &self.stage, &mut self.k[1]);
+        sys.rhs(self.t + h0, &s.stage, &mut s.k[1]);
         self.stats.rhs_evals += 1;
         for i in 0..self.y.len() {
-            self.err_vec[i] = self.k[1][i] - self.k[0][i];
+            s.err[i] = s.k[1][i] - s.k[0][i];
         }
-        let d2 = scaled_rms(&self.err_vec, &self.y, atol, rtol) / h0;
+        let d2 = scaled_rms(&s.err, &self.y, atol, rtol) / h0;
         let m = d1.max(d2);
         let h1 = if !m.is_finite() {
             h0 * 1e-3
@@ -235,7 +236,7 @@ impl ArkImex {
             (0.01 / m).powf(1.0 / 3.0)
         };
         let h = (100.0 * h0).min(h1).min(self.limits.h_max).max(self.limits.h_min);
-        Self::on_ladder(h).max(self.limits.h_min)
+        on_ladder(h).max(self.limits.h_min)
     }
 
     /// [`Stepper::step`] with the branches held (see there).
@@ -246,7 +247,7 @@ impl ArkImex {
         let n_tail = sys.stiff_diagonal(self.t, &self.y, &mut tail);
         assert!(self.op.set_tail(&tail[..n_tail]), "stiff diagonal entries must lie at the end of a chain");
         loop {
-            let proposal = Self::on_ladder(self.h.min(self.limits.h_max)).max(self.limits.h_min);
+            let proposal = on_ladder(self.h.min(self.limits.h_max)).max(self.limits.h_min);
             let trial = Trial::towards(proposal, self.t, t_stop);
             let (t, h) = (self.t, trial.h);
             let slot = match self.factorization(h * GAMMA) {
@@ -266,56 +267,24 @@ impl ArkImex {
                     continue;
                 }
             };
-            // Stage 1 is y_n itself (k[0] = f(y_n) is known).
-            awake(|| self.op.apply(&self.y, &mut self.g[0]));
-            for i in 1..4 {
-                stage_rhs(&mut self.rhs, &self.y, h, &AE[i], &AI[i], &self.k, &self.g, i);
-                awake(|| self.op.solve(&self.cache[slot], &self.rhs, &mut self.stage));
-                if i < 3 {
-                    // L·Y_i from the stage equation Y_i = r_i + hγ L·Y_i: no product with L.
-                    let inv = 1.0 / (h * GAMMA);
-                    let (g, y_i, r) = (&mut self.g[i], &self.stage, &self.rhs);
-                    g.par_chunks_mut(CHUNK).enumerate().for_each(|(c, gc)| {
-                        let range = c * CHUNK..c * CHUNK + gc.len();
-                        for ((v, &yv), &rv) in gc.iter_mut().zip(&y_i[range.clone()]).zip(&r[range]) {
-                            *v = (yv - rv) * inv;
-                        }
-                    });
-                }
-                sys.rhs(t + C[i] * h, &self.stage, &mut self.k[i]);
-            }
+            let dim = self.y.len();
+            self.s.trial(
+                &mut self.op,
+                &self.cache[slot],
+                self.filter_error,
+                t,
+                h,
+                &self.y,
+                &mut self.y_prev,
+                0..dim,
+                |tau, y, dy| sys.rhs(tau, y, dy),
+                |_, _, _| {},
+            );
             self.stats.rhs_evals += 3;
-            self.stats.solves += 3;
-            // y_{n+1} into y_prev's buffer (swapped in on acceptance); error vector.
-            {
-                let (k, y) = (&self.k, &self.y);
-                self.y_prev.par_chunks_mut(CHUNK).zip(self.err_vec.par_chunks_mut(CHUNK)).enumerate().for_each(
-                    |(c, (yn, e))| {
-                        let range = c * CHUNK..c * CHUNK + yn.len();
-                        // Stage by stage (vectorises); same summation order per element.
-                        yn.fill(0.0);
-                        e.fill(0.0);
-                        for j in 0..4 {
-                            let (b, d) = (B[j], B[j] - B_HAT[j]);
-                            for ((acc, err), &kv) in yn.iter_mut().zip(e.iter_mut()).zip(&k[j][range.clone()]) {
-                                *acc += b * kv;
-                                *err += d * kv;
-                            }
-                        }
-                        for ((acc, err), &yv) in yn.iter_mut().zip(e.iter_mut()).zip(&y[range]) {
-                            *acc = yv + h * *acc;
-                            *err *= h;
-                        }
-                    },
-                );
-            }
-            if self.filter_error {
-                awake(|| self.op.solve_in_place(&self.cache[slot], &mut self.err_vec));
-                self.stats.solves += 1;
-            }
+            self.stats.solves += 3 + self.filter_error as u64;
             let (atol, rtol) = (&self.tol.atol, self.tol.rtol);
             let (err, worst) =
-                error_norm(1.0, [1.0], [&self.err_vec], &self.y, &self.y_prev, atol, rtol, &mut self.err_parts);
+                error_norm(1.0, [1.0], [&self.s.err], &self.y, &self.y_prev, atol, rtol, &mut self.err_parts);
 
             if !err.is_finite() {
                 self.stats.rejected += 1;
@@ -325,8 +294,8 @@ impl ArkImex {
                     // Locate the source in f(y_n): the block solves spread a blow-up
                     // along a whole chain at once, so later stages point anywhere in
                     // it. A non-finite entry of f(y_n), else its largest scaled one.
-                    let bad = first_nonfinite(&self.k[0]).unwrap_or_else(|| {
-                        let scaled = |i: usize| self.k[0][i].abs() / (atol[i] + rtol * self.y[i].abs());
+                    let bad = first_nonfinite(&self.s.k[0]).unwrap_or_else(|| {
+                        let scaled = |i: usize| self.s.k[0][i].abs() / (atol[i] + rtol * self.y[i].abs());
                         (0..self.y.len()).max_by(|&a, &b| scaled(a).total_cmp(&scaled(b))).unwrap_or(worst)
                     });
                     self.h_prev = 0.0;
@@ -336,22 +305,58 @@ impl ArkImex {
                 continue;
             }
 
-            if err <= 1.0 {
+            // Multirate: a step whose error sits on a few stations re-steps
+            // them in windows instead of being rejected.
+            let mut err_ctrl = err;
+            let mut refined = false;
+            if err > 1.0 {
+                if let Some(mr) = self.multirate.as_deref_mut() {
+                    let t_end = trial.end(t, t_stop);
+                    if let Some(e) = mr.refine(
+                        sys,
+                        &self.op,
+                        &self.tol,
+                        &self.limits,
+                        t,
+                        t_end,
+                        &self.y,
+                        &self.s.k[0],
+                        &mut self.y_prev,
+                        &mut self.s.err,
+                        &mut self.stats,
+                        &mut self.error_profile,
+                    )? {
+                        err_ctrl = e;
+                        refined = true;
+                    }
+                }
+            }
+            if err_ctrl <= 1.0 {
+                if !refined {
+                    if let Some(mr) = self.multirate.as_deref_mut() {
+                        mr.clear();
+                        // Grow on the error outside would-be windows: the next,
+                        // longer step re-steps them.
+                        if let Some(e) = mr.slow_error(&self.tol, &self.y, &self.y_prev, &self.s.err) {
+                            err_ctrl = err_ctrl.min(e);
+                        }
+                    }
+                }
                 if !self.error_profile.is_empty() {
                     for (i, acc) in self.error_profile.iter_mut().enumerate() {
-                        let r = self.err_vec[i] / (atol[i] + rtol * self.y[i].abs().max(self.y_prev[i].abs()));
+                        let r = self.s.err[i] / (atol[i] + rtol * self.y[i].abs().max(self.y_prev[i].abs()));
                         *acc += r * r;
                     }
                 }
-                let h_new = CONTROL.accepted(&trial, err, self.err_old, rejected_last);
-                self.err_old = err.max(1e-4);
+                let h_new = CONTROL.accepted(&trial, err_ctrl, self.err_old, rejected_last);
+                self.err_old = err_ctrl.max(1e-4);
                 std::mem::swap(&mut self.y, &mut self.y_prev);
                 // f(y_{n+1}): the next step's first stage and the dense output's end slope.
-                std::mem::swap(&mut self.f_prev, &mut self.k[0]);
+                std::mem::swap(&mut self.f_prev, &mut self.s.k[0]);
                 self.t_prev = t;
                 self.t = trial.end(t, t_stop);
                 sys.hold_branches(false);
-                sys.rhs(self.t, &self.y, &mut self.k[0]);
+                sys.rhs(self.t, &self.y, &mut self.s.k[0]);
                 sys.mark_branches();
                 self.stats.rhs_evals += 1;
                 self.h_prev = h;
@@ -376,10 +381,114 @@ impl ArkImex {
     }
 }
 
+/// The largest ladder rung 2^(k/8) s not above `h`.
+pub(super) fn on_ladder(h: f64) -> f64 {
+    let k = (LADDER * h.log2() + 1e-9).floor();
+    (k / LADDER).exp2()
+}
+
+/// The work vectors of one trial step, full length (a window of a
+/// multirate step uses only its span of them).
+#[derive(Debug, Clone)]
+pub(super) struct Stages {
+    /// f(Y_i); k[0] = f at the step's start.
+    pub k: [Vec<f64>; 4],
+    /// L·Y_i for the first three stages.
+    pub g: [Vec<f64>; 3],
+    /// Stage right-hand side r_i, stage value Y_i, error vector.
+    pub rhs: Vec<f64>,
+    pub stage: Vec<f64>,
+    pub err: Vec<f64>,
+}
+
+impl Stages {
+    pub fn new(n: usize) -> Stages {
+        let z = || vec![0.0; n];
+        Stages { k: [z(), z(), z(), z()], g: [z(), z(), z()], rhs: z(), stage: z(), err: z() }
+    }
+
+    /// One trial step of size h (s) from (t, y), k[0] = f(t, y) given, on
+    /// the state indices `span` (all, or a window's, with `op` its
+    /// operator): y_new = y_{n+1} and `err` the error estimate there
+    /// (filtered if asked). `eval(τ, Y, out)` writes f(τ, Y) on the span; it
+    /// may first complete Y outside the span (a window's neighbours).
+    /// `force(τ, c, out)` adds c·g(τ) to `out`, g a given forcing of the
+    /// implicit part (a window's couplings to its neighbours' values; none
+    /// for the whole state): the stages then solve
+    /// (I − hγL) Y_i = r_i + hγ g(t + c_i h).
+    #[allow(clippy::too_many_arguments)]
+    pub fn trial(
+        &mut self,
+        op: &mut ChainOperator,
+        fact: &Factorization,
+        filter: bool,
+        t: f64,
+        h: f64,
+        y: &[f64],
+        y_new: &mut [f64],
+        span: Range<usize>,
+        mut eval: impl FnMut(f64, &mut [f64], &mut [f64]),
+        mut force: impl FnMut(f64, f64, &mut [f64]),
+    ) {
+        let base = span.start;
+        // Stage 1 is y_n itself (k[0] = f(y_n) is known).
+        awake(|| op.apply(y, &mut self.g[0]));
+        force(t, 1.0, &mut self.g[0]);
+        for i in 1..4 {
+            stage_rhs(&mut self.rhs[span.clone()], base, y, h, &AE[i], &AI[i], &self.k, &self.g, i);
+            self.stage[span.clone()].copy_from_slice(&self.rhs[span.clone()]);
+            force(t + C[i] * h, h * GAMMA, &mut self.stage);
+            awake(|| op.solve_in_place(fact, &mut self.stage));
+            if i < 3 {
+                // L·Y_i (+ g) from the stage equation Y_i = r_i + hγ (L·Y_i + g): no product with L.
+                let inv = 1.0 / (h * GAMMA);
+                let (g, y_i, r) = (&mut self.g[i][span.clone()], &self.stage, &self.rhs);
+                g.par_chunks_mut(CHUNK).enumerate().for_each(|(c, gc)| {
+                    let range = base + c * CHUNK..base + c * CHUNK + gc.len();
+                    for ((v, &yv), &rv) in gc.iter_mut().zip(&y_i[range.clone()]).zip(&r[range]) {
+                        *v = (yv - rv) * inv;
+                    }
+                });
+            }
+            let [_, k1, k2, k3] = &mut self.k;
+            let out = [k1, k2, k3];
+            eval(t + C[i] * h, &mut self.stage, out[i - 1]);
+        }
+        // y_{n+1} and the error vector.
+        let k = &self.k;
+        y_new[span.clone()]
+            .par_chunks_mut(CHUNK)
+            .zip(self.err[span.clone()].par_chunks_mut(CHUNK))
+            .enumerate()
+            .for_each(|(c, (yn, e))| {
+                let range = base + c * CHUNK..base + c * CHUNK + yn.len();
+                // Stage by stage (vectorises); same summation order per element.
+                yn.fill(0.0);
+                e.fill(0.0);
+                for j in 0..4 {
+                    let (b, d) = (B[j], B[j] - B_HAT[j]);
+                    for ((acc, err), &kv) in yn.iter_mut().zip(e.iter_mut()).zip(&k[j][range.clone()]) {
+                        *acc += b * kv;
+                        *err += d * kv;
+                    }
+                }
+                for ((acc, err), &yv) in yn.iter_mut().zip(e.iter_mut()).zip(&y[range]) {
+                    *acc = yv + h * *acc;
+                    *err *= h;
+                }
+            });
+        if filter {
+            awake(|| op.solve_in_place(fact, &mut self.err));
+        }
+    }
+}
+
 #[allow(clippy::too_many_arguments)]
-/// out = y + h Σ_j (ae_j k_j + ai_j g_j) over the first `m` stages, in parallel chunks.
+/// out = y + h Σ_j (ae_j k_j + ai_j g_j) over the first `m` stages, in
+/// parallel chunks; `out` is the span of the full vectors that starts at `base`.
 fn stage_rhs(
     out: &mut [f64],
+    base: usize,
     y: &[f64],
     h: f64,
     ae: &[f64; 4],
@@ -389,7 +498,7 @@ fn stage_rhs(
     m: usize,
 ) {
     out.par_chunks_mut(CHUNK).enumerate().for_each(|(c, o)| {
-        let range = c * CHUNK..c * CHUNK + o.len();
+        let range = base + c * CHUNK..base + c * CHUNK + o.len();
         // One stage at a time over the chunk, so that each pass vectorises;
         // per element the sums are formed in the same order as a scalar loop.
         o.fill(0.0);
@@ -412,10 +521,13 @@ impl Stepper for ArkImex {
         self.t_prev = t;
         self.y.copy_from_slice(y);
         self.y_prev.copy_from_slice(y);
-        sys.rhs(t, &self.y, &mut self.k[0]);
+        sys.rhs(t, &self.y, &mut self.s.k[0]);
         sys.mark_branches();
         self.stats.rhs_evals += 1;
         self.err_old = 1e-4;
+        if let Some(mr) = self.multirate.as_deref_mut() {
+            mr.clear();
+        }
         self.h = self.initial_step(sys);
         self.h_prev = 0.0;
     }
@@ -449,9 +561,12 @@ impl Stepper for ArkImex {
         let s = (t - self.t_prev) / h;
         let (h00, h10, h01, h11) =
             (1.0 + s * s * (2.0 * s - 3.0), s * (1.0 - s) * (1.0 - s), s * s * (3.0 - 2.0 * s), s * s * (s - 1.0));
-        let (y0, y1, f0, f1) = (&self.y_prev, &self.y, &self.f_prev, &self.k[0]);
+        let (y0, y1, f0, f1) = (&self.y_prev, &self.y, &self.f_prev, &self.s.k[0]);
         for i in 0..out.len() {
             out[i] = h00 * y0[i] + h01 * y1[i] + h * (h10 * f0[i] + h11 * f1[i]);
+        }
+        if let Some(mr) = &self.multirate {
+            mr.interpolate(t, out, false);
         }
     }
     fn stats(&self) -> Stats {
@@ -466,15 +581,18 @@ impl Stepper for ArkImex {
     /// their stiffness, while f(y_n), f(y_{n+1}) and the secant are clean.
     fn dense_derivative(&self, t: f64, out: &mut [f64]) -> bool {
         if self.h_prev == 0.0 || t == self.t {
-            out.copy_from_slice(&self.k[0]);
+            out.copy_from_slice(&self.s.k[0]);
             return true;
         }
         let h = self.h_prev;
         let s = (t - self.t_prev) / h;
         let (d_secant, d0, d1) = (6.0 * s * (1.0 - s) / h, 1.0 + s * (3.0 * s - 4.0), s * (3.0 * s - 2.0));
-        let (y0, y1, f0, f1) = (&self.y_prev, &self.y, &self.f_prev, &self.k[0]);
+        let (y0, y1, f0, f1) = (&self.y_prev, &self.y, &self.f_prev, &self.s.k[0]);
         for i in 0..out.len() {
             out[i] = d_secant * (y1[i] - y0[i]) + d0 * f0[i] + d1 * f1[i];
+        }
+        if let Some(mr) = &self.multirate {
+            mr.interpolate(t, out, true);
         }
         true
     }

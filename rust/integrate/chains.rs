@@ -72,6 +72,9 @@ impl Chain {
 pub struct ChainOperator {
     pub dim: usize,
     pub chains: Vec<Chain>,
+    /// The state indices the operator acts on: all of them, or a window's
+    /// ([`ChainOperator::window`]); `apply` zeroes only these.
+    pub span: std::ops::Range<usize>,
     /// Extra diagonal of each chain's last block (b entries per chain).
     tails: Vec<Vec<f64>>,
     /// Per chain: its coupling blocks without their structural zeros.
@@ -214,7 +217,77 @@ impl ChainOperator {
         let scratch: Vec<Vec<f64>> = chains.iter().map(|c| vec![0.0; c.index.len()]).collect();
         let tails = chains.iter().map(|c| vec![0.0; c.b]).collect();
         let couplings = chains.iter().map(Coupling::of).collect();
-        ChainOperator { dim, chains, tails, couplings, scratch }
+        ChainOperator { dim, chains, tails, couplings, scratch, span: 0..dim }
+    }
+
+    /// The operator of a window of blocks (stations) `blocks` of every chain,
+    /// acting on the state indices `span` (which must hold the window's chain
+    /// slots): L_WW, the couplings to the blocks either side dropped (for
+    /// multirate stepping they are explicit, from the neighbours' given
+    /// values). Tails start at zero; a window that ends at a chain's last
+    /// block takes that chain's tail through [`Self::set_tail`].
+    pub fn window(&self, blocks: std::ops::Range<usize>, span: std::ops::Range<usize>) -> ChainOperator {
+        let chains: Vec<Chain> = self
+            .chains
+            .iter()
+            .map(|ch| {
+                let b = ch.b;
+                let (lo, hi) = (blocks.start.min(ch.n_blocks()), blocks.end.min(ch.n_blocks()));
+                let part = |v: &[f64]| v[lo * b * b..hi * b * b].to_vec();
+                let mut w = Chain {
+                    b,
+                    index: ch.index[lo * b..hi * b].to_vec(),
+                    lower: part(&ch.lower),
+                    diag: part(&ch.diag),
+                    upper: part(&ch.upper),
+                };
+                // The couplings out of the window.
+                let n = w.lower.len();
+                w.lower[..(b * b).min(n)].fill(0.0);
+                w.upper[n.saturating_sub(b * b)..].fill(0.0);
+                w
+            })
+            .collect();
+        for ch in &chains {
+            assert!(ch.index.iter().all(|&i| i == ABSENT || span.contains(&i)), "window slots outside its span");
+        }
+        let mut op = ChainOperator::new(self.dim, chains);
+        op.span = span;
+        op
+    }
+
+    /// out += scale · (the couplings of window `blocks` to the blocks either
+    /// side of it)·y: row block `blocks.start` gets lower·y[start − 1] and
+    /// row block `blocks.end − 1` upper·y[end] (where those blocks exist).
+    /// With [`Self::window`]'s L_WW it makes this operator's rows of the
+    /// window: for multirate stepping, the neighbours' given values taken
+    /// into a window's implicit stages as a forcing.
+    pub fn add_window_couplings(&self, blocks: std::ops::Range<usize>, y: &[f64], scale: f64, out: &mut [f64]) {
+        for ch in &self.chains {
+            let (b, n) = (ch.b, ch.n_blocks());
+            let mut add = |row: usize, col: usize, part: &[f64]| {
+                for r in 0..b {
+                    let i = ch.index[row * b + r];
+                    if i == ABSENT {
+                        continue;
+                    }
+                    let mut acc = 0.0;
+                    for c in 0..b {
+                        let j = ch.index[col * b + c];
+                        if j != ABSENT {
+                            acc += part[(row * b + r) * b + c] * y[j];
+                        }
+                    }
+                    out[i] += scale * acc;
+                }
+            };
+            if blocks.start > 0 && blocks.start < n {
+                add(blocks.start, blocks.start - 1, &ch.lower);
+            }
+            if blocks.end < n && blocks.end > 0 {
+                add(blocks.end - 1, blocks.end, &ch.upper);
+            }
+        }
     }
 
     /// Sets the tail diagonal: zero everywhere except the given (state index,
@@ -259,14 +332,15 @@ impl ChainOperator {
         Ok(())
     }
 
-    /// out = L·y (components outside every chain get 0).
+    /// out = L·y over the operator's span (components of it outside every
+    /// chain get 0; the rest of `out` is left alone).
     ///
     /// Like the solves, one pass along the stations that advances every
     /// chain at each block: the chains' components interleave within a
     /// station, so this reads and writes each cache line of the state once.
     pub fn apply(&mut self, y: &[f64], out: &mut [f64]) {
         assert!(y.len() == self.dim && out.len() == self.dim, "vectors of the operator's dimension");
-        out.fill(0.0);
+        out[self.span.clone()].fill(0.0);
         for k in 0..self.max_blocks() {
             for ((ch, cp), tail) in self.chains.iter().zip(&self.couplings).zip(&self.tails) {
                 if k < ch.n_blocks() {
@@ -754,5 +828,40 @@ mod tests {
             }
         }
         assert_solve_inverts(&mut op, 0.6, &x_true, &lx);
+    }
+
+    /// A window of blocks [2, 6) of a 9-block chain: its operator L_WW plus
+    /// the couplings to blocks 1 and 6 (`add_window_couplings`) gives the
+    /// whole operator's rows of the window (to round-off, 1e-13: the same
+    /// products summed in another order), leaves every other component of
+    /// `out` alone, and its solve inverts I − c·L_WW (1e-12).
+    #[test]
+    fn window_operator_and_couplings_make_the_window_rows() {
+        let (b, n) = (4, 9);
+        let dim = b * n;
+        let ch = random_chain(b, n, (0..dim).collect(), true);
+        let mut full = ChainOperator::new(dim, vec![ch]);
+        let blocks = 2..6;
+        let span = 2 * b..6 * b;
+        let mut win = full.window(blocks.clone(), span.clone());
+        let y: Vec<f64> = (0..dim).map(|i| (i as f64 * 0.61).sin()).collect();
+        let mut want = vec![0.0; dim];
+        full.apply(&y, &mut want);
+        let mut got = vec![f64::NAN; dim];
+        win.apply(&y, &mut got);
+        full.add_window_couplings(blocks, &y, 1.0, &mut got);
+        for i in 0..dim {
+            if span.contains(&i) {
+                assert!((got[i] - want[i]).abs() < 1e-13, "row {i}: {} vs {}", got[i], want[i]);
+            } else {
+                assert!(got[i].is_nan(), "component {i} outside the window written");
+            }
+        }
+        // The solve of the window alone: x_true on the window, zero outside.
+        let x_true: Vec<f64> =
+            (0..dim).map(|i| if span.contains(&i) { (i as f64 * 0.37).cos() } else { 0.0 }).collect();
+        let mut lx = vec![0.0; dim];
+        win.apply(&x_true, &mut lx);
+        assert_solve_inverts(&mut win, 0.6, &x_true, &lx);
     }
 }

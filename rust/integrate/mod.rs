@@ -9,6 +9,7 @@ mod ark;
 mod chains;
 mod control;
 mod dopri5;
+mod multirate;
 mod vecops;
 
 pub use ark::ArkImex;
@@ -32,9 +33,27 @@ pub trait OdeSystem {
     fn stiff_diagonal(&self, _t: f64, _y: &[f64], _out: &mut [(usize, f64)]) -> usize {
         0
     }
+    /// For multirate stepping: the state is a 1-D grid of `(stations, len)`
+    /// — station k holds components k·len .. min((k+1)·len, dim) — and f on
+    /// a station depends on its own and its two neighbours' components only.
+    /// `None` (the default): no such layout, no multirate stepping.
+    fn stations(&self) -> Option<(usize, usize)> {
+        None
+    }
+    /// For multirate stepping: writes f(t, y) on the stations `stations`
+    /// only (the rest of `dy` is left alone); y must hold valid values on
+    /// those stations and the one either side. Must not allocate.
+    fn rhs_stations(&mut self, t: f64, y: &[f64], dy: &mut [f64], _stations: std::ops::Range<usize>) {
+        self.rhs(t, y, dy)
+    }
     /// For IMEX steppers: the last `rhs` call was at an accepted step point
     /// (or the start): remember the branches of any switching law it took.
     fn mark_branches(&mut self) {}
+    /// As [`Self::mark_branches`], after an `rhs_stations` call on `stations`
+    /// (a window's own step point): only their branches.
+    fn mark_branches_stations(&mut self, _stations: std::ops::Range<usize>) {
+        self.mark_branches()
+    }
     /// For IMEX steppers: evaluate with the marked branches held (true) over
     /// a step's stages, or let the laws decide again (false).
     fn hold_branches(&mut self, _on: bool) {}
@@ -75,6 +94,12 @@ pub struct Stats {
     pub solves: u64,
     /// Size of the last accepted step, s.
     pub h_last: f64,
+    /// Multirate stepping (IMEX): accepted and rejected steps of windows,
+    /// and Σ over window trial steps of the stations stepped (a window step
+    /// of m stations costs about m/(all stations) of a step).
+    pub window_steps: u64,
+    pub window_rejected: u64,
+    pub window_station_steps: u64,
 }
 
 /// A one-step method with dense output.

@@ -366,7 +366,12 @@ impl Model {
     /// and the inertial direction of a capped or sliding force — for
     /// evaluations while `holding`. No allocation.
     pub fn mark_friction(&mut self) {
-        for (h, d) in self.held.iter_mut().zip(&self.diag) {
+        self.mark_friction_stations(0..self.n_nodes());
+    }
+
+    /// [`Self::mark_friction`] for the nodes `nodes` only.
+    pub fn mark_friction_stations(&mut self, nodes: std::ops::Range<usize>) {
+        for (h, d) in self.held[nodes.clone()].iter_mut().zip(&self.diag[nodes]) {
             let f = Vector3::from(d.friction_inertial);
             let directed = matches!(d.branch, FrictionBranch::Cap | FrictionBranch::Slide) && f.norm() > 0.0;
             *h = HeldFriction { branch: d.branch, along: if directed { f.normalize() } else { Vector3::zeros() } };
@@ -430,17 +435,31 @@ impl Model {
 
     /// Evaluates y' = f(t, y) into `dy` (both of length `state_len(N)`).
     pub fn eval(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
+        self.eval_stations(t, y, dy, 0..self.n_nodes());
+    }
+
+    /// f(t, y) on the stations `stations` only (node i and element i make
+    /// station i); the rest of `dy` is left alone. y is read on those
+    /// stations and the one either side (node i needs elements i − 1 and i,
+    /// element j nodes j and j + 1). Top-drive reactions are updated when
+    /// the range holds the surface node.
+    pub fn eval_stations(&mut self, t: f64, y: &[f64], dy: &mut [f64], stations: std::ops::Range<usize>) {
         let n = self.n_elements();
         debug_assert_eq!(y.len(), state_len(n));
+        let (lo, hi) = (stations.start, stations.end.min(n + 1));
+        if lo >= hi {
+            return;
+        }
         let (omega0, domega0) = self.rotary_speed(t);
         let p = &self.params;
         let elem = &self.elem;
         let node = &self.node;
 
-        // Pass 1: elements.
-        self.work.par_chunks_mut(CHUNK).enumerate().for_each(|(c, chunk)| {
+        // Pass 1: the elements these nodes read.
+        let e0 = lo.saturating_sub(1);
+        self.work[e0..hi.min(n)].par_chunks_mut(CHUNK).enumerate().for_each(|(c, chunk)| {
             for (k, w) in chunk.iter_mut().enumerate() {
-                let j = c * CHUNK + k;
+                let j = e0 + c * CHUNK + k;
                 *w = element_pass(&elem[j], p, y, j, omega0);
             }
         });
@@ -458,10 +477,14 @@ impl Model {
         let work = &self.work;
         let held: &[HeldFriction] = if self.holding { &self.held } else { &[] };
         let env = NodeEnv { hole: self.grid.hole.as_ref(), pushes, damping: self.settle_damping, held };
-        dy.par_chunks_mut(CHUNK * STATION).zip(self.diag.par_chunks_mut(CHUNK)).enumerate().for_each(
-            |(c, (out, diag))| {
+        let end = if hi > n { dy.len() } else { node_offset(hi) };
+        dy[node_offset(lo)..end]
+            .par_chunks_mut(CHUNK * STATION)
+            .zip(self.diag[lo..hi].par_chunks_mut(CHUNK))
+            .enumerate()
+            .for_each(|(c, (out, diag))| {
                 for (k, d) in diag.iter_mut().enumerate() {
-                    let i = c * CHUNK + k;
+                    let i = lo + c * CHUNK + k;
                     let o = k * STATION;
                     let out_node = &mut out[o..o + NODE_DOF];
                     if i == 0 {
@@ -477,9 +500,10 @@ impl Model {
                         put3(out, o + NODE_DOF + GAMMA, &work[i].dgamma);
                     }
                 }
-            },
-        );
-        self.surface = surface_reactions(&self.node[0], p, y, &self.work[0], omega0, domega0);
+            });
+        if lo == 0 {
+            self.surface = surface_reactions(&self.node[0], p, y, &self.work[0], omega0, domega0);
+        }
     }
 
     /// Where a state index lies, for error messages.
@@ -688,6 +712,13 @@ impl OdeSystem for Model {
     fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
         self.eval(t, y, dy)
     }
+    /// Station i: node i and element i (the bit station only its node).
+    fn stations(&self) -> Option<(usize, usize)> {
+        Some((self.n_nodes(), STATION))
+    }
+    fn rhs_stations(&mut self, t: f64, y: &[f64], dy: &mut [f64], stations: std::ops::Range<usize>) {
+        self.eval_stations(t, y, dy, stations)
+    }
     fn locate(&self, index: usize) -> Location {
         Model::locate(self, index)
     }
@@ -696,6 +727,11 @@ impl OdeSystem for Model {
     fn mark_branches(&mut self) {
         if self.hold_per_step {
             self.mark_friction();
+        }
+    }
+    fn mark_branches_stations(&mut self, stations: std::ops::Range<usize>) {
+        if self.hold_per_step {
+            self.mark_friction_stations(stations);
         }
     }
     fn hold_branches(&mut self, on: bool) {

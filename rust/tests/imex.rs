@@ -383,7 +383,8 @@ fn imex_agrees_with_dormand_prince_on_the_model() {
 /// decided at every evaluation and held per step (numerics.hold_friction);
 /// and with it held, a run continued from a checkpoint after 10 steps ends
 /// bit for bit where the unbroken run does (the marked friction is
-/// recomputed from the restored state).
+/// recomputed from the restored state). The same with multirate stepping
+/// (windows and their first steps follow from the state alone).
 #[test]
 fn imex_identical_with_one_and_two_threads() {
     let model = |hold: bool| {
@@ -391,19 +392,23 @@ fn imex_identical_with_one_and_two_threads() {
         m.hold_per_step = hold;
         m
     };
-    let run = |threads: usize, hold: bool, split: Option<usize>| {
+    let run = |threads: usize, hold: bool, multirate: bool, split: Option<usize>| {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
         let mut m = model(hold);
         let y0 = whirling_state(&m);
         let tol = Tolerances { rtol: 1e-5, atol: m.atol_vector([1e-6, 1e-5, 1e-8, 1e-7, 1e-8, 1e-10]) };
+        let layout = multirate.then(|| m.stations()).flatten();
         pool.install(|| {
             let mut st = ArkImex::new(m.linear_operator(), tol, StepLimits::default());
+            st.set_multirate(layout);
             st.reset(&mut m, 10.0, &y0);
-            for k in 0..20 {
+            // Multirate needs longer steps than the first few to find windows.
+            for k in 0..if multirate { 80 } else { 20 } {
                 if split == Some(k) {
                     let (cp, y) = (st.checkpoint(), st.y().to_vec());
                     m = model(hold);
                     st = ArkImex::new(m.linear_operator(), st.tol.clone(), st.limits);
+                    st.set_multirate(layout);
                     st.restore(&mut m, &cp, &y);
                 }
                 st.step(&mut m, f64::INFINITY).unwrap();
@@ -412,15 +417,110 @@ fn imex_identical_with_one_and_two_threads() {
         })
     };
     let same = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits());
-    for hold in [false, true] {
-        let (y1, s1) = run(1, hold, None);
-        let (y2, s2) = run(2, hold, None);
+    for (hold, multirate) in [(false, false), (true, false), (false, true), (true, true)] {
+        let (y1, s1) = run(1, hold, multirate, None);
+        let (y2, s2) = run(2, hold, multirate, None);
         assert_eq!(s1, s2);
-        assert!(same(&y1, &y2), "hold_friction = {hold}: 1 and 2 threads differ");
+        assert!(same(&y1, &y2), "hold_friction = {hold}, multirate = {multirate}: 1 and 2 threads differ");
+        if multirate {
+            assert!(s1.window_steps > 0, "hold_friction = {hold}: the windows must be used");
+        }
     }
-    let (y_free, _) = run(1, false, None);
-    let (y_held, _) = run(1, true, None);
+    let (y_free, _) = run(1, false, false, None);
+    let (y_held, _) = run(1, true, false, None);
     assert!(!same(&y_free, &y_held), "holding the friction must change the steps");
-    let (y_resumed, _) = run(1, true, Some(10));
+    let (y_resumed, _) = run(1, true, false, Some(10));
     assert!(same(&y_held, &y_resumed), "a resumed held run must continue bit for bit");
+    let (y_multi, _) = run(1, false, true, None);
+    let (y_multi_resumed, _) = run(1, false, true, Some(40));
+    assert!(same(&y_multi, &y_multi_resumed), "a resumed multirate run must continue bit for bit");
+}
+
+/// A window's f from `Model::eval_stations` is the whole evaluation's, bit
+/// for bit, on its stations (each station's f reads only its own and its
+/// neighbours' components, so nothing else may change it), and the
+/// evaluation leaves every other component of dy alone.
+#[test]
+fn station_evaluation_matches_the_whole() {
+    let mut m = Model::new(Grid::build(&table2_spec(None)).unwrap(), Params::default()).unwrap();
+    let y = whirling_state(&m);
+    let dim = y.len();
+    let mut whole = vec![0.0; dim];
+    m.eval(1.0, &y, &mut whole);
+    let n = m.n_nodes();
+    for stations in [0..40, 1900..2100, 2000..n, (n - 1)..n] {
+        let mut part = vec![f64::NAN; dim];
+        m.eval_stations(1.0, &y, &mut part, stations.clone());
+        let span = node_offset(stations.start)..(node_offset(stations.end)).min(dim);
+        for i in 0..dim {
+            if span.contains(&i) {
+                assert_eq!(part[i].to_bits(), whole[i].to_bits(), "{stations:?}: component {i}");
+            } else {
+                assert!(part[i].is_nan(), "{stations:?}: component {i} outside the stations written");
+            }
+        }
+    }
+}
+
+/// Tolerances of the multirate tests: those of `imex_agrees_with_dormand_prince_on_the_model`, scaled.
+fn tight(m: &Model, scale: f64) -> Tolerances {
+    Tolerances { rtol: 1e-7 * scale, atol: m.atol_vector([1e-8, 1e-7, 1e-10, 1e-9, 1e-10, 1e-12].map(|a| a * scale)) }
+}
+
+/// Multirate stepping (docs/integrators.md "Multirate") against single-rate
+/// IMEX on a string with part of its collar pressed into the wall (420
+/// stations, some tens of them on the wall, sliding and rolling), 0.01 s: the
+/// windows take the contact and the long steps the rest. Against a
+/// single-rate reference at 100× tighter tolerances the lateral positions
+/// agree to 1 µm (3·10⁻⁵ of the 3 cm clearance: the bound of the
+/// IMEX–Dormand–Prince comparison, since contact switches amplify local
+/// errors the same way), like single-rate IMEX at the same tolerance; the
+/// error falls by more than 10 when the tolerances fall by 100; and the long
+/// step is longer than the single-rate one (fewer steps of the whole
+/// string), which is what the windows are for.
+#[test]
+fn multirate_agrees_with_single_rate_imex() {
+    let p = Params { t_ramp: 0.0, ..Params::default() };
+    let run = |multirate: bool, scale: f64| {
+        let mut m = Model::new(Grid::build(&short_spec(1000.0, 220.0)).unwrap(), p.clone()).unwrap();
+        let y0 = whirling_state(&m);
+        let mut st = ArkImex::new(m.linear_operator(), tight(&m, scale), StepLimits::default());
+        st.set_multirate(multirate.then(|| m.stations()).flatten());
+        let mut contacts = 0;
+        st.reset(&mut m, 0.0, &y0);
+        advance(&mut st, &mut m, 0.01, u64::MAX, |_, m| {
+            contacts = contacts.max(m.diagnostics().iter().filter(|d| d.friction != FrictionState::None).count());
+            true
+        })
+        .unwrap();
+        (st.y().to_vec(), st.stats(), contacts)
+    };
+    let (reference, _, contacts) = run(false, 0.01);
+    let lateral_error = |y: &[f64]| {
+        let mut worst: f64 = 0.0;
+        for i in 0..=((y.len() - NODE_DOF) / STATION) {
+            let o = node_offset(i) + X;
+            worst = worst.max((y[o] - reference[o]).abs()).max((y[o + 1] - reference[o + 1]).abs());
+        }
+        worst
+    };
+    let (y_single, s_single, _) = run(false, 1.0);
+    let (y_multi, s_multi, _) = run(true, 1.0);
+    let (y_loose, _, _) = run(true, 100.0);
+    let (single, multi, loose) = (lateral_error(&y_single), lateral_error(&y_multi), lateral_error(&y_loose));
+    eprintln!(
+        "{contacts} nodes in contact; lateral error single-rate {single}, multirate {multi}, multirate at 100x {loose}; \
+         steps {} vs {} (+ {} window steps, {} rejected, {} station-steps)",
+        s_single.accepted, s_multi.accepted, s_multi.window_steps, s_multi.window_rejected, s_multi.window_station_steps
+    );
+    assert!(contacts >= 10, "the run must press nodes into the wall ({contacts})");
+    assert!(s_multi.window_steps > 0, "the windows must be used");
+    assert!(multi < 1e-6, "multirate lateral positions differ by {multi} m at rtol 1e-7");
+    assert!(multi < loose / 10.0, "error must fall with the tolerance: {multi} at 1e-7, {loose} at 1e-5");
+    assert!(
+        s_multi.accepted < s_single.accepted,
+        "long steps {} not longer than single-rate {}",
+        s_multi.accepted,
+        s_single.accepted
+    );
 }

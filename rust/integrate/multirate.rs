@@ -1,0 +1,536 @@
+//! Multirate stepping for the IMEX stepper (`numerics.multirate`): when a
+//! step's error sits on a few stations (the nodes on the wall, whose friction
+//! switches branch), those stations take shorter steps inside it and the
+//! rest of the string keeps the long one. The strategy is that of Savcenco,
+//! Hundsdorfer & Verwer, *BIT* 47 (2007) 137–155, with the ARK3(2)4L[2]SA
+//! step on both levels:
+//!
+//! 1. the whole state takes a step H (the ordinary trial step);
+//! 2. if its error norm exceeds 1, the stations with the largest shares of
+//!    the squared error are marked until the rest holds at most half the
+//!    budget (its norm² ≤ 1/2); the marked stations, widened by [`BUFFER`]
+//!    stations and snapped to multiples of [`SNAP`], make the windows;
+//! 3. each window is stepped again over [t, t + H] with its own adaptive
+//!    steps, its implicit part the chains restricted to it (the couplings
+//!    to its two neighbour stations explicit), and the neighbours' values
+//!    taken from the long step's cubic Hermite interpolant. A window's error
+//!    norm counts its squared errors against the other half of the budget of
+//!    the whole state, so a window step is held to the share of the norm it
+//!    would have had in a step of the whole state;
+//! 4. the step is accepted with the windows' values; the next H follows
+//!    from the error of the stations outside the windows.
+//!
+//! A step whose windows would hold more than [`MAX_SHARE`] of the stations
+//! (or more than [`MAX_WINDOWS`] windows) is rejected as in single-rate
+//! stepping. Dense output inside a window comes from its own steps. All of
+//! it is deterministic: windows, their step sizes (the first from the long
+//! step's error on the window, not from history) and every sum are fixed by
+//! the state, so a checkpoint resumes bit for bit and any thread count gives
+//! the same result.
+
+use super::ark::{on_ladder, Stages, CONTROL, GAMMA, NONFINITE_SHRINK};
+use super::chains::{ChainOperator, Factorization};
+use super::control::Trial;
+use super::vecops::{error_norm, first_nonfinite, n_chunks, ErrorPart};
+use super::{OdeSystem, Stats, StepLimits, Tolerances};
+use crate::error::IntegrationError;
+use rayon::prelude::*;
+use std::ops::Range;
+
+/// Stations a window reaches beyond the stations whose error it takes: its
+/// neighbours' values come from the long step, which is wrong next to the
+/// contact (measured on the paper's collar: with 4 the window's own error
+/// gathered at the bit, 200 stations away, and its steps were twice as
+/// many as with 8 or more, which step as a window over the whole string does).
+const BUFFER: usize = 16;
+/// Window edges lie on multiples of this many stations, so that a window
+/// (and its operator and factorisations) changes only when the stations
+/// carrying the error move this far.
+const SNAP: usize = 32;
+/// Most windows in one step.
+const MAX_WINDOWS: usize = 4;
+/// A step is refined only if its windows hold at most this share of the
+/// stations: beyond it a shorter step of the whole state costs about as much.
+const MAX_SHARE: f64 = 0.5;
+/// Share of the squared error budget left to the stations outside the windows.
+const SLOW_SHARE: f64 = 0.5;
+/// Share of the slow budget an accepted single-rate step's windows leave
+/// outside when the next step is to grow on the error outside them
+/// ([`Multirate::slow_error`]).
+const GROW_TARGET: f64 = 0.1;
+/// Window operators kept (with their factorisations), and factorisations each.
+const MAX_OPS: usize = 8;
+const WINDOW_CACHE: usize = 6;
+
+/// The operator of one window of stations and its factorisations.
+#[derive(Debug, Clone)]
+struct WindowOp {
+    stations: Range<usize>,
+    op: ChainOperator,
+    cache: Vec<Factorization>,
+    last_use: Vec<u64>,
+    /// When this operator was last used (for eviction).
+    used: u64,
+}
+
+/// A window of the last accepted step, with the points of its own steps
+/// (time, state and derivative on its span) for dense output.
+#[derive(Debug, Clone, Default)]
+struct Window {
+    stations: Range<usize>,
+    span: Range<usize>,
+    times: Vec<f64>,
+    ys: Vec<f64>,
+    fs: Vec<f64>,
+}
+
+/// The multirate part of [`super::ArkImex`]: its buffers and window operators.
+#[derive(Debug, Clone)]
+pub struct Multirate {
+    /// (stations, components per station).
+    stations: usize,
+    len: usize,
+    /// Per station, the sum of its squared scaled errors in the long step.
+    station_err: Vec<f64>,
+    order: Vec<usize>,
+    marked: Vec<bool>,
+    /// The windows (stations) [`Self::select`] found.
+    found: [Range<usize>; MAX_WINDOWS],
+    windows: Vec<Window>,
+    /// Windows of the last accepted step (0: it was single-rate).
+    active: usize,
+    ops: Vec<WindowOp>,
+    uses: u64,
+    s: Stages,
+    y: Vec<f64>,
+    y_new: Vec<f64>,
+    /// f at the long step's end, on the windows' neighbour stations.
+    f_end: Vec<f64>,
+    /// The neighbours' values at a stage time (only their spans are used).
+    ghost: Vec<f64>,
+    err_parts: Vec<ErrorPart>,
+}
+
+impl Multirate {
+    /// For a state of `stations` stations of `len` components (the last may be shorter), dimension `dim`.
+    pub fn new(stations: usize, len: usize, dim: usize) -> Multirate {
+        let z = || vec![0.0; dim];
+        Multirate {
+            stations,
+            len,
+            station_err: vec![0.0; stations],
+            order: (0..stations).collect(),
+            marked: vec![false; stations],
+            found: std::array::from_fn(|_| 0..0),
+            windows: (0..MAX_WINDOWS).map(|_| Window::default()).collect(),
+            active: 0,
+            ops: Vec::with_capacity(MAX_OPS),
+            uses: 0,
+            s: Stages::new(dim),
+            y: z(),
+            y_new: z(),
+            f_end: z(),
+            ghost: z(),
+            err_parts: vec![(0.0, 0.0, 0); n_chunks(dim)],
+        }
+    }
+
+    /// State indices of stations `st`.
+    fn span(&self, st: Range<usize>, dim: usize) -> Range<usize> {
+        st.start * self.len..(st.end * self.len).min(dim)
+    }
+
+    /// Forgets the last step's windows (a restart, or a single-rate step).
+    pub fn clear(&mut self) {
+        self.active = 0;
+    }
+
+    /// The windows for a trial step from y to `y_new` with error vector
+    /// `err` (into `self.found`), taking the largest stations' errors until
+    /// the rest is at most `target` of the slow share of the budget: how
+    /// many windows, and the error norm of the stations outside them against
+    /// that share (≤ √target); None if no windows are needed (the rest is
+    /// within the target already) or the error is spread too wide for them.
+    fn select(&mut self, tol: &Tolerances, y: &[f64], y_new: &[f64], err: &[f64], target: f64) -> Option<(usize, f64)> {
+        let dim = y.len();
+        let (ns, len) = (self.stations, self.len);
+        let (atol, rtol) = (&tol.atol, tol.rtol);
+        let scale = |i: usize| atol[i] + rtol * y[i].abs().max(y_new[i].abs());
+        self.station_err.par_chunks_mut(64).enumerate().for_each(|(c, se)| {
+            for (k, e) in se.iter_mut().enumerate() {
+                let st = c * 64 + k;
+                *e = (st * len..((st + 1) * len).min(dim))
+                    .map(|i| {
+                        let r = err[i] / scale(i);
+                        r * r
+                    })
+                    .sum();
+            }
+        });
+        // Mark the largest shares until the rest fits its budget.
+        let budget = SLOW_SHARE * dim as f64;
+        let se = &self.station_err;
+        let total: f64 = se.iter().sum();
+        if total <= target * budget {
+            return None;
+        }
+        self.order.sort_unstable_by(|&a, &b| se[b].total_cmp(&se[a]).then(a.cmp(&b)));
+        self.marked.fill(false);
+        let mut rest = total;
+        for &k in &self.order {
+            if rest <= target * budget {
+                break;
+            }
+            rest -= se[k];
+            self.marked[k] = true;
+        }
+        // Windows: marked stations widened and snapped, overlapping ones merged.
+        let found = &mut self.found;
+        let mut count = 0;
+        for k in (0..ns).filter(|&k| self.marked[k]) {
+            let lo = k.saturating_sub(BUFFER) / SNAP * SNAP;
+            let hi = ((k + BUFFER + 1).div_ceil(SNAP) * SNAP).min(ns);
+            if count > 0 && lo <= found[count - 1].end {
+                found[count - 1].end = found[count - 1].end.max(hi);
+                continue;
+            }
+            if count == MAX_WINDOWS {
+                return None;
+            }
+            found[count] = lo..hi;
+            count += 1;
+        }
+        let in_windows: usize = found[..count].iter().map(|w| w.len()).sum();
+        if count == 0 || in_windows as f64 > MAX_SHARE * ns as f64 {
+            return None;
+        }
+        // The error left outside the windows, in station order (deterministic).
+        let mut outside = 0.0;
+        let mut next = 0;
+        for w in &found[..count] {
+            outside += se[next..w.start].iter().sum::<f64>();
+            next = w.end;
+        }
+        outside += se[next..].iter().sum::<f64>();
+        Some((count, (outside / budget).sqrt()))
+    }
+
+    /// For an accepted single-rate step (error vector `err`): the error norm
+    /// the next step may grow on — that of the stations outside windows
+    /// holding all but a tenth of the slow share, if the error sits on a
+    /// few stations (the next, longer step then re-steps them); None if it
+    /// does not.
+    pub fn slow_error(&mut self, tol: &Tolerances, y: &[f64], y_new: &[f64], err: &[f64]) -> Option<f64> {
+        self.select(tol, y, y_new, err, GROW_TARGET).map(|(_, e)| e)
+    }
+
+    /// After a trial step (t, h) from y (with f0 = f(t, y)) to `y_new` whose
+    /// error norm exceeded 1 (`err` its error vector): re-steps the stations
+    /// that carry the error in windows and writes their values into `y_new`.
+    /// Ok(Some(e)): done, e ≤ 1 the error norm of the stations outside the
+    /// windows against their share of the budget (for the step controller);
+    /// the windows' part of `err` is zeroed and their own errors added to
+    /// `profile` (if tracked). Ok(None): the error is spread too wide —
+    /// reject the step as usual. Units: t, h in s.
+    #[allow(clippy::too_many_arguments)]
+    pub fn refine<S: OdeSystem>(
+        &mut self,
+        sys: &mut S,
+        full: &ChainOperator,
+        tol: &Tolerances,
+        limits: &StepLimits,
+        t: f64,
+        t_end: f64,
+        y: &[f64],
+        f0: &[f64],
+        y_new: &mut [f64],
+        err: &mut [f64],
+        stats: &mut Stats,
+        profile: &mut [f64],
+    ) -> Result<Option<f64>, IntegrationError> {
+        self.active = 0;
+        let dim = y.len();
+        let ns = self.stations;
+        let Some((count, err_slow)) = self.select(tol, y, y_new, err, 1.0) else {
+            return Ok(None);
+        };
+        let found = self.found.clone();
+
+        // f at the long step's end on the neighbour stations (the windows
+        // only take them over after every neighbour is evaluated).
+        sys.hold_branches(false);
+        for w in &found[..count] {
+            for g in neighbours(w, ns) {
+                sys.rhs_stations(t_end, y_new, &mut self.f_end, g..g + 1);
+            }
+        }
+        sys.hold_branches(true);
+        for (wi, w) in found[..count].iter().enumerate() {
+            let share: f64 = self.station_err[w.clone()].iter().sum();
+            self.step_window(sys, full, tol, limits, t, t_end, y, f0, y_new, wi, w.clone(), share, stats, profile)?;
+        }
+        for w in &found[..count] {
+            err[self.span(w.clone(), dim)].fill(0.0);
+        }
+        self.active = count;
+        Ok(Some(err_slow))
+    }
+
+    /// Steps window `wi` (stations `st`) from (t, y) to t_end in its own
+    /// steps and writes its values into `y_new`.
+    #[allow(clippy::too_many_arguments)]
+    fn step_window<S: OdeSystem>(
+        &mut self,
+        sys: &mut S,
+        full: &ChainOperator,
+        tol: &Tolerances,
+        limits: &StepLimits,
+        t: f64,
+        t_end: f64,
+        y: &[f64],
+        f0: &[f64],
+        y_new: &mut [f64],
+        wi: usize,
+        st: Range<usize>,
+        share: f64,
+        stats: &mut Stats,
+        profile: &mut [f64],
+    ) -> Result<(), IntegrationError> {
+        let dim = y.len();
+        let ns = self.stations;
+        let span = self.span(st.clone(), dim);
+        let slot = self.window_op(full, st.clone(), dim);
+        let ghosts: [Option<Range<usize>>; 2] = {
+            let mut g = neighbours(&st, ns).map(|k| self.span(k..k + 1, dim));
+            [g.next(), g.next()]
+        };
+        // A window's squared errors count against the rest of the budget.
+        let budget = (1.0 - SLOW_SHARE) * dim as f64;
+        let norm_scale = (span.len() as f64 / budget).sqrt();
+        // First step from the long step's error on the window, as if it grew
+        // only as h: a step across friction switches is first order there
+        // (measured: the order-3 guess had 4× the window rejections).
+        let h_long = t_end - t;
+        let e_long = (share / budget).sqrt();
+        let mut h = (0.9 * h_long / e_long.max(1e-10)).min(0.5 * h_long);
+        let Multirate { s, y: yf, y_new: yf_new, f_end, ghost, err_parts, ops, windows, uses, .. } = self;
+        let win = &mut windows[wi];
+        win.stations = st.clone();
+        win.span = span.clone();
+        win.times.clear();
+        win.ys.clear();
+        win.fs.clear();
+        win.times.push(t);
+        win.ys.extend_from_slice(&y[span.clone()]);
+        win.fs.extend_from_slice(&f0[span.clone()]);
+        yf[span.clone()].copy_from_slice(&y[span.clone()]);
+        s.k[0][span.clone()].copy_from_slice(&f0[span.clone()]);
+        // The neighbours' values: the long step's cubic Hermite interpolant.
+        let fill = |buf: &mut [f64], tau: f64| {
+            let th = (tau - t) / h_long;
+            let (h00, h10, h01, h11) = (
+                1.0 + th * th * (2.0 * th - 3.0),
+                th * (1.0 - th) * (1.0 - th),
+                th * th * (3.0 - 2.0 * th),
+                th * th * (th - 1.0),
+            );
+            for g in ghosts.iter().flatten() {
+                for i in g.clone() {
+                    buf[i] = h00 * y[i] + h01 * y_new[i] + h_long * (h10 * f0[i] + h11 * f_end[i]);
+                }
+            }
+        };
+        let wop = &mut ops[slot];
+        let (mut tf, mut err_old, mut rejected_last) = (t, 1e-4, false);
+        let (atol, rtol) = (&tol.atol, tol.rtol);
+        while tf < t_end {
+            let mut tail = [(0usize, 0.0f64); 8];
+            let n_tail = sys.stiff_diagonal(tf, yf, &mut tail);
+            let mut kept = [(0usize, 0.0f64); 8];
+            let mut n_kept = 0;
+            for &(i, v) in &tail[..n_tail] {
+                if span.contains(&i) {
+                    kept[n_kept] = (i, v);
+                    n_kept += 1;
+                }
+            }
+            assert!(wop.op.set_tail(&kept[..n_kept]), "stiff diagonal entries must lie at the end of a chain");
+            loop {
+                let proposal = on_ladder(h.min(limits.h_max)).max(limits.h_min);
+                let trial = Trial::towards(proposal, tf, t_end);
+                let hs = trial.h;
+                let fslot = match wop.factorization(hs * GAMMA, uses, stats) {
+                    Some(k) => k,
+                    None => {
+                        h = hs * NONFINITE_SHRINK;
+                        stats.window_rejected += 1;
+                        if h < limits.h_min {
+                            return Err(IntegrationError::StepTooSmall {
+                                t: tf,
+                                h,
+                                h_min: limits.h_min,
+                                location: sys.locate(span.start),
+                            });
+                        }
+                        continue;
+                    }
+                };
+                let WindowOp { op, cache, .. } = &mut *wop;
+                s.trial(
+                    op,
+                    &cache[fslot],
+                    true,
+                    tf,
+                    hs,
+                    yf,
+                    yf_new,
+                    span.clone(),
+                    |tau, stage, out| {
+                        fill(stage, tau);
+                        sys.rhs_stations(tau, stage, out, st.clone());
+                    },
+                    |tau, c, out| {
+                        fill(ghost, tau);
+                        full.add_window_couplings(st.clone(), ghost, c, out);
+                    },
+                );
+                stats.window_station_steps += st.len() as u64;
+                let (rms, worst) = error_norm(
+                    1.0,
+                    [1.0],
+                    [&s.err[span.clone()]],
+                    &yf[span.clone()],
+                    &yf_new[span.clone()],
+                    &atol[span.clone()],
+                    rtol,
+                    &mut err_parts[..n_chunks(span.len())],
+                );
+                let e = rms * norm_scale;
+                if !e.is_finite() {
+                    stats.window_rejected += 1;
+                    h = hs * NONFINITE_SHRINK;
+                    if h < limits.h_min {
+                        let bad = first_nonfinite(&s.k[0][span.clone()]).unwrap_or(worst) + span.start;
+                        return Err(IntegrationError::NonFinite { t: tf, h: hs, location: sys.locate(bad) });
+                    }
+                    rejected_last = true;
+                    continue;
+                }
+                if e <= 1.0 {
+                    if !profile.is_empty() {
+                        for i in span.clone() {
+                            let r = s.err[i] / (atol[i] + rtol * yf[i].abs().max(yf_new[i].abs()));
+                            profile[i] += r * r;
+                        }
+                    }
+                    h = CONTROL.accepted(&trial, e, err_old, rejected_last);
+                    err_old = e.max(1e-4);
+                    std::mem::swap(yf, yf_new);
+                    tf = trial.end(tf, t_end);
+                    // f at the new point, its branches decided afresh and held next.
+                    sys.hold_branches(false);
+                    fill(yf, tf);
+                    sys.rhs_stations(tf, yf, &mut s.k[0], st.clone());
+                    sys.mark_branches_stations(st.clone());
+                    sys.hold_branches(true);
+                    stats.window_steps += 1;
+                    win.times.push(tf);
+                    win.ys.extend_from_slice(&yf[span.clone()]);
+                    win.fs.extend_from_slice(&s.k[0][span.clone()]);
+                    break;
+                }
+                stats.window_rejected += 1;
+                h = CONTROL.rejected(hs, e);
+                rejected_last = true;
+                if h < limits.h_min {
+                    return Err(IntegrationError::StepTooSmall {
+                        t: tf,
+                        h,
+                        h_min: limits.h_min,
+                        location: sys.locate(span.start + worst),
+                    });
+                }
+            }
+        }
+        y_new[span.clone()].copy_from_slice(&yf[span]);
+        Ok(())
+    }
+
+    /// The slot of the operator of window `st`, made now if it is not kept.
+    fn window_op(&mut self, full: &ChainOperator, st: Range<usize>, dim: usize) -> usize {
+        self.uses += 1;
+        if let Some(k) = self.ops.iter().position(|w| w.stations == st) {
+            self.ops[k].used = self.uses;
+            return k;
+        }
+        let op = full.window(st.clone(), self.span(st.clone(), dim));
+        let cache = (0..WINDOW_CACHE).map(|_| op.new_factorization()).collect();
+        let w = WindowOp { stations: st, op, cache, last_use: vec![0; WINDOW_CACHE], used: self.uses };
+        if self.ops.len() < MAX_OPS {
+            self.ops.push(w);
+            return self.ops.len() - 1;
+        }
+        let k = (0..self.ops.len()).min_by_key(|&k| self.ops[k].used).unwrap();
+        self.ops[k] = w;
+        k
+    }
+
+    /// Overwrites the windows' spans of `out` with their own dense output at
+    /// t (cubic Hermite over the window step holding t); `derivative` gives
+    /// its time derivative instead.
+    pub fn interpolate(&self, t: f64, out: &mut [f64], derivative: bool) {
+        for w in &self.windows[..self.active] {
+            let n = w.span.len();
+            let j = w.times.partition_point(|&tj| tj < t).clamp(1, w.times.len() - 1);
+            let (t0, t1) = (w.times[j - 1], w.times[j]);
+            let h = t1 - t0;
+            let s = (t - t0) / h;
+            let (y0, y1) = (&w.ys[(j - 1) * n..j * n], &w.ys[j * n..(j + 1) * n]);
+            let (f0, f1) = (&w.fs[(j - 1) * n..j * n], &w.fs[j * n..(j + 1) * n]);
+            let o = &mut out[w.span.clone()];
+            if derivative {
+                let (d_secant, d0, d1) = (6.0 * s * (1.0 - s) / h, 1.0 + s * (3.0 * s - 4.0), s * (3.0 * s - 2.0));
+                for i in 0..n {
+                    o[i] = d_secant * (y1[i] - y0[i]) + d0 * f0[i] + d1 * f1[i];
+                }
+            } else {
+                let (h00, h10, h01, h11) = (
+                    1.0 + s * s * (2.0 * s - 3.0),
+                    s * (1.0 - s) * (1.0 - s),
+                    s * s * (3.0 - 2.0 * s),
+                    s * s * (s - 1.0),
+                );
+                for i in 0..n {
+                    o[i] = h00 * y0[i] + h01 * y1[i] + h * (h10 * f0[i] + h11 * f1[i]);
+                }
+            }
+        }
+    }
+}
+
+impl WindowOp {
+    /// A factorisation of I − cL for this window (slot), from its cache or
+    /// made now; None if singular.
+    fn factorization(&mut self, c: f64, uses: &mut u64, stats: &mut Stats) -> Option<usize> {
+        *uses += 1;
+        let s = match self.cache.iter().position(|f| f.c == c) {
+            Some(s) => s,
+            None => {
+                let s = (0..self.cache.len()).min_by_key(|&s| self.last_use[s]).unwrap();
+                stats.factorizations += 1;
+                self.op.factor_into(c, &mut self.cache[s]).ok()?;
+                s
+            }
+        };
+        self.last_use[s] = *uses;
+        self.op.refresh_tail(&mut self.cache[s]).ok()?;
+        Some(s)
+    }
+}
+
+/// The stations either side of window `w` that exist.
+fn neighbours(w: &Range<usize>, stations: usize) -> impl Iterator<Item = usize> {
+    let below = w.start.checked_sub(1);
+    let above = (w.end < stations).then_some(w.end);
+    below.into_iter().chain(above)
+}
