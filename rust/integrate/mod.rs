@@ -10,6 +10,7 @@ mod chains;
 mod control;
 mod dopri5;
 mod multirate;
+mod tableau;
 mod vecops;
 
 pub use ark::ArkImex;

@@ -28,9 +28,9 @@
 //! the state, so a checkpoint resumes bit for bit and any thread count gives
 //! the same result.
 
-use super::ark::{on_ladder, Stages, CONTROL, GAMMA, NONFINITE_SHRINK};
 use super::chains::{ChainOperator, Factorization};
 use super::control::Trial;
+use super::tableau::{on_ladder, Stages, CONTROL, GAMMA, NONFINITE_SHRINK};
 use super::vecops::{error_norm, first_nonfinite, n_chunks, ErrorPart};
 use super::{OdeSystem, Stats, StepLimits, Tolerances};
 use crate::error::IntegrationError;
@@ -61,6 +61,15 @@ const GROW_TARGET: f64 = 0.1;
 /// Window operators kept (with their factorisations), and factorisations each.
 const MAX_OPS: usize = 8;
 const WINDOW_CACHE: usize = 6;
+
+/// The long step a window re-steps: from (t, y), f0 = f(t, y), to t_end (s).
+#[derive(Clone, Copy)]
+struct LongStep<'a> {
+    t: f64,
+    t_end: f64,
+    y: &'a [f64],
+    f0: &'a [f64],
+}
 
 /// The operator of one window of stations and its factorisations.
 #[derive(Debug, Clone)]
@@ -265,9 +274,10 @@ impl Multirate {
             }
         }
         sys.hold_branches(true);
+        let long = LongStep { t, t_end, y, f0 };
         for (wi, w) in found[..count].iter().enumerate() {
             let share: f64 = self.station_err[w.clone()].iter().sum();
-            self.step_window(sys, full, tol, limits, t, t_end, y, f0, y_new, wi, w.clone(), share, stats, profile)?;
+            self.step_window(sys, full, tol, limits, &long, y_new, (wi, w.clone(), share), stats, profile)?;
         }
         for w in &found[..count] {
             err[self.span(w.clone(), dim)].fill(0.0);
@@ -276,8 +286,9 @@ impl Multirate {
         Ok(Some(err_slow))
     }
 
-    /// Steps window `wi` (stations `st`) from (t, y) to t_end in its own
-    /// steps and writes its values into `y_new`.
+    /// Steps window `wi` (stations `st`, `share` the long step's squared
+    /// scaled error on them) over the long step in its own steps and writes
+    /// its values into `y_new`.
     #[allow(clippy::too_many_arguments)]
     fn step_window<S: OdeSystem>(
         &mut self,
@@ -285,17 +296,13 @@ impl Multirate {
         full: &ChainOperator,
         tol: &Tolerances,
         limits: &StepLimits,
-        t: f64,
-        t_end: f64,
-        y: &[f64],
-        f0: &[f64],
+        long: &LongStep,
         y_new: &mut [f64],
-        wi: usize,
-        st: Range<usize>,
-        share: f64,
+        (wi, st, share): (usize, Range<usize>, f64),
         stats: &mut Stats,
         profile: &mut [f64],
     ) -> Result<(), IntegrationError> {
+        let LongStep { t, t_end, y, f0 } = *long;
         let dim = y.len();
         let ns = self.stations;
         let span = self.span(st.clone(), dim);
