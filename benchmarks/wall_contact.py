@@ -20,7 +20,7 @@ Usage:
     python benchmarks/wall_contact.py kicked OUT.nc [--set numerics.rtol=1e-7 ...]
     python benchmarks/wall_contact.py --from p205.nc OUT.nc --until 210 --settle 206 [--set ...]
     python benchmarks/wall_contact.py --report A.nc B.nc ... --settle 20
-    python benchmarks/wall_contact.py --window 0.3 --from RESULT.nc [--threads 2]
+    python benchmarks/wall_contact.py --window 0.3 --from RESULT.nc [--threads 2] [--repeat 3]
         (cost only: T simulated seconds from the file's last checkpoint, nothing
         written, and which unknowns hold the step: Solver.error_profile)
 
@@ -72,25 +72,38 @@ def report(paths: list[str], settle: float) -> None:
                   f"slip ratio {a['slip_ratio'][k]:.3f}, contact share {a['contact_share'][k]:.3f}")
 
 
-def window(source: str, duration: float, settings: list[str], threads: int) -> None:
+def window(source: str, duration: float, settings: list[str], threads: int, repeat: int = 1) -> None:
     """Wall time of `duration` simulated seconds from the last checkpoint of
-    `source` (the stepper starts afresh there), nothing sampled or written."""
+    `source` (the stepper starts afresh there), nothing sampled or written:
+    `repeat` timed runs (the least and the median wall time are printed: on
+    a shared VM the least is the cost, the spread is the neighbours'), then
+    one with the error profile tracked (which unknowns hold the step)."""
     sys.path.insert(0, str(Path(__file__).resolve().parent))
     from bench_solver import from_result
 
     case, start = from_result(source)
-    # The checkpoint replaces the state: a deviated well need not settle first.
-    solver = ds.Solver(with_settings(case, settings) if settings else case, threads=threads, settle=False)
-    start(solver)
-    solver.track_error_profile()
-    t0, w = solver.t, time.perf_counter()
-    solver.advance(t0 + duration)
-    wall = time.perf_counter() - w
+    case = with_settings(case, settings) if settings else case
+
+    def run(track: bool) -> tuple[ds.Solver, float]:
+        # The checkpoint replaces the state: a deviated well need not settle first.
+        solver = ds.Solver(case, threads=threads, settle=False)
+        start(solver)
+        if track:
+            solver.track_error_profile()
+        w = time.perf_counter()
+        solver.advance(solver.t + duration)
+        return solver, time.perf_counter() - w
+
+    walls = sorted(run(False)[1] for _ in range(repeat))
+    solver, _ = run(True)
+    wall, median = walls[0], walls[len(walls) // 2]
     profile = solver.error_profile()
     st = solver.stats
+    t0 = solver.t - duration
     state = solver.diagnostics()["friction_state"]
     print(f"{source} from t = {t0:g} s, {duration:g} s on {threads} thread(s): {wall:.2f} s wall = "
-          f"{wall / duration:.1f} s per simulated s; {st['accepted']} steps (mean {duration / st['accepted']:.2e} s), "
+          f"{wall / duration:.1f} s per simulated s (least of {repeat}; median {median / duration:.1f}); "
+          f"{st['accepted']} steps (mean {duration / st['accepted']:.2e} s), "
           f"{st['rejected']} rejected; sliding/rolling nodes at the end {np.sum(state == 1)}/{np.sum(state == 2)}")
     if st.get("window_steps", 0) > 0:
         tried = st["window_steps"] + st["window_rejected"]
@@ -115,9 +128,10 @@ def main() -> None:
     parser.add_argument("--threads", type=int, default=1)
     parser.add_argument("--report", nargs="+", metavar="RESULT", help="only analyse these files")
     parser.add_argument("--window", type=float, metavar="T", help="with --from: time T s from its checkpoint")
+    parser.add_argument("--repeat", type=int, default=1, help="with --window: timed runs (the least is reported)")
     args = parser.parse_args()
     if args.window is not None:
-        window(args.source, args.window, args.settings, args.threads)
+        window(args.source, args.window, args.settings, args.threads, args.repeat)
         return
     if args.report:
         report(args.report, args.settle)

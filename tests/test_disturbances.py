@@ -282,7 +282,7 @@ def test_held_friction_keeps_the_whirl_statistics_of_the_reference():
 
     kick = Kick(t=1.0, from_bit=1.0, to_bit=29.0, direction="backward", speed=1.0, speed_unit="rolling")
     case = collar_case(0.2, [kick])
-    reference = replace(case, numerics=replace(case.numerics, rtol=1e-7))
+    reference = replace(case, numerics=replace(case.numerics, rtol=1e-7, multirate=False))
     held = replace(case, numerics=replace(case.numerics, hold_friction=True))
     ref, new = (whirl.analyse_start(run_collar(c, 4.0), settle=2.0, window=1.0) for c in (reference, held))
     assert list(ref["mode"]) == list(new["mode"]) and "backward whirl (rolling)" in set(ref["mode"])
@@ -292,22 +292,23 @@ def test_held_friction_keeps_the_whirl_statistics_of_the_reference():
 
 
 def test_multirate_keeps_the_whirl_statistics_of_the_reference():
-    """numerics.multirate against single-rate stepping at a tenth of the
-    tolerance (rtol 1e-7), the issue's accuracy bar, on the kicked collar of
+    """numerics.multirate (the default) against single-rate stepping at a
+    tenth of the tolerance (rtol 1e-7), the issue's accuracy bar, on the kicked collar of
     the tests above hung below 1000 m of drill pipe #2 (hanging straight in
     tension, off the wall), so that the wall contact is on the collar's 60 of
     the string's 260 stations and windows take it while the pipe keeps the
     long step: per probe GRMS within 3 %, the dominant frequency in the same
     bin (1/2 Hz over 2 s), contact share within 2 points, the same whirl
-    class, and the windows used. Measured: GRMS +0.1 / +0.1 %, the same
-    4.50 Hz bin, contact share 1, slip ratio 0.012 / 0.009 against 0.012 /
-    0.010, with 4 157 long steps against the reference's 105 219."""
+    class, and the windows used (a fifth of the reference's steps of the
+    whole string at most). Measured: GRMS +0.1 / +0.1 %, the same 4.50 Hz
+    bin, contact share 1, slip ratio 0.012 / 0.009 against 0.012 / 0.010,
+    with 4 265 long steps against the reference's 105 219."""
     from drillstring import whirl
 
     kick = Kick(t=1.0, from_bit=1.0, to_bit=29.0, direction="backward", speed=1.0, speed_unit="rolling")
     collar = collar_case(0.2, [kick])
     case = replace(collar, sections=(replace(ds.presets.DRILL_PIPE_2, length=1000.0),) + collar.sections)
-    reference = replace(case, numerics=replace(case.numerics, rtol=1e-7))
+    reference = replace(case, numerics=replace(case.numerics, rtol=1e-7, multirate=False))
     multirate = replace(case, numerics=replace(case.numerics, multirate=True))
     runs = [run_collar(c, 4.0) for c in (reference, multirate)]
     ref, new = (whirl.analyse_start(r, settle=2.0, window=1.0) for r in runs)

@@ -419,8 +419,13 @@ class Solver:
 
         Keys: ``accepted``, ``rejected``, ``rejected_nonfinite``,
         ``rhs_evals``, ``factorizations``, ``solves`` (counts; the last two
-        are the IMEX stepper's block factorisations and solves),
-        ``integrator`` (``"imex"`` or ``"dopri5"``), ``h_last``
+        are the IMEX stepper's block factorisations and solves, the
+        factorisations its multirate windows' too), ``window_steps``,
+        ``window_rejected``, ``window_station_steps`` (numerics.multirate:
+        the windows' accepted and rejected steps, and the stations they
+        stepped summed over their trial steps — a window step of m of the
+        N+1 stations costs about m/(N+1) of a step; counted since this
+        solver was made, not carried by checkpoints), ``integrator`` (``"imex"`` or ``"dopri5"``), ``h_last``
         (last step, s), ``max_quat_drift`` (largest | |q| − 1 |),
         ``max_compat_residual`` (largest compatibility residual; both
         monitored at every sample instant), ``t`` (s); in a deviated well

@@ -334,7 +334,7 @@ impl ArkImex {
                 return Ok(());
             }
             self.stats.rejected += 1;
-            self.h = CONTROL.rejected(h, err);
+            self.h = CONTROL.rejected(h, err_ctrl);
             rejected_last = true;
             if self.h < self.limits.h_min {
                 self.h_prev = 0.0;

@@ -37,12 +37,13 @@ use crate::error::IntegrationError;
 use rayon::prelude::*;
 use std::ops::Range;
 
-/// Stations a window reaches beyond the stations whose error it takes: its
-/// neighbours' values come from the long step, which is wrong next to the
-/// contact (measured on the paper's collar: with 4 the window's own error
-/// gathered at the bit, 200 stations away, and its steps were twice as
-/// many as with 8 or more, which step as a window over the whole string does).
-const BUFFER: usize = 16;
+/// Stations a window reaches beyond the stations whose error it takes. The
+/// rest of the string steps with the long step's values of the window's
+/// edge, which are off near the contact; that mismatch counts as the rest's
+/// error ([`Multirate::refine`]) and, measured on the paper's collar in
+/// rolling whirl, held the long step to 5·10⁻⁴ s with the edge 36 stations
+/// (180 m of pipe) above the contact, 8·10⁻⁴ s at 68.
+const BUFFER: usize = 64;
 /// Window edges lie on multiples of this many stations, so that a window
 /// (and its operator and factorisations) changes only when the stations
 /// carrying the error move this far.
@@ -51,7 +52,7 @@ const SNAP: usize = 32;
 const MAX_WINDOWS: usize = 4;
 /// A step is refined only if its windows hold at most this share of the
 /// stations: beyond it a shorter step of the whole state costs about as much.
-const MAX_SHARE: f64 = 0.5;
+const MAX_SHARE: f64 = 0.75;
 /// Share of the squared error budget left to the stations outside the windows.
 const SLOW_SHARE: f64 = 0.5;
 /// Share of the slow budget an accepted single-rate step's windows leave
@@ -197,9 +198,13 @@ impl Multirate {
         let found = &mut self.found;
         let mut count = 0;
         for k in (0..ns).filter(|&k| self.marked[k]) {
+            // No stretch of the rest shorter than SNAP stations, at the ends
+            // or between windows: all of it would be edge.
             let lo = k.saturating_sub(BUFFER) / SNAP * SNAP;
+            let lo = if lo < SNAP { 0 } else { lo };
             let hi = ((k + BUFFER + 1).div_ceil(SNAP) * SNAP).min(ns);
-            if count > 0 && lo <= found[count - 1].end {
+            let hi = if ns - hi < SNAP { ns } else { hi };
+            if count > 0 && lo < found[count - 1].end + SNAP {
                 found[count - 1].end = found[count - 1].end.max(hi);
                 continue;
             }
@@ -236,9 +241,10 @@ impl Multirate {
     /// After a trial step (t, h) from y (with f0 = f(t, y)) to `y_new` whose
     /// error norm exceeded 1 (`err` its error vector): re-steps the stations
     /// that carry the error in windows and writes their values into `y_new`.
-    /// Ok(Some(e)): done, e ≤ 1 the error norm of the stations outside the
-    /// windows against their share of the budget (for the step controller);
-    /// the windows' part of `err` is zeroed and their own errors added to
+    /// Ok(Some(e)): done, e the error norm of the stations outside the
+    /// windows against their share of the budget, with the windows' edge
+    /// mismatch (accept if e ≤ 1, else reject and shrink on e); the
+    /// windows' part of `err` is zeroed and their own errors added to
     /// `profile` (if tracked). Ok(None): the error is spread too wide —
     /// reject the step as usual. Units: t, h in s.
     #[allow(clippy::too_many_arguments)]
@@ -275,15 +281,23 @@ impl Multirate {
         }
         sys.hold_branches(true);
         let long = LongStep { t, t_end, y, f0 };
+        let mut mismatch = 0.0;
         for (wi, w) in found[..count].iter().enumerate() {
             let share: f64 = self.station_err[w.clone()].iter().sum();
-            self.step_window(sys, full, tol, limits, &long, y_new, (wi, w.clone(), share), stats, profile)?;
+            mismatch +=
+                self.step_window(sys, full, tol, limits, &long, y_new, (wi, w.clone(), share), stats, profile)?;
         }
         for w in &found[..count] {
             err[self.span(w.clone(), dim)].fill(0.0);
         }
         self.active = count;
-        Ok(Some(err_slow))
+        // The rest of the string stepped with the long step's values of the
+        // windows' edge stations: their mismatch with the windows' own
+        // counts as its error (a partitioned step's coupling error; left
+        // out, it grew 150× a step at the foot of a window that stopped five
+        // stations above the bit).
+        let budget = SLOW_SHARE * dim as f64;
+        Ok(Some((err_slow * err_slow + mismatch / budget).sqrt()))
     }
 
     /// Steps window `wi` (stations `st`, `share` the long step's squared
@@ -301,7 +315,7 @@ impl Multirate {
         (wi, st, share): (usize, Range<usize>, f64),
         stats: &mut Stats,
         profile: &mut [f64],
-    ) -> Result<(), IntegrationError> {
+    ) -> Result<f64, IntegrationError> {
         let LongStep { t, t_end, y, f0 } = *long;
         let dim = y.len();
         let ns = self.stations;
@@ -459,8 +473,18 @@ impl Multirate {
                 }
             }
         }
+        // The edge stations' values the rest of the string stepped with (the
+        // long step's) against the window's own: what the rest was off by.
+        let len = self.len;
+        let mut mismatch = 0.0;
+        for k in [(st.start > 0).then_some(st.start), (st.end < ns).then(|| st.end - 1)].into_iter().flatten() {
+            for i in k * len..((k + 1) * len).min(dim) {
+                let r = (yf[i] - y_new[i]) / (atol[i] + rtol * y[i].abs().max(y_new[i].abs()));
+                mismatch += r * r;
+            }
+        }
         y_new[span.clone()].copy_from_slice(&yf[span]);
-        Ok(())
+        Ok(mismatch)
     }
 
     /// The slot of the operator of window `st`, made now if it is not kept.
