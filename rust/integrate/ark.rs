@@ -292,7 +292,7 @@ impl ArkImex {
                         &mut self.y_prev,
                         &mut self.s.err,
                         &mut self.stats,
-                        &mut self.error_profile,
+                        !self.error_profile.is_empty(),
                     )? {
                         err_ctrl = e;
                         refined = true;
@@ -314,6 +314,9 @@ impl ArkImex {
                     for (i, acc) in self.error_profile.iter_mut().enumerate() {
                         let r = self.s.err[i] / (atol[i] + rtol * self.y[i].abs().max(self.y_prev[i].abs()));
                         *acc += r * r;
+                    }
+                    if let (true, Some(mr)) = (refined, self.multirate.as_deref()) {
+                        mr.add_profile(&mut self.error_profile);
                     }
                 }
                 let h_new = CONTROL.accepted(&trial, err_ctrl, self.err_old, rejected_last);

@@ -118,6 +118,8 @@ pub struct Multirate {
     f_end: Vec<f64>,
     /// The neighbours' values at a stage time (only their spans are used).
     ghost: Vec<f64>,
+    /// The windows' own error profile of the last refined step (if tracked).
+    profile: Vec<f64>,
     err_parts: Vec<ErrorPart>,
 }
 
@@ -141,6 +143,7 @@ impl Multirate {
             y_new: z(),
             f_end: z(),
             ghost: z(),
+            profile: z(),
             err_parts: vec![(0.0, 0.0, 0); n_chunks(dim)],
         }
     }
@@ -261,7 +264,7 @@ impl Multirate {
         y_new: &mut [f64],
         err: &mut [f64],
         stats: &mut Stats,
-        profile: &mut [f64],
+        track: bool,
     ) -> Result<Option<f64>, IntegrationError> {
         self.active = 0;
         let dim = y.len();
@@ -284,8 +287,7 @@ impl Multirate {
         let mut mismatch = 0.0;
         for (wi, w) in found[..count].iter().enumerate() {
             let share: f64 = self.station_err[w.clone()].iter().sum();
-            mismatch +=
-                self.step_window(sys, full, tol, limits, &long, y_new, (wi, w.clone(), share), stats, profile)?;
+            mismatch += self.step_window(sys, full, tol, limits, &long, y_new, (wi, w.clone(), share), stats, track)?;
         }
         for w in &found[..count] {
             err[self.span(w.clone(), dim)].fill(0.0);
@@ -314,7 +316,7 @@ impl Multirate {
         y_new: &mut [f64],
         (wi, st, share): (usize, Range<usize>, f64),
         stats: &mut Stats,
-        profile: &mut [f64],
+        track: bool,
     ) -> Result<f64, IntegrationError> {
         let LongStep { t, t_end, y, f0 } = *long;
         let dim = y.len();
@@ -334,7 +336,10 @@ impl Multirate {
         let h_long = t_end - t;
         let e_long = (share / budget).sqrt();
         let mut h = (0.9 * h_long / e_long.max(1e-10)).min(0.5 * h_long);
-        let Multirate { s, y: yf, y_new: yf_new, f_end, ghost, err_parts, ops, windows, uses, .. } = self;
+        let Multirate { s, y: yf, y_new: yf_new, f_end, ghost, err_parts, ops, windows, uses, profile, .. } = self;
+        if track {
+            profile[span.clone()].fill(0.0);
+        }
         let win = &mut windows[wi];
         win.stations = st.clone();
         win.span = span.clone();
@@ -438,7 +443,7 @@ impl Multirate {
                     continue;
                 }
                 if e <= 1.0 {
-                    if !profile.is_empty() {
+                    if track {
                         for i in span.clone() {
                             let r = s.err[i] / (atol[i] + rtol * yf[i].abs().max(yf_new[i].abs()));
                             profile[i] += r * r;
@@ -504,6 +509,16 @@ impl Multirate {
         let k = (0..self.ops.len()).min_by_key(|&k| self.ops[k].used).unwrap();
         self.ops[k] = w;
         k
+    }
+
+    /// Adds the error profile of the last accepted step's windows to
+    /// `profile` (see `ArkImex::track_error_profile`).
+    pub fn add_profile(&self, profile: &mut [f64]) {
+        for w in &self.windows[..self.active] {
+            for i in w.span.clone() {
+                profile[i] += self.profile[i];
+            }
+        }
     }
 
     /// Overwrites the windows' spans of `out` with their own dense output at
