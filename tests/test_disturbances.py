@@ -292,8 +292,8 @@ def test_held_friction_keeps_the_whirl_statistics_of_the_reference():
 
 
 def test_multirate_keeps_the_whirl_statistics_of_the_reference():
-    """numerics.multirate (the default) against single-rate stepping at a
-    tenth of the tolerance (rtol 1e-7), the issue's accuracy bar, on the kicked collar of
+    """numerics.multirate against single-rate stepping at a tenth of the
+    tolerance (rtol 1e-7), the issue's accuracy bar, on the kicked collar of
     the tests above hung below 1000 m of drill pipe #2 (hanging straight in
     tension, off the wall), so that the wall contact is on the collar's 60 of
     the string's 260 stations and windows take it while the pipe keeps the

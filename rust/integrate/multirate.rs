@@ -187,15 +187,34 @@ impl Multirate {
         if total <= target * budget {
             return None;
         }
-        self.order.sort_unstable_by(|&a, &b| se[b].total_cmp(&se[a]).then(a.cmp(&b)));
+        // Largest first, ties by station (a total order: the same marks
+        // whatever the order held before, so a resumed run marks alike).
+        // Only the share of stations windows may hold can be marked: if the
+        // rest of them holds too much, no windows (O(n), no sort).
+        for (i, o) in self.order.iter_mut().enumerate() {
+            *o = i;
+        }
+        let first = |a: &usize, b: &usize| se[*b].total_cmp(&se[*a]).then(a.cmp(b));
+        let most = ((MAX_SHARE * ns as f64) as usize).min(ns);
+        if most < ns {
+            self.order.select_nth_unstable_by(most, first);
+            let top: f64 = self.order[..most].iter().map(|&k| se[k]).sum();
+            if total - top > target * budget {
+                return None;
+            }
+        }
+        self.order[..most].sort_unstable_by(first);
         self.marked.fill(false);
         let mut rest = total;
-        for &k in &self.order {
+        for &k in &self.order[..most] {
             if rest <= target * budget {
                 break;
             }
             rest -= se[k];
             self.marked[k] = true;
+        }
+        if rest > target * budget {
+            return None;
         }
         // Windows: marked stations widened and snapped, overlapping ones merged.
         let found = &mut self.found;
