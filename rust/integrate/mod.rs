@@ -2,8 +2,10 @@
 //! offers, the [`Stepper`] interface, the adaptive Dormand–Prince 5(4)
 //! stepper ([`DormandPrince`]) and the implicit–explicit ARK3(2)4L[2]SA
 //! ([`ArkImex`]) for systems whose stiff part is a constant linear operator
-//! made of block-tridiagonal chains ([`ChainOperator`]). [`Integrator`] is
-//! either, chosen at run time.
+//! made of block-tridiagonal chains ([`ChainOperator`]), optionally
+//! multirate (windows of stations re-stepped with steps of their own:
+//! `multirate`; the method's tableau and trial step: `tableau`).
+//! [`Integrator`] is either, chosen at run time.
 
 mod ark;
 mod chains;
