@@ -31,11 +31,11 @@
 //! step's first stage), 3 solves (4 with the filter), 1 product with L (the
 //! other stages' L·Y_i follow from their stage equations); no allocation.
 
-use super::chains::{ChainOperator, Factorization};
+use super::chains::{ChainOperator, FactorCache};
 use super::control::Trial;
 use super::dopri5::StepperCheckpoint;
 use super::multirate::Multirate;
-use super::tableau::{on_ladder, Stages, CONTROL, GAMMA, NONFINITE_SHRINK};
+use super::tableau::{hermite, on_ladder, Stages, CONTROL, GAMMA, NONFINITE_SHRINK};
 use super::vecops::{error_norm, first_nonfinite, n_chunks, scaled_rms, ErrorPart};
 use super::{OdeSystem, Stats, StepLimits, Stepper, Tolerances};
 use crate::error::IntegrationError;
@@ -54,10 +54,8 @@ pub struct ArkImex {
     /// Filter the error estimate through (I − hγL)⁻¹ (default on).
     pub filter_error: bool,
     op: ChainOperator,
-    cache: Vec<Factorization>,
-    /// Cache slot used least recently, per slot: a counter of last use.
-    last_use: Vec<u64>,
-    uses: u64,
+    /// Factorisations of I − hγL for the rungs in use.
+    cache: FactorCache,
     t: f64,
     t_prev: f64,
     h: f64,
@@ -85,14 +83,12 @@ impl ArkImex {
         let n = op.dim;
         assert_eq!(tol.atol.len(), n, "one absolute tolerance per state component");
         let z = || vec![0.0; n];
-        let cache = (0..CACHE).map(|_| op.new_factorization()).collect();
+        let cache = FactorCache::new(&op, CACHE);
         ArkImex {
             tol,
             limits,
             filter_error: true,
             cache,
-            last_use: vec![0; CACHE],
-            uses: 0,
             op,
             t: 0.0,
             t_prev: 0.0,
@@ -164,20 +160,6 @@ impl ArkImex {
         self.multirate = layout.map(|(n, len)| Box::new(Multirate::new(n, len, self.y.len())));
     }
 
-    /// A factorisation of I − cL, from the cache or made now (slot index).
-    fn factorization(&mut self, c: f64) -> Result<usize, ()> {
-        self.uses += 1;
-        if let Some(s) = self.cache.iter().position(|f| f.c == c) {
-            self.last_use[s] = self.uses;
-            return Ok(s);
-        }
-        let s = (0..CACHE).min_by_key(|&s| self.last_use[s]).unwrap();
-        self.stats.factorizations += 1;
-        self.last_use[s] = self.uses;
-        self.op.factor_into(c, &mut self.cache[s]).map_err(|_| ())?;
-        Ok(s)
-    }
-
     /// Starting step as in Hairer's `hinit`, for order 3, then on the ladder.
     fn initial_step<S: OdeSystem>(&mut self, sys: &mut S) -> f64 {
         let (atol, rtol) = (&self.tol.atol, self.tol.rtol);
@@ -218,8 +200,8 @@ impl ArkImex {
             let proposal = on_ladder(self.h.min(self.limits.h_max)).max(self.limits.h_min);
             let trial = Trial::towards(proposal, self.t, t_stop);
             let (t, h) = (self.t, trial.h);
-            let slot = match self.factorization(h * GAMMA) {
-                Ok(s) if self.op.refresh_tail(&mut self.cache[s]).is_ok() => s,
+            let slot = match self.cache.get(&self.op, h * GAMMA, &mut self.stats.factorizations) {
+                Ok(s) if self.op.refresh_tail(self.cache.slot_mut(s)).is_ok() => s,
                 _ => {
                     // I − hγL singular: cannot happen for a damped L, but never panic.
                     self.h = h * NONFINITE_SHRINK;
@@ -238,7 +220,7 @@ impl ArkImex {
             let dim = self.y.len();
             self.s.trial(
                 &mut self.op,
-                &self.cache[slot],
+                self.cache.slot(slot),
                 self.filter_error,
                 t,
                 h,
@@ -395,13 +377,7 @@ impl Stepper for ArkImex {
             return;
         }
         let h = self.h_prev;
-        let s = (t - self.t_prev) / h;
-        let (h00, h10, h01, h11) =
-            (1.0 + s * s * (2.0 * s - 3.0), s * (1.0 - s) * (1.0 - s), s * s * (3.0 - 2.0 * s), s * s * (s - 1.0));
-        let (y0, y1, f0, f1) = (&self.y_prev, &self.y, &self.f_prev, &self.s.k[0]);
-        for i in 0..out.len() {
-            out[i] = h00 * y0[i] + h01 * y1[i] + h * (h10 * f0[i] + h11 * f1[i]);
-        }
+        hermite((t - self.t_prev) / h, h, [&self.y_prev, &self.y, &self.f_prev, &self.s.k[0]], out, false);
         if let Some(mr) = &self.multirate {
             mr.interpolate(t, out, false);
         }
@@ -422,12 +398,7 @@ impl Stepper for ArkImex {
             return true;
         }
         let h = self.h_prev;
-        let s = (t - self.t_prev) / h;
-        let (d_secant, d0, d1) = (6.0 * s * (1.0 - s) / h, 1.0 + s * (3.0 * s - 4.0), s * (3.0 * s - 2.0));
-        let (y0, y1, f0, f1) = (&self.y_prev, &self.y, &self.f_prev, &self.s.k[0]);
-        for i in 0..out.len() {
-            out[i] = d_secant * (y1[i] - y0[i]) + d0 * f0[i] + d1 * f1[i];
-        }
+        hermite((t - self.t_prev) / h, h, [&self.y_prev, &self.y, &self.f_prev, &self.s.k[0]], out, true);
         if let Some(mr) = &self.multirate {
             mr.interpolate(t, out, true);
         }

@@ -182,6 +182,46 @@ struct ChainFactor {
     tail_schur: Vec<f64>,
 }
 
+/// Factorisations of I − c·L for a few values of c (the step-size rungs a
+/// stepper uses), the least recently used one remade for a new c.
+#[derive(Debug, Clone)]
+pub struct FactorCache {
+    slots: Vec<Factorization>,
+    last_use: Vec<u64>,
+    uses: u64,
+}
+
+impl FactorCache {
+    /// `n` empty slots for factorisations of `op`.
+    pub fn new(op: &ChainOperator, n: usize) -> FactorCache {
+        FactorCache { slots: (0..n).map(|_| op.new_factorization()).collect(), last_use: vec![0; n], uses: 0 }
+    }
+
+    /// The slot holding I − c·L of `op` (c in s), factorised now if none
+    /// does (counted in `made`). Err on a singular block (the slot is then
+    /// unusable until remade).
+    pub fn get(&mut self, op: &ChainOperator, c: f64, made: &mut u64) -> Result<usize, SingularBlock> {
+        self.uses += 1;
+        if let Some(s) = self.slots.iter().position(|f| f.c == c) {
+            self.last_use[s] = self.uses;
+            return Ok(s);
+        }
+        let s = (0..self.slots.len()).min_by_key(|&s| self.last_use[s]).unwrap();
+        *made += 1;
+        self.last_use[s] = self.uses;
+        op.factor_into(c, &mut self.slots[s])?;
+        Ok(s)
+    }
+
+    pub fn slot(&self, s: usize) -> &Factorization {
+        &self.slots[s]
+    }
+
+    pub fn slot_mut(&mut self, s: usize) -> &mut Factorization {
+        &mut self.slots[s]
+    }
+}
+
 /// Why a factorisation failed: a singular diagonal block.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SingularBlock {

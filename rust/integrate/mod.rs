@@ -16,7 +16,7 @@ mod tableau;
 mod vecops;
 
 pub use ark::ArkImex;
-pub use chains::{Chain, ChainOperator, Factorization, SingularBlock, ABSENT};
+pub use chains::{Chain, ChainOperator, FactorCache, Factorization, SingularBlock, ABSENT};
 pub use dopri5::{DormandPrince, StepperCheckpoint};
 
 use crate::error::{IntegrationError, Location};

@@ -11,14 +11,15 @@
 //!    budget (its norm² ≤ 1/2); the marked stations, widened by [`BUFFER`]
 //!    stations and snapped to multiples of [`SNAP`], make the windows;
 //! 3. each window is stepped again over [t, t + H] with its own adaptive
-//!    steps, its implicit part the chains restricted to it (the couplings
-//!    to its two neighbour stations explicit), and the neighbours' values
-//!    taken from the long step's cubic Hermite interpolant. A window's error
-//!    norm counts its squared errors against the other half of the budget of
-//!    the whole state, so a window step is held to the share of the norm it
-//!    would have had in a step of the whole state;
-//! 4. the step is accepted with the windows' values; the next H follows
-//!    from the error of the stations outside the windows.
+//!    steps, its implicit part the chains restricted to it, and its two
+//!    neighbour stations' values taken from the long step's cubic Hermite
+//!    interpolant (their stiff couplings a forcing of the implicit stages).
+//!    A window's error norm counts its squared errors against the other half
+//!    of the budget of the whole state, so a window step is held to the
+//!    share of the norm it would have had in a step of the whole state;
+//! 4. the windows' edge mismatch with the long step's values is added to
+//!    the error of the rest; the step is accepted with the windows' values
+//!    if that is ≤ 1 (else rejected), and the next H follows from it.
 //!
 //! A step whose windows would hold more than [`MAX_SHARE`] of the stations
 //! (or more than [`MAX_WINDOWS`] windows) is rejected as in single-rate
@@ -28,9 +29,9 @@
 //! the state, so a checkpoint resumes bit for bit and any thread count gives
 //! the same result.
 
-use super::chains::{ChainOperator, Factorization};
+use super::chains::{ChainOperator, FactorCache};
 use super::control::Trial;
-use super::tableau::{on_ladder, Stages, CONTROL, GAMMA, NONFINITE_SHRINK};
+use super::tableau::{hermite, on_ladder, Stages, CONTROL, GAMMA, NONFINITE_SHRINK};
 use super::vecops::{error_norm, first_nonfinite, n_chunks, ErrorPart};
 use super::{OdeSystem, Stats, StepLimits, Tolerances};
 use crate::error::IntegrationError;
@@ -77,8 +78,7 @@ struct LongStep<'a> {
 struct WindowOp {
     stations: Range<usize>,
     op: ChainOperator,
-    cache: Vec<Factorization>,
-    last_use: Vec<u64>,
+    cache: FactorCache,
     /// When this operator was last used (for eviction).
     used: u64,
 }
@@ -87,7 +87,6 @@ struct WindowOp {
 /// (time, state and derivative on its span) for dense output.
 #[derive(Debug, Clone, Default)]
 struct Window {
-    stations: Range<usize>,
     span: Range<usize>,
     times: Vec<f64>,
     ys: Vec<f64>,
@@ -110,6 +109,7 @@ pub struct Multirate {
     /// Windows of the last accepted step (0: it was single-rate).
     active: usize,
     ops: Vec<WindowOp>,
+    /// A counter of window-operator uses (for evicting the least recent).
     uses: u64,
     s: Stages,
     y: Vec<f64>,
@@ -355,12 +355,11 @@ impl Multirate {
         let h_long = t_end - t;
         let e_long = (share / budget).sqrt();
         let mut h = (0.9 * h_long / e_long.max(1e-10)).min(0.5 * h_long);
-        let Multirate { s, y: yf, y_new: yf_new, f_end, ghost, err_parts, ops, windows, uses, profile, .. } = self;
+        let Multirate { s, y: yf, y_new: yf_new, f_end, ghost, err_parts, ops, windows, profile, .. } = self;
         if track {
             profile[span.clone()].fill(0.0);
         }
         let win = &mut windows[wi];
-        win.stations = st.clone();
         win.span = span.clone();
         win.times.clear();
         win.ys.clear();
@@ -372,17 +371,10 @@ impl Multirate {
         s.k[0][span.clone()].copy_from_slice(&f0[span.clone()]);
         // The neighbours' values: the long step's cubic Hermite interpolant.
         let fill = |buf: &mut [f64], tau: f64| {
-            let th = (tau - t) / h_long;
-            let (h00, h10, h01, h11) = (
-                1.0 + th * th * (2.0 * th - 3.0),
-                th * (1.0 - th) * (1.0 - th),
-                th * th * (3.0 - 2.0 * th),
-                th * th * (th - 1.0),
-            );
             for g in ghosts.iter().flatten() {
-                for i in g.clone() {
-                    buf[i] = h00 * y[i] + h01 * y_new[i] + h_long * (h10 * f0[i] + h11 * f_end[i]);
-                }
+                let g = g.clone();
+                let ends = [&y[g.clone()], &y_new[g.clone()], &f0[g.clone()], &f_end[g.clone()]];
+                hermite((tau - t) / h_long, h_long, ends, &mut buf[g], false);
             }
         };
         let wop = &mut ops[slot];
@@ -404,9 +396,10 @@ impl Multirate {
                 let proposal = on_ladder(h.min(limits.h_max)).max(limits.h_min);
                 let trial = Trial::towards(proposal, tf, t_end);
                 let hs = trial.h;
-                let fslot = match wop.factorization(hs * GAMMA, uses, stats) {
-                    Some(k) => k,
-                    None => {
+                let WindowOp { op, cache, .. } = &mut *wop;
+                let fslot = match cache.get(op, hs * GAMMA, &mut stats.factorizations) {
+                    Ok(k) if op.refresh_tail(cache.slot_mut(k)).is_ok() => k,
+                    _ => {
                         h = hs * NONFINITE_SHRINK;
                         stats.window_rejected += 1;
                         if h < limits.h_min {
@@ -420,10 +413,9 @@ impl Multirate {
                         continue;
                     }
                 };
-                let WindowOp { op, cache, .. } = &mut *wop;
                 s.trial(
                     op,
-                    &cache[fslot],
+                    cache.slot(fslot),
                     true,
                     tf,
                     hs,
@@ -519,8 +511,8 @@ impl Multirate {
             return k;
         }
         let op = full.window(st.clone(), self.span(st.clone(), dim));
-        let cache = (0..WINDOW_CACHE).map(|_| op.new_factorization()).collect();
-        let w = WindowOp { stations: st, op, cache, last_use: vec![0; WINDOW_CACHE], used: self.uses };
+        let cache = FactorCache::new(&op, WINDOW_CACHE);
+        let w = WindowOp { stations: st, op, cache, used: self.uses };
         if self.ops.len() < MAX_OPS {
             self.ops.push(w);
             return self.ops.len() - 1;
@@ -548,48 +540,10 @@ impl Multirate {
             let n = w.span.len();
             let j = w.times.partition_point(|&tj| tj < t).clamp(1, w.times.len() - 1);
             let (t0, t1) = (w.times[j - 1], w.times[j]);
-            let h = t1 - t0;
-            let s = (t - t0) / h;
             let (y0, y1) = (&w.ys[(j - 1) * n..j * n], &w.ys[j * n..(j + 1) * n]);
             let (f0, f1) = (&w.fs[(j - 1) * n..j * n], &w.fs[j * n..(j + 1) * n]);
-            let o = &mut out[w.span.clone()];
-            if derivative {
-                let (d_secant, d0, d1) = (6.0 * s * (1.0 - s) / h, 1.0 + s * (3.0 * s - 4.0), s * (3.0 * s - 2.0));
-                for i in 0..n {
-                    o[i] = d_secant * (y1[i] - y0[i]) + d0 * f0[i] + d1 * f1[i];
-                }
-            } else {
-                let (h00, h10, h01, h11) = (
-                    1.0 + s * s * (2.0 * s - 3.0),
-                    s * (1.0 - s) * (1.0 - s),
-                    s * s * (3.0 - 2.0 * s),
-                    s * s * (s - 1.0),
-                );
-                for i in 0..n {
-                    o[i] = h00 * y0[i] + h01 * y1[i] + h * (h10 * f0[i] + h11 * f1[i]);
-                }
-            }
+            hermite((t - t0) / (t1 - t0), t1 - t0, [y0, y1, f0, f1], &mut out[w.span.clone()], derivative);
         }
-    }
-}
-
-impl WindowOp {
-    /// A factorisation of I − cL for this window (slot), from its cache or
-    /// made now; None if singular.
-    fn factorization(&mut self, c: f64, uses: &mut u64, stats: &mut Stats) -> Option<usize> {
-        *uses += 1;
-        let s = match self.cache.iter().position(|f| f.c == c) {
-            Some(s) => s,
-            None => {
-                let s = (0..self.cache.len()).min_by_key(|&s| self.last_use[s]).unwrap();
-                stats.factorizations += 1;
-                self.op.factor_into(c, &mut self.cache[s]).ok()?;
-                s
-            }
-        };
-        self.last_use[s] = *uses;
-        self.op.refresh_tail(&mut self.cache[s]).ok()?;
-        Some(s)
     }
 }
 

@@ -51,6 +51,24 @@ pub(super) fn on_ladder(h: f64) -> f64 {
     (k / LADDER).exp2()
 }
 
+/// The cubic Hermite interpolant of a step of size h (s) from (y0, f0) to
+/// (y1, f1), at the fraction s ∈ [0, 1] of it, into `out`; with
+/// `derivative`, its time derivative. The method's dense output (3rd order).
+pub(super) fn hermite(s: f64, h: f64, [y0, y1, f0, f1]: [&[f64]; 4], out: &mut [f64], derivative: bool) {
+    if derivative {
+        let (d_secant, d0, d1) = (6.0 * s * (1.0 - s) / h, 1.0 + s * (3.0 * s - 4.0), s * (3.0 * s - 2.0));
+        for i in 0..out.len() {
+            out[i] = d_secant * (y1[i] - y0[i]) + d0 * f0[i] + d1 * f1[i];
+        }
+    } else {
+        let (h00, h10, h01, h11) =
+            (1.0 + s * s * (2.0 * s - 3.0), s * (1.0 - s) * (1.0 - s), s * s * (3.0 - 2.0 * s), s * s * (s - 1.0));
+        for i in 0..out.len() {
+            out[i] = h00 * y0[i] + h01 * y1[i] + h * (h10 * f0[i] + h11 * f1[i]);
+        }
+    }
+}
+
 /// The work vectors of one trial step, full length (a window of a
 /// multirate step uses only its span of them).
 #[derive(Debug, Clone)]
