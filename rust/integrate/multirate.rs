@@ -56,10 +56,19 @@ const MAX_WINDOWS: usize = 4;
 const MAX_SHARE: f64 = 0.75;
 /// Share of the squared error budget left to the stations outside the windows.
 const SLOW_SHARE: f64 = 0.5;
-/// Share of the slow budget an accepted single-rate step's windows leave
-/// outside when the next step is to grow on the error outside them
-/// ([`Multirate::slow_error`]).
-const GROW_TARGET: f64 = 0.1;
+/// Share of the slow budget the stations outside a step's windows may hold:
+/// windows are taken only where the error is concentrated enough that the
+/// rest could take a clearly longer step (norm ≤ √0.1 ≈ 0.32: ≥ 1.4× at
+/// order 3). With the budget itself as the target (the first release) the
+/// whole string on the wall took windows at err 1.0–1.5, the rest sat at
+/// 0.5–0.9 of its budget and the edge mismatch (up to 25× the budget)
+/// rejected one long step in five; in collar whirl the rest holds 10⁻⁵ of
+/// it, and any target from 10⁻⁴ to 1 takes the same windows.
+const REFINE_TARGET: f64 = 0.1;
+/// The same for an accepted single-rate step to grow on the error outside
+/// would-be windows ([`Multirate::slow_error`]): a tenth of the above, so
+/// that the grown step's rest still meets it.
+const GROW_TARGET: f64 = 0.01;
 /// Window operators kept (with their factorisations), and factorisations each.
 const MAX_OPS: usize = 8;
 const WINDOW_CACHE: usize = 6;
@@ -257,7 +266,7 @@ impl Multirate {
     /// few stations (the next, longer step then re-steps them); None if it
     /// does not.
     pub fn slow_error(&mut self, tol: &Tolerances, y: &[f64], y_new: &[f64], err: &[f64]) -> Option<f64> {
-        self.select(tol, y, y_new, err, GROW_TARGET).map(|(_, e)| e)
+        self.select(tol, y, y_new, err, GROW_TARGET).map(|(_, e)| e / REFINE_TARGET.sqrt())
     }
 
     /// After a trial step (t, h) from y (with f0 = f(t, y)) to `y_new` whose
@@ -288,7 +297,7 @@ impl Multirate {
         self.active = 0;
         let dim = y.len();
         let ns = self.stations;
-        let Some((count, err_slow)) = self.select(tol, y, y_new, err, 1.0) else {
+        let Some((count, err_slow)) = self.select(tol, y, y_new, err, REFINE_TARGET) else {
             return Ok(None);
         };
         let found = self.found.clone();
@@ -552,4 +561,49 @@ fn neighbours(w: &Range<usize>, stations: usize) -> impl Iterator<Item = usize> 
     let below = w.start.checked_sub(1);
     let above = (w.end < stations).then_some(w.end);
     below.into_iter().chain(above)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The window selection of step 2: an error that sits on a few stations
+    /// (a collar on the wall) gets one window over them, widened by the
+    /// buffer and snapped; an error spread along the string with a few
+    /// stations somewhat above the rest (the whole string on the wall) gets
+    /// none, although marking those stations would bring the rest just under
+    /// its budget — the case where the windows' edge mismatch rejected one
+    /// long step in five. Synthetic errors with atol = 1, rtol = 0, so each
+    /// entry is its own scaled error.
+    #[test]
+    fn windows_only_where_the_error_is_concentrated() {
+        let (ns, len) = (400, 19);
+        let dim = ns * len;
+        let tol = Tolerances { rtol: 0.0, atol: vec![1.0; dim] };
+        let (y, y_new) = (vec![0.0; dim], vec![0.0; dim]);
+        let mut mr = Multirate::new(ns, len, dim);
+        let with = |f: &dyn Fn(usize) -> f64| (0..dim).map(|i| f(i / len)).collect::<Vec<f64>>();
+
+        // 20 stations at 10, the rest at 10⁻³: the rest holds 2·10⁻⁶ of its budget.
+        let collar = with(&|k| if (100..120).contains(&k) { 10.0 } else { 1e-3 });
+        for target in [REFINE_TARGET, GROW_TARGET] {
+            let (count, rest) =
+                mr.select(&tol, &y, &y_new, &collar, target).expect("a concentrated error takes windows");
+            assert_eq!(count, 1);
+            // 100 − 64 = 36 → 32; 120 + 64 = 184 → 192 (multiples of SNAP).
+            assert_eq!(mr.found[0], 32..192);
+            assert!(rest < 1e-2, "error left outside the window: {rest}");
+        }
+
+        // 40 stations at 3, the others at 0.6: the whole state's norm is
+        // 1.11; marking the 40 leaves the rest at 0.65 of its budget (a window
+        // at target 1, as the first release took it), but bringing it under a
+        // tenth would take 345 of the 400 stations.
+        let spread = with(&|k| if (100..140).contains(&k) { 3.0 } else { 0.6 });
+        let norm: f64 = (spread.iter().map(|e| e * e).sum::<f64>() / dim as f64).sqrt();
+        assert!(norm > 1.0, "a rejected step ({norm})");
+        assert!(mr.select(&tol, &y, &y_new, &spread, 1.0).is_some());
+        assert!(mr.select(&tol, &y, &y_new, &spread, REFINE_TARGET).is_none());
+        assert!(mr.slow_error(&tol, &y, &y_new, &spread).is_none());
+    }
 }
