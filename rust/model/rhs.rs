@@ -666,7 +666,9 @@ fn node_pass(
                 let r = h.lateral_offset(&x, nc.md);
                 (r, r.norm())
             }
-            None => (Vector3::new(x.x, x.y, 0.0), x.x.hypot(x.y)),
+            // √(x² + y²), not hypot: |x| ≤ a metre, and libm's overflow-safe
+            // hypot was 5 % of a step's time off the wall (perf, 300 s run).
+            None => (Vector3::new(x.x, x.y, 0.0), (x.x * x.x + x.y * x.y).sqrt()),
         };
         if let Some(c) = wall_contact(nc, p, &offset, d, &rot, &v) {
             lin += c.force;
