@@ -66,8 +66,8 @@ settings! {
         max_steps: u64 = 1 << 62, "int";
         /// IMEX: each contacting node's friction branch (rolling, capped, sliding) and the direction of a capped or sliding force decided at the step's start and held over its stages (docs/integrators.md "Held friction"); false decides them at every evaluation.
         hold_friction: bool = false, "bool";
-        /// IMEX: a step whose error sits on a few stations (nodes on the wall) re-steps them in windows with shorter steps of their own while the rest of the string keeps the long step (docs/integrators.md "Multirate"); false (the default) steps the whole state together: in collar whirl 3.6× faster, with the whole string on the wall 25 % slower (BENCHMARKS.md "Multirate").
-        multirate: bool = false, "bool";
+        /// IMEX: a step whose error sits on a few stations (nodes on the wall) re-steps them in windows with shorter steps of their own while the rest of the string keeps the long step (docs/integrators.md "Multirate"); in collar whirl 3× fewer seconds of wall, with the whole string on the wall no slower (BENCHMARKS.md "Multirate"); false steps the whole state together. `dopri5` ignores it (its step is held by stability everywhere).
+        multirate: bool = true, "bool";
         /// Deviated wells: damping rate of the static settle before the run (docs/model.md "Well paths").
         settle_damping: f64 = 2.0, "1/s";
         /// Deviated wells: static residual the settle must reach, largest node acceleration in g.
@@ -101,13 +101,6 @@ impl Numerics {
         check("settle_damping", self.settle_damping, self.settle_damping > 0.0, "must be positive (1/s)")?;
         check("settle_residual", self.settle_residual, self.settle_residual > 0.0, "must be positive (g)")?;
         check("settle_time", self.settle_time, self.settle_time > 0.0, "must be positive (s)")?;
-        if self.multirate && self.integrator == Scheme::Dopri5 {
-            return Err(Error::invalid(
-                "multirate",
-                true,
-                "applies to the imex integrator only (integrator = \"dopri5\")",
-            ));
-        }
         if self.hold_friction && self.integrator == Scheme::Dopri5 {
             return Err(Error::invalid(
                 "hold_friction",

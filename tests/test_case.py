@@ -184,8 +184,6 @@ BAD_CASES = [
      ["numerics.h_min = 0.1 s", "must be smaller than h_max = 0.01 s"]),
     ("hold-friction-dopri5", lambda: group("numerics", integrator="dopri5", hold_friction=True),
      ["numerics.hold_friction = True", "applies to the imex integrator only"]),
-    ("multirate-dopri5", lambda: group("numerics", integrator="dopri5", multirate=True),
-     ["numerics.multirate = True", "applies to the imex integrator only"]),
     ("max-steps-zero", lambda: group("numerics", max_steps=0),
      ["numerics.max_steps = 0", "must be at least 1"]),
     ("max-steps-fraction", lambda: group("numerics", max_steps=1.5),

@@ -262,17 +262,22 @@ def test_a_pushed_pipe_lies_on_the_casing_wall_not_the_open_holes():
     casing (MD 120–200 m), not turning: in the flat middle of the span the
     wall balances the push, so the pipe lies at the casing's clearance plus
     the penalty's give, d = r_c + f/k_p = 86.5 mm + 0.02 mm (R = 1.0002),
-    not at the open hole's 57.2 mm. Within 2 µm (a tenth of the give: what
-    is left of the landing's ringing after 2 s)."""
+    not at the open hole's 57.2 mm. Averaged over 1.5–2 s, within 2 µm (a
+    tenth of the give): the landing still rings by 3–10 µm peak to peak
+    at 2 s, so the last sample alone lands anywhere within that (measured:
+    +0.3 µm single-rate, −3.0 µm multirate, −4.3 µm single-rate at rtol
+    1e-7), while the mean is −0.37 to −0.39 µm off the static value for
+    all four."""
     f = 2000.0
     case = ds.presets.short_string(rpm=0.0, wob_kN=20.0, well=Well(hole=((0.0, 250.0, 0.30),)),
                                    disturbances=(ds.Push(t=0.0, force=f, from_bit=200.25, to_bit=280.25),))
     case = dataclasses.replace(case, numerics=dataclasses.replace(case.numerics, t_ramp=0.5))
     result = ds.simulate(case, 2.0, probes=[240.25], progress=False, threads=1)
     clearance = (0.30 - 0.127) / 2
-    distance = float(np.hypot(result.probe_x.values[-1, 0], result.probe_y.values[-1, 0]))
+    late = result.time_probe.values >= 1.5
+    distance = float(np.hypot(result.probe_x.values[late, 0], result.probe_y.values[late, 0]).mean())
     assert distance == pytest.approx(clearance + f / case.contact.kp, abs=2e-6)
-    assert float(result.probe_R.values[-1, 0]) == pytest.approx(1 + f / case.contact.kp / clearance, abs=1e-4)
+    assert float(result.probe_R.values[late, 0].mean()) == pytest.approx(1 + f / case.contact.kp / clearance, abs=1e-4)
 
 
 def test_bad_hole_intervals_are_named():

@@ -248,11 +248,12 @@ class Numerics:
             (rolling, capped, sliding) and the direction of a capped or
             sliding force decided at a step's start and held over its stages
             (docs/integrators.md "Held friction"; off by default).
-        multirate: IMEX only: a step whose error sits on a few stations (the
+        multirate: IMEX: a step whose error sits on a few stations (the
             nodes on the wall) re-steps them in windows with shorter steps of
             their own while the rest of the string keeps the long step
-            (docs/integrators.md "Multirate"; off by default: 3.6× faster in
-            collar whirl, 25 % slower with the whole string on the wall).
+            (docs/integrators.md "Multirate"; on by default: about 3× less
+            wall time in collar whirl, no slower with the whole string on the
+            wall). ``dopri5`` ignores it.
         settle_damping: deviated wells: damping rate of the static settle
             that lays the string on the walls before the run, 1/s.
         settle_residual: deviated wells: static residual the settle reaches,
@@ -1022,8 +1023,6 @@ def _validate_numerics(f: _Fields) -> None:
         f.fail("h_min", f"must be smaller than h_max = {_fmt(h_max, 's')}")
     if f.obj.hold_friction and f.obj.integrator == "dopri5":
         f.fail("hold_friction", "applies to the imex integrator only (integrator = 'dopri5')")
-    if f.obj.multirate and f.obj.integrator == "dopri5":
-        f.fail("multirate", "applies to the imex integrator only (integrator = 'dopri5')")
     max_steps = f.get("max_steps")
     if max_steps is not None and max_steps < 1:
         f.fail("max_steps", "must be at least 1")

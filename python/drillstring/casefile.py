@@ -163,7 +163,7 @@ HELP: dict[str, str] = {
     "numerics.grading": "largest ratio of adjacent element lengths",
     "numerics.quaternion_stabilization": "rate of the |q| drift correction",
     "numerics.hold_friction": "imex: friction branches and directions held over each step",
-    "numerics.multirate": "imex: the stations carrying a step's error re-stepped in windows of shorter steps",
+    "numerics.multirate": "imex: the stations carrying a step's error re-stepped in windows of shorter steps (dopri5 ignores it)",
     "numerics.settle_damping": "deviated wells: damping rate of the static settle",
     "numerics.settle_residual": "deviated wells: static residual the settle reaches (g)",
     "numerics.settle_time": "deviated wells: longest static settle (simulated s)",
