@@ -200,11 +200,16 @@ impl Sampler {
                 (Some(a), None) => a,
                 (None, Some(b)) => b,
             };
-            stepper.interpolate(t, &mut self.y);
-            // Forces, contact and friction from the state; v̇ from the dense
-            // output's derivative where the stepper offers one (IMEX).
-            model.eval(t, &self.y, &mut self.dy);
-            stepper.dense_derivative(t, &mut self.dy);
+            if ts == Some(t) {
+                let all = 0..self.y.len();
+                stepper.interpolate(t, &mut self.y, all.clone());
+                // Forces, contact and friction from the state; v̇ from the dense
+                // output's derivative where the stepper offers one (IMEX).
+                model.eval(t, &self.y, &mut self.dy);
+                stepper.dense_derivative(t, &mut self.dy, all);
+            } else {
+                self.evaluate_probe_stations(stepper, model, t);
+            }
             if tp == Some(t) {
                 self.record_probes(model, t);
                 self.next_probe += 1;
@@ -213,6 +218,29 @@ impl Sampler {
                 self.record_snapshot(model, t);
                 self.next_snap += 1;
             }
+        }
+    }
+
+    /// What a probe sample reads, and only that: the dense output on the
+    /// stations around each probe node, the surface and the bit, f there
+    /// (`Model::eval_stations`: the whole evaluation's values on those
+    /// stations, bit for bit) and the top-drive reactions. A probe sample is
+    /// due at every step off the wall (1 kHz against steps of 1 ms), where
+    /// evaluating the whole string cost a fifth of a step.
+    fn evaluate_probe_stations<T: Stepper>(&mut self, stepper: &T, model: &mut Model, t: f64) {
+        let dim = self.y.len();
+        let last = model.n_nodes() - 1;
+        let stations = |a: usize, b: usize| node_offset(a)..node_offset(b.min(last + 1)).min(dim);
+        // Node i reads elements i − 1 and i, and they read nodes i − 1 … i + 1.
+        stepper.interpolate(t, &mut self.y, stations(0, 2));
+        stepper.interpolate(t, &mut self.y, stations(last, last + 1));
+        for &i in &self.probe_nodes {
+            stepper.interpolate(t, &mut self.y, stations(i.saturating_sub(1), i + 2));
+        }
+        model.eval_stations(t, &self.y, &mut self.dy, 0..1);
+        for &i in &self.probe_nodes {
+            model.eval_stations(t, &self.y, &mut self.dy, i..i + 1);
+            stepper.dense_derivative(t, &mut self.dy, node_offset(i)..node_offset(i) + NODE_DOF);
         }
     }
 

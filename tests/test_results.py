@@ -54,6 +54,27 @@ def test_file_matches_memory_and_opens_in_plain_xarray(tmp_path):
     on_disk.close()
 
 
+def test_probe_samples_do_not_depend_on_the_snapshots():
+    """A probe sample evaluates only the stations it reads (Model::eval_stations
+    around each probe, the surface and the bit; the dense output on those
+    stations), a snapshot the whole string. Both give each station the same
+    values, so the probe series are the same bit for bit whether every probe
+    instant is also a snapshot instant (the whole evaluation) or only every
+    hundredth is — on the short string pushed into the wall (contact,
+    friction, and the multirate windows' own dense output)."""
+    push = ds.Push(t=0.0, force=3000.0, from_bit=0.5, to_bit=40.0)
+    case = ds.presets.short_string(disturbances=(push,))
+    case = replace(case, numerics=replace(case.numerics, t_ramp=0.01))
+    kw = dict(probes=(3.0, 10.0, 60.0), probe_rate=2000.0, progress=False, threads=1)
+    every = ds.simulate(case, 0.1, snapshot_rate=2000.0, **kw)
+    few = ds.simulate(case, 0.1, snapshot_rate=20.0, **kw)
+    assert float(every.contact_force.max()) > 0, "the push must press the string into the wall"
+    series = [v for v in every.data_vars if "time_probe" in every[v].dims]
+    assert "probe_ar" in series and "surface_torque" in series
+    for name in series:
+        np.testing.assert_array_equal(few[name].values, every[name].values, err_msg=name)
+
+
 def _sigint_default() -> None:
     # A suite started in the background inherits an ignored SIGINT, which
     # Python then keeps ignoring: give the child the default disposition.

@@ -39,6 +39,7 @@ use super::tableau::{hermite, on_ladder, Stages, CONTROL, GAMMA, NONFINITE_SHRIN
 use super::vecops::{error_norm, first_nonfinite, n_chunks, scaled_rms, ErrorPart};
 use super::{OdeSystem, Stats, StepLimits, Stepper, Tolerances};
 use crate::error::IntegrationError;
+use std::ops::Range;
 
 /// Factorisations kept for reuse: two octaves of the ladder (rejections in
 /// wall contact move the step by several rungs at once).
@@ -187,6 +188,23 @@ impl ArkImex {
         };
         let h = (100.0 * h0).min(h1).min(self.limits.h_max).max(self.limits.h_min);
         on_ladder(h).max(self.limits.h_min)
+    }
+
+    /// The dense output (or with `derivative` its time derivative) at t on
+    /// the indices `span` of `out`: the whole step's cubic Hermite
+    /// interpolant, overlaid by the multirate windows' own.
+    fn dense(&self, t: f64, out: &mut [f64], span: Range<usize>, derivative: bool) {
+        if self.h_prev == 0.0 || t == self.t {
+            let end = if derivative { &self.s.k[0] } else { &self.y };
+            out[span.clone()].copy_from_slice(&end[span]);
+            return;
+        }
+        let h = self.h_prev;
+        let ends = [&self.y_prev, &self.y, &self.f_prev, &self.s.k[0]].map(|v| &v[span.clone()]);
+        hermite((t - self.t_prev) / h, h, ends, &mut out[span.clone()], derivative);
+        if let Some(mr) = &self.multirate {
+            mr.interpolate(t, out, span, derivative);
+        }
     }
 
     /// [`Stepper::step`] with the branches held (see there).
@@ -371,16 +389,8 @@ impl Stepper for ArkImex {
         &self.y
     }
     /// Cubic Hermite interpolation over the last accepted step.
-    fn interpolate(&self, t: f64, out: &mut [f64]) {
-        if self.h_prev == 0.0 || t == self.t {
-            out.copy_from_slice(&self.y);
-            return;
-        }
-        let h = self.h_prev;
-        hermite((t - self.t_prev) / h, h, [&self.y_prev, &self.y, &self.f_prev, &self.s.k[0]], out, false);
-        if let Some(mr) = &self.multirate {
-            mr.interpolate(t, out, false);
-        }
+    fn interpolate(&self, t: f64, out: &mut [f64], span: Range<usize>) {
+        self.dense(t, out, span, false);
     }
     fn stats(&self) -> Stats {
         self.stats
@@ -392,16 +402,8 @@ impl Stepper for ArkImex {
     /// estimate of y': f at an interpolated state multiplies the
     /// interpolation error of the stiff components (shear strain, say) by
     /// their stiffness, while f(y_n), f(y_{n+1}) and the secant are clean.
-    fn dense_derivative(&self, t: f64, out: &mut [f64]) -> bool {
-        if self.h_prev == 0.0 || t == self.t {
-            out.copy_from_slice(&self.s.k[0]);
-            return true;
-        }
-        let h = self.h_prev;
-        hermite((t - self.t_prev) / h, h, [&self.y_prev, &self.y, &self.f_prev, &self.s.k[0]], out, true);
-        if let Some(mr) = &self.multirate {
-            mr.interpolate(t, out, true);
-        }
+    fn dense_derivative(&self, t: f64, out: &mut [f64], span: Range<usize>) -> bool {
+        self.dense(t, out, span, true);
         true
     }
 }

@@ -6,6 +6,7 @@ use super::control::{Controller, Trial};
 use super::vecops::{error_norm, first_nonfinite, n_chunks, scaled_rms, stage, ErrorPart};
 use super::{OdeSystem, Stats, StepLimits, Stepper, Tolerances};
 use crate::error::IntegrationError;
+use std::ops::Range;
 
 const C2: f64 = 1.0 / 5.0;
 const C3: f64 = 3.0 / 10.0;
@@ -281,9 +282,9 @@ impl Stepper for DormandPrince {
     }
     /// Hairer's CONTD5 from the stored stages (computed on demand: most steps
     /// are never sampled).
-    fn interpolate(&self, t: f64, out: &mut [f64]) {
+    fn interpolate(&self, t: f64, out: &mut [f64], span: Range<usize>) {
         if self.h_prev == 0.0 || t == self.t {
-            out.copy_from_slice(&self.y);
+            out[span.clone()].copy_from_slice(&self.y[span]);
             return;
         }
         let h = self.h_prev;
@@ -291,7 +292,7 @@ impl Stepper for DormandPrince {
         let s1 = 1.0 - s;
         let (y0, y1) = (&self.y_prev, &self.y);
         let [k7, _, k3, k4, k5, k6, k1] = &self.k;
-        for i in 0..out.len() {
+        for i in span {
             let dy = y1[i] - y0[i];
             let bspl = h * k1[i] - dy;
             let r4 = dy - h * k7[i] - bspl;

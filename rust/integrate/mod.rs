@@ -20,6 +20,7 @@ pub use chains::{Chain, ChainOperator, FactorCache, Factorization, SingularBlock
 pub use dopri5::{DormandPrince, StepperCheckpoint};
 
 use crate::error::{IntegrationError, Location};
+use std::ops::Range;
 
 /// A first-order system y' = f(t, y).
 pub trait OdeSystem {
@@ -120,15 +121,18 @@ pub trait Stepper {
     /// Current state.
     fn y(&self) -> &[f64];
     /// Dense output at `t` within the last accepted step (after a failed
-    /// `step`, the current state).
-    fn interpolate(&self, t: f64, out: &mut [f64]);
+    /// `step`, the current state), on the state indices `span` of `out`
+    /// (the rest is left alone; each component is interpolated on its own,
+    /// so a span's values are those of the whole, bit for bit).
+    fn interpolate(&self, t: f64, out: &mut [f64], span: Range<usize>);
     fn stats(&self) -> Stats;
     /// Step size the next step will try, s.
     fn next_step_size(&self) -> f64;
     /// Time derivative of the dense output at `t` within the last accepted
     /// step, if the stepper has one that is a better estimate of y'(t) than
-    /// f(t, y(t)) at the interpolated state; returns whether it wrote `out`.
-    fn dense_derivative(&self, _t: f64, _out: &mut [f64]) -> bool {
+    /// f(t, y(t)) at the interpolated state; returns whether it wrote `out`
+    /// (on `span`, as [`Self::interpolate`]).
+    fn dense_derivative(&self, _t: f64, _out: &mut [f64], _span: Range<usize>) -> bool {
         false
     }
 }
@@ -225,8 +229,8 @@ impl Stepper for Integrator {
     fn y(&self) -> &[f64] {
         each!(self, s => s.y())
     }
-    fn interpolate(&self, t: f64, out: &mut [f64]) {
-        each!(self, s => s.interpolate(t, out))
+    fn interpolate(&self, t: f64, out: &mut [f64], span: Range<usize>) {
+        each!(self, s => s.interpolate(t, out, span))
     }
     fn stats(&self) -> Stats {
         each!(self, s => s.stats())
@@ -234,7 +238,7 @@ impl Stepper for Integrator {
     fn next_step_size(&self) -> f64 {
         each!(self, s => s.next_step_size())
     }
-    fn dense_derivative(&self, t: f64, out: &mut [f64]) -> bool {
-        each!(self, s => s.dense_derivative(t, out))
+    fn dense_derivative(&self, t: f64, out: &mut [f64], span: Range<usize>) -> bool {
+        each!(self, s => s.dense_derivative(t, out, span))
     }
 }

@@ -541,17 +541,23 @@ impl Multirate {
         }
     }
 
-    /// Overwrites the windows' spans of `out` with their own dense output at
-    /// t (cubic Hermite over the window step holding t); `derivative` gives
-    /// its time derivative instead.
-    pub fn interpolate(&self, t: f64, out: &mut [f64], derivative: bool) {
+    /// Overwrites the windows' spans of `out`, within `span`, with their own
+    /// dense output at t (cubic Hermite over the window step holding t);
+    /// `derivative` gives its time derivative instead.
+    pub fn interpolate(&self, t: f64, out: &mut [f64], span: Range<usize>, derivative: bool) {
         for w in &self.windows[..self.active] {
+            let (lo, hi) = (w.span.start.max(span.start), w.span.end.min(span.end));
+            if lo >= hi {
+                continue;
+            }
             let n = w.span.len();
             let j = w.times.partition_point(|&tj| tj < t).clamp(1, w.times.len() - 1);
             let (t0, t1) = (w.times[j - 1], w.times[j]);
-            let (y0, y1) = (&w.ys[(j - 1) * n..j * n], &w.ys[j * n..(j + 1) * n]);
-            let (f0, f1) = (&w.fs[(j - 1) * n..j * n], &w.fs[j * n..(j + 1) * n]);
-            hermite((t - t0) / (t1 - t0), t1 - t0, [y0, y1, f0, f1], &mut out[w.span.clone()], derivative);
+            // The part of the window's stored points on lo..hi.
+            let at = |k: usize| (k * n + lo - w.span.start)..(k * n + hi - w.span.start);
+            let (y0, y1) = (&w.ys[at(j - 1)], &w.ys[at(j)]);
+            let (f0, f1) = (&w.fs[at(j - 1)], &w.fs[at(j)]);
+            hermite((t - t0) / (t1 - t0), t1 - t0, [y0, y1, f0, f1], &mut out[lo..hi], derivative);
         }
     }
 }

@@ -33,7 +33,7 @@ fn fixed_step_error(h: f64, t_end: f64) -> (f64, f64) {
     let mut buf = [0.0; 3];
     advance(&mut st, &mut sys, t_end, u64::MAX, |s, _| {
         let tm = 0.5 * (s.t_prev() + s.t());
-        s.interpolate(tm, &mut buf);
+        s.interpolate(tm, &mut buf, 0..3);
         let e = exact(tm);
         dense_err = dense_err.max((0..3).map(|i| (buf[i] - e[i]).abs()).fold(0.0, f64::max));
         true
