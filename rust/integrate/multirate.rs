@@ -7,9 +7,10 @@
 //!
 //! 1. the whole state takes a step H (the ordinary trial step);
 //! 2. if its error norm exceeds 1, the stations with the largest shares of
-//!    the squared error are marked until the rest holds at most half the
-//!    budget (its norm² ≤ 1/2); the marked stations, widened by [`BUFFER`]
-//!    stations and snapped to multiples of [`SNAP`], make the windows;
+//!    the squared error are marked until the rest holds at most
+//!    [`REFINE_TARGET`] of its half of the budget; the marked stations,
+//!    widened by [`BUFFER`] stations and snapped to multiples of [`SNAP`],
+//!    make the windows;
 //! 3. each window is stepped again over [t, t + H] with its own adaptive
 //!    steps, its implicit part the chains restricted to it, and its two
 //!    neighbour stations' values taken from the long step's cubic Hermite
@@ -262,9 +263,10 @@ impl Multirate {
 
     /// For an accepted single-rate step (error vector `err`): the error norm
     /// the next step may grow on — that of the stations outside windows
-    /// holding all but a tenth of the slow share, if the error sits on a
-    /// few stations (the next, longer step then re-steps them); None if it
-    /// does not.
+    /// holding all but [`GROW_TARGET`] of the slow share, against the
+    /// [`REFINE_TARGET`] the longer step's windows must meet, if the error
+    /// sits on a few stations (the next, longer step then re-steps them);
+    /// None if it does not.
     pub fn slow_error(&mut self, tol: &Tolerances, y: &[f64], y_new: &[f64], err: &[f64]) -> Option<f64> {
         self.select(tol, y, y_new, err, GROW_TARGET).map(|(_, e)| e / REFINE_TARGET.sqrt())
     }

@@ -361,14 +361,7 @@ fn imex_agrees_with_dormand_prince_on_the_model() {
         (y, contacts)
     };
     let (yd, _) = run(false, 1.0);
-    let lateral_error = |y: &[f64]| {
-        let mut worst: f64 = 0.0;
-        for i in 0..=((y.len() - NODE_DOF) / STATION) {
-            let o = node_offset(i) + X;
-            worst = worst.max((y[o] - yd[o]).abs()).max((y[o + 1] - yd[o + 1]).abs());
-        }
-        worst
-    };
+    let lateral_error = |y: &[f64]| largest_lateral_difference(y, &yd);
     let (y_tight, ci) = run(true, 1.0);
     let (y_loose, _) = run(true, 100.0);
     assert!(ci >= 3, "the run must bring nodes into contact ({ci})");
@@ -462,6 +455,16 @@ fn station_evaluation_matches_the_whole() {
     }
 }
 
+/// Largest difference of the nodes' lateral positions X, Y between two states, m.
+fn largest_lateral_difference(y: &[f64], reference: &[f64]) -> f64 {
+    let mut worst: f64 = 0.0;
+    for i in 0..=((y.len() - NODE_DOF) / STATION) {
+        let o = node_offset(i) + X;
+        worst = worst.max((y[o] - reference[o]).abs()).max((y[o + 1] - reference[o + 1]).abs());
+    }
+    worst
+}
+
 /// Tolerances of the multirate tests: those of `imex_agrees_with_dormand_prince_on_the_model`, scaled.
 fn tight(m: &Model, scale: f64) -> Tolerances {
     Tolerances { rtol: 1e-7 * scale, atol: m.atol_vector([1e-8, 1e-7, 1e-10, 1e-9, 1e-10, 1e-12].map(|a| a * scale)) }
@@ -496,14 +499,7 @@ fn multirate_agrees_with_single_rate_imex() {
         (st.y().to_vec(), st.stats(), contacts)
     };
     let (reference, _, contacts) = run(false, 0.01);
-    let lateral_error = |y: &[f64]| {
-        let mut worst: f64 = 0.0;
-        for i in 0..=((y.len() - NODE_DOF) / STATION) {
-            let o = node_offset(i) + X;
-            worst = worst.max((y[o] - reference[o]).abs()).max((y[o + 1] - reference[o + 1]).abs());
-        }
-        worst
-    };
+    let lateral_error = |y: &[f64]| largest_lateral_difference(y, &reference);
     let (y_single, s_single, _) = run(false, 1.0);
     let (y_multi, s_multi, _) = run(true, 1.0);
     let (y_loose, _, _) = run(true, 100.0);
