@@ -9,6 +9,14 @@ use drillstring::integrate::{ArkImex, DormandPrince, StepLimits, Stepper, Tolera
 use drillstring::model::{Grid, Model, Params, SurveyStation};
 use drillstring::testing::{table2_spec, whirling_state};
 
+/// Tolerances so loose that every step is accepted at its first attempt:
+/// a benchmarked step is then exactly one attempt of the given size, whatever
+/// its error from this violent state (at the run's tolerances some attempts
+/// are rejected and retried shorter, which measured the retries instead).
+fn one_attempt_tolerances(model: &Model) -> Tolerances {
+    Tolerances { rtol: 0.5, atol: model.atol_vector([1e3; 6]) }
+}
+
 fn bench(c: &mut Criterion) {
     let grid = Grid::build(&table2_spec(None)).unwrap();
     let mut model = Model::new(grid, Params::default()).unwrap();
@@ -56,15 +64,23 @@ fn bench(c: &mut Criterion) {
     group.throughput(Throughput::Elements(n_nodes));
     for threads in [1usize, 2] {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-        let tol = Tolerances { rtol: 1e-5, atol: model.atol_vector([1e-6, 1e-5, 1e-8, 1e-7, 1e-8, 1e-10]) };
+        let tol = one_attempt_tolerances(&model);
         let mut stepper = DormandPrince::new(y.len(), tol, StepLimits::default());
         pool.install(|| stepper.reset(&mut model, 10.0, &y));
         group.bench_with_input(BenchmarkId::from_parameter(threads), &threads, |b, _| {
             pool.install(|| {
-                b.iter(|| {
-                    // Fixed trial step so every iteration does the same work.
-                    stepper.set_next_step_size(5e-6);
-                    stepper.step(&mut model, f64::INFINITY).unwrap();
+                // Every iteration the same work: one step of a fixed size from
+                // the same state (the restart is not timed).
+                b.iter_custom(|iters| {
+                    let mut total = std::time::Duration::ZERO;
+                    for _ in 0..iters {
+                        stepper.reset(&mut model, 10.0, &y);
+                        stepper.set_next_step_size(5e-6);
+                        let start = std::time::Instant::now();
+                        stepper.step(&mut model, f64::INFINITY).unwrap();
+                        total += start.elapsed();
+                    }
+                    total
                 })
             })
         });
@@ -76,15 +92,25 @@ fn bench(c: &mut Criterion) {
     group.throughput(Throughput::Elements(n_nodes));
     for threads in [1usize, 2] {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-        let tol = Tolerances { rtol: 1e-5, atol: model.atol_vector([1e-6, 1e-5, 1e-8, 1e-7, 1e-8, 1e-10]) };
+        let tol = one_attempt_tolerances(&model);
         let mut stepper = ArkImex::new(op.clone(), tol, StepLimits::default());
         pool.install(|| stepper.reset(&mut model, 10.0, &y));
         group.bench_with_input(BenchmarkId::from_parameter(threads), &threads, |b, _| {
             pool.install(|| {
-                b.iter(|| {
-                    // A fixed ladder rung (1.2e-4 s): the factorisation is cached after the first.
-                    stepper.set_next_step_size(2f64.powi(-13));
-                    stepper.step(&mut model, f64::INFINITY).unwrap();
+                // Every iteration the same work: one step on a fixed ladder rung
+                // (1.2e-4 s, its factorisation cached after the first) from the
+                // same state (the restart is not timed). Stepping on from the
+                // last iteration's state instead drifted 1.8 -> 3 ms between runs.
+                b.iter_custom(|iters| {
+                    let mut total = std::time::Duration::ZERO;
+                    for _ in 0..iters {
+                        stepper.reset(&mut model, 10.0, &y);
+                        stepper.set_next_step_size(2f64.powi(-13));
+                        let start = std::time::Instant::now();
+                        stepper.step(&mut model, f64::INFINITY).unwrap();
+                        total += start.elapsed();
+                    }
+                    total
                 })
             })
         });
