@@ -12,7 +12,7 @@
 //! - [`model`]: the physics (grid, state layout, loads, boundary conditions,
 //!   right-hand side). Knows nothing of time integration.
 //! - [`integrate`]: the ODE-system and stepper traits, the adaptive
-//!   implicit–explicit ARK3(2)4L[2]SA (default) with its block-tridiagonal
+//!   implicit–explicit `ARK3(2)4L[2]SA` (default) with its block-tridiagonal
 //!   solver, and Dormand–Prince 5(4). Knows nothing of the model.
 //! - [`sample`]: probes and whole-string snapshots through dense output.
 //! - [`settle`]: the static settle of a string laid along a deviated hole.

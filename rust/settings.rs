@@ -1,7 +1,7 @@
 //! Named settings: the parameters a caller hands over by name.
 //!
 //! [`Params`](crate::model::Params) and [`Numerics`](crate::simulation::Numerics)
-//! are each declared once, with the [`settings!`] macro: field, type, default,
+//! are each declared once, with the `settings!` macro: field, type, default,
 //! unit and documentation in one line each. The macro gives the struct, its
 //! `Default` (the one source of defaults: the Python layer reads them through
 //! the bindings), a table of [`Info`] (key, unit, doc) and `set`/`values` by

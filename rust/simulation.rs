@@ -31,7 +31,7 @@ pub enum Scheme {
     /// Explicit Dormand–Prince 5(4): step limited by the stiff shear and
     /// damping modes (~1e-5 s on the paper's string).
     Dopri5,
-    /// Implicit–explicit ARK3(2)4L[2]SA with the linear Timoshenko operator
+    /// Implicit–explicit `ARK3(2)4L[2]SA` with the linear Timoshenko operator
     /// implicit: steps set by the dynamics (~1e-4 s and more).
     #[default]
     Imex,
@@ -42,7 +42,7 @@ settings! {
     /// Numerical settings of a run. Tolerances in the units of each field.
     #[derive(Debug, Clone, PartialEq)]
     pub struct Numerics {
-        /// Time stepper: "imex" (ARK3(2)4L[2]SA, linear Timoshenko part implicit) or "dopri5".
+        /// Time stepper: "imex" (`ARK3(2)4L[2]SA`, linear Timoshenko part implicit) or "dopri5".
         integrator: Scheme = Scheme::Imex, "text";
         /// Relative tolerance of the error control.
         rtol: f64 = 1e-6, "";

@@ -47,7 +47,7 @@ const CACHE: usize = 16;
 /// Most stiff diagonal entries a system may hand over per step.
 const MAX_TAIL: usize = 8;
 
-/// Adaptive ARK3(2)4L[2]SA. Owns all its buffers: a step allocates nothing.
+/// Adaptive `ARK3(2)4L[2]SA`. Owns all its buffers: a step allocates nothing.
 #[derive(Debug, Clone)]
 pub struct ArkImex {
     pub tol: Tolerances,

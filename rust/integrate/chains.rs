@@ -164,7 +164,7 @@ macro_rules! by_shape {
     };
 }
 
-/// LU factors of I − c·L, chain by chain (see [`ChainOperator::factor`]).
+/// LU factors of I − c·L, chain by chain (see [`ChainOperator::factor_into`]).
 #[derive(Debug, Clone)]
 pub struct Factorization {
     /// The c of I − c·L (s, for L in 1/s).
@@ -298,7 +298,7 @@ impl ChainOperator {
 
     /// out += scale · (the couplings of window `blocks` to the blocks either
     /// side of it)·y: row block `blocks.start` gets lower·y[start − 1] and
-    /// row block `blocks.end − 1` upper·y[end] (where those blocks exist).
+    /// row block `blocks.end − 1` upper·y\[end\] (where those blocks exist).
     /// With [`Self::window`]'s L_WW it makes this operator's rows of the
     /// window: for multirate stepping, the neighbours' given values taken
     /// into a window's implicit stages as a forcing.

@@ -1,6 +1,6 @@
 //! Time integration, independent of the model: the [`OdeSystem`] a model
 //! offers, the [`Stepper`] interface, the adaptive Dormand–Prince 5(4)
-//! stepper ([`DormandPrince`]) and the implicit–explicit ARK3(2)4L[2]SA
+//! stepper ([`DormandPrince`]) and the implicit–explicit `ARK3(2)4L[2]SA`
 //! ([`ArkImex`]) for systems whose stiff part is a constant linear operator
 //! made of block-tridiagonal chains ([`ChainOperator`]), optionally
 //! multirate (windows of stations re-stepped with steps of their own:

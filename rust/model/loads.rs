@@ -217,10 +217,10 @@ pub fn friction(
 /// are projected on two tangents t1, t2 ⊥ u and the normal row is replaced by
 /// u·f_s = 0 (model.md §3 (friction)): the penalty force owns the normal direction.
 ///
-/// Rows 1–6 give v̇ = (k_lin + f_s)/ρ_s S and Ω̇ = J⁻¹(k_ang + r_o[u]× f_s)
+/// Rows 1–6 give v̇ = (k_lin + f_s)/ρ_s S and Ω̇ = J⁻¹(k_ang + r_o\[u\]× f_s)
 /// explicitly, so the system reduces exactly to A f_s = c with the contact
-/// point's inverse mass A = I/ρ_s S − r_o²[u]× J⁻¹ [u]× (symmetric positive
-/// definite) and c = w − k_lin/ρ_s S + r_o[u]× J⁻¹ k_ang, w = (r_o/r_c)(Ω × v): a
+/// point's inverse mass A = I/ρ_s S − r_o²\[u\]× J⁻¹ \[u\]× (symmetric positive
+/// definite) and c = w − k_lin/ρ_s S + r_o\[u\]× J⁻¹ k_ang, w = (r_o/r_c)(Ω × v): a
 /// 3×3 solve (literal). In the tangent plane, with t2 = u × t1 (so u × t1 = t2,
 /// u × t2 = −t1) and f_s = α t1 + β t2, it is the 2×2 system
 /// [1/ρ_s S + r_o² t2ᵀJ⁻¹t2, −r_o² t2ᵀJ⁻¹t1; ·, 1/ρ_s S + r_o² t1ᵀJ⁻¹t1] (α, β) = (t1·c, t2·c),
