@@ -362,3 +362,27 @@ def test_result_file_survives_many_flushes(tmp_path):
     f.close()
     with xr.open_dataset(path) as r:
         assert r.attrs["solver_accepted"] == 69_999
+
+
+def test_creation_names_a_variable_its_dimension_left_behind(tmp_path, monkeypatch):
+    """A result file's chunk indexes are made at creation by growing each time
+    dimension to one row (h5netcdf resizes every variable attached to it) and
+    writing it. Once, in a Dask worker, a variable was not resized and h5py
+    raised a bare "Index (0) out of range". With the variables' resize
+    suppressed (h5netcdf's dimension resizing only its own scale), creation
+    must fail with an error that names the file, the variable, its shape and
+    the dimension — and leave no file behind."""
+    from h5netcdf.dimensions import Dimension
+
+    def scale_only(self, size):  # the dimension's own dataset, not its variables'
+        self._h5ds.resize((size,))
+
+    monkeypatch.setattr(Dimension, "_resize", scale_only)
+    solver = ds.Solver(ds.presets.short_string())
+    solver.configure_sampling([5.0], 100.0, 10.0)
+    path = tmp_path / "broken.nc"
+    with pytest.raises(OSError) as err:
+        ResultFile(path, solver, (5.0,), {"status": "running"})
+    message = str(err.value)
+    assert str(path) in message and "kept shape (0" in message and "'time_probe' grew to 1" in message, message
+    assert not path.exists() and not Path(f"{path}.partial").exists()

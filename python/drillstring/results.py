@@ -324,7 +324,16 @@ class ResultFile:
         for dim in _TIME_KEYS:
             f.resize_dimension(dim, 1)
             for name in self._names(dim):
-                f.variables[name][0] = 0
+                try:
+                    f.variables[name][0] = 0
+                except IndexError as e:
+                    # Seen once in a Dask worker, never reproduced: say what
+                    # h5netcdf's resize left behind, for the next one to see.
+                    refs = len(f.variables[dim]._h5ds.attrs.get("REFERENCE_LIST", []))
+                    raise OSError(
+                        f"result file {self.path}: variable {name!r} kept shape "
+                        f"{f.variables[name]._h5ds.shape} on disk when dimension {dim!r} "
+                        f"grew to 1 ({refs} variables attached to it)") from e
             f.resize_dimension(dim, 0)
 
     def flush(self) -> None:
