@@ -364,25 +364,29 @@ def test_result_file_survives_many_flushes(tmp_path):
         assert r.attrs["solver_accepted"] == 69_999
 
 
-def test_creation_names_a_variable_its_dimension_left_behind(tmp_path, monkeypatch):
-    """A result file's chunk indexes are made at creation by growing each time
-    dimension to one row (h5netcdf resizes every variable attached to it) and
-    writing it. Once, in a Dask worker, a variable was not resized and h5py
-    raised a bare "Index (0) out of range". With the variables' resize
-    suppressed (h5netcdf's dimension resizing only its own scale), creation
-    must fail with an error that names the file, the variable, its shape and
-    the dimension — and leave no file behind."""
+def test_file_is_whole_even_if_h5netcdf_leaves_a_variable_behind(tmp_path, monkeypatch):
+    """A result file's time dimensions grow by h5netcdf resizing every
+    variable attached to them. Once, in a Dask worker, a variable was left
+    behind and h5py raised "Index (0) out of range" on its first write. With
+    h5netcdf's resize of the variables suppressed altogether (only the
+    dimension's own scale grows), a run must still write a file in which every
+    probe and snapshot variable has its dimension's length and the samples of
+    an unpatched run, bit for bit."""
     from h5netcdf.dimensions import Dimension
 
-    def scale_only(self, size):  # the dimension's own dataset, not its variables'
-        self._h5ds.resize((size,))
+    def run(path):
+        solver = ds.Solver(ds.presets.short_string())
+        solver.configure_sampling([5.0], 100.0, 10.0)
+        f = ResultFile(path, solver, (5.0,), {"status": "running"})
+        solver.advance(0.3)
+        f.append(solver.take_samples())
+        f.close()
+        with xr.open_dataset(path) as r:
+            return {k: r[k].values.copy() for k in r.data_vars if r[k].dims and r[k].dims[0] in ("time", "time_probe")}
 
-    monkeypatch.setattr(Dimension, "_resize", scale_only)
-    solver = ds.Solver(ds.presets.short_string())
-    solver.configure_sampling([5.0], 100.0, 10.0)
-    path = tmp_path / "broken.nc"
-    with pytest.raises(OSError) as err:
-        ResultFile(path, solver, (5.0,), {"status": "running"})
-    message = str(err.value)
-    assert str(path) in message and "kept shape (0" in message and "'time_probe' grew to 1" in message, message
-    assert not path.exists() and not Path(f"{path}.partial").exists()
+    whole = run(tmp_path / "whole.nc")
+    monkeypatch.setattr(Dimension, "_resize", lambda self, size: self._h5ds.resize((size,)))
+    patched = run(tmp_path / "patched.nc")
+    assert whole.keys() == patched.keys() and len(whole) > 10
+    for k in whole:
+        np.testing.assert_array_equal(patched[k], whole[k], err_msg=k)

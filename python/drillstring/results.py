@@ -322,19 +322,22 @@ class ResultFile:
         # a kill in between would lose the whole file (one row written and
         # dropped; HDF5 keeps the emptied index).
         for dim in _TIME_KEYS:
-            f.resize_dimension(dim, 1)
+            self._resize(dim, 1)
             for name in self._names(dim):
-                try:
-                    f.variables[name][0] = 0
-                except IndexError as e:
-                    # Seen once in a Dask worker, never reproduced: say what
-                    # h5netcdf's resize left behind, for the next one to see.
-                    refs = len(f.variables[dim]._h5ds.attrs.get("REFERENCE_LIST", []))
-                    raise OSError(
-                        f"result file {self.path}: variable {name!r} kept shape "
-                        f"{f.variables[name]._h5ds.shape} on disk when dimension {dim!r} "
-                        f"grew to 1 ({refs} variables attached to it)") from e
-            f.resize_dimension(dim, 0)
+                f.variables[name][0] = 0
+            self._resize(dim, 0)
+
+    def _resize(self, dim: str, size: int) -> None:
+        """Sets time dimension `dim` and every variable on it to `size` rows.
+        h5netcdf resizes the variables it finds attached to the dimension's
+        scale; once, in a Dask worker, it left one behind (h5py then raised
+        "Index (0) out of range for empty dimension" on its first write), so
+        each variable's dataset is checked and resized here as well."""
+        self._f.resize_dimension(dim, size)
+        for name in self._names(dim)[1:]:
+            h5ds = self._f.variables[name]._h5ds
+            if h5ds.shape[0] != size:
+                h5ds.resize(size, axis=0)
 
     def flush(self) -> None:
         """Writes everything to disk. h5netcdf's own flush only settles its
@@ -381,7 +384,7 @@ class ResultFile:
             count = (start + count) // chunk * chunk - start
         if count <= 0:
             return
-        f.resize_dimension(dim, start + count)
+        self._resize(dim, start + count)
         for name in self._names(dim):
             f.variables[name][start:] = pending[name][:count]
         rest = {n: a[count:] for n, a in pending.items()}
@@ -502,7 +505,7 @@ class ResultFile:
         """Drops the samples written after checkpoint `cp` (a killed run's tail)."""
         for dim, count in (("time_probe", cp["n_probe_samples"]), ("time", cp["n_snapshots"])):
             if self._f.dimensions[dim].size > count:
-                self._f.resize_dimension(dim, int(count))
+                self._resize(dim, int(count))
         self.flush()
 
     def __enter__(self) -> ResultFile:
