@@ -17,6 +17,28 @@ fn one_attempt_tolerances(model: &Model) -> Tolerances {
     Tolerances { rtol: 0.5, atol: model.atol_vector([1e3; 6]) }
 }
 
+/// Times `iters` single steps, each from the same state `y` at t = 10 s
+/// (the restart untimed) with the step size `size` sets: every iteration
+/// the same work. Stepping on from the last iteration's state instead
+/// drifted (an IMEX step 1.8 ms in one run, 3 ms in another).
+fn one_step_each<T: Stepper>(
+    iters: u64,
+    stepper: &mut T,
+    model: &mut Model,
+    y: &[f64],
+    size: impl Fn(&mut T),
+) -> std::time::Duration {
+    let mut total = std::time::Duration::ZERO;
+    for _ in 0..iters {
+        stepper.reset(model, 10.0, y);
+        size(stepper);
+        let start = std::time::Instant::now();
+        stepper.step(model, f64::INFINITY).unwrap();
+        total += start.elapsed();
+    }
+    total
+}
+
 fn bench(c: &mut Criterion) {
     let grid = Grid::build(&table2_spec(None)).unwrap();
     let mut model = Model::new(grid, Params::default()).unwrap();
@@ -69,18 +91,8 @@ fn bench(c: &mut Criterion) {
         pool.install(|| stepper.reset(&mut model, 10.0, &y));
         group.bench_with_input(BenchmarkId::from_parameter(threads), &threads, |b, _| {
             pool.install(|| {
-                // Every iteration the same work: one step of a fixed size from
-                // the same state (the restart is not timed).
                 b.iter_custom(|iters| {
-                    let mut total = std::time::Duration::ZERO;
-                    for _ in 0..iters {
-                        stepper.reset(&mut model, 10.0, &y);
-                        stepper.set_next_step_size(5e-6);
-                        let start = std::time::Instant::now();
-                        stepper.step(&mut model, f64::INFINITY).unwrap();
-                        total += start.elapsed();
-                    }
-                    total
+                    one_step_each(iters, &mut stepper, &mut model, &y, |s| s.set_next_step_size(5e-6))
                 })
             })
         });
@@ -97,20 +109,9 @@ fn bench(c: &mut Criterion) {
         pool.install(|| stepper.reset(&mut model, 10.0, &y));
         group.bench_with_input(BenchmarkId::from_parameter(threads), &threads, |b, _| {
             pool.install(|| {
-                // Every iteration the same work: one step on a fixed ladder rung
-                // (1.2e-4 s, its factorisation cached after the first) from the
-                // same state (the restart is not timed). Stepping on from the
-                // last iteration's state instead drifted 1.8 -> 3 ms between runs.
+                // A fixed ladder rung (1.2e-4 s): its factorisation is cached after the first.
                 b.iter_custom(|iters| {
-                    let mut total = std::time::Duration::ZERO;
-                    for _ in 0..iters {
-                        stepper.reset(&mut model, 10.0, &y);
-                        stepper.set_next_step_size(2f64.powi(-13));
-                        let start = std::time::Instant::now();
-                        stepper.step(&mut model, f64::INFINITY).unwrap();
-                        total += start.elapsed();
-                    }
-                    total
+                    one_step_each(iters, &mut stepper, &mut model, &y, |s| s.set_next_step_size(2f64.powi(-13)))
                 })
             })
         });
