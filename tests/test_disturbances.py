@@ -317,3 +317,43 @@ def test_multirate_keeps_the_whirl_statistics_of_the_reference():
     np.testing.assert_allclose(new["grms"], ref["grms"], rtol=0.03)
     assert np.all(np.abs(new["dominant_frequency"] - ref["dominant_frequency"]) < 0.5)
     assert np.all(np.abs(new["contact_share"] - ref["contact_share"]) <= 0.02)
+
+
+def test_default_stepper_keeps_the_statistics_of_the_reference_with_the_whole_string_on_the_wall():
+    """The default stepper (multirate, friction decided at every evaluation)
+    against single-rate stepping at a tenth of the tolerance (rtol 1e-7), the
+    issue's accuracy bar, with the whole string on the wall — the state the
+    paper run ends in: 200 m of drill pipe #2 over the 30 m collar, both
+    kicked backward at their rolling speed and whirling backward on the wall
+    (≈ 22 of the pipe's 42 nodes and 46 of the collar's in contact at a time,
+    the pipe's upper 70 m always; both probes, collar 15 m and pipe 130 m
+    above the bit, in contact all the time), analysed over
+    4–8 s: per probe GRMS (one 4 s window) within 3 %, the dominant frequency
+    in the same bin (1/4 Hz over 4 s), contact share within 2 points, the same
+    whirl class. The pipe's orbit is chaotic (two references part by
+    millimetres within 4 s), so its statistics are samples of the attractor:
+    in the 4 s window the references at rtol 1e-6, 1e-7 and 1e-8 and runs
+    kicked at 0.9 and 1.1 of the rolling speed spread by ≈ 1 %, which is why
+    the window is the whole interval and not the 1 s of the paper's max.
+    Measured: collar −0.2 %, pipe +1.5 %, the same 4.75 / 1.75 Hz bins,
+    contact share 1, rolling at both."""
+    from drillstring import whirl
+
+    collar = collar_case(0.2)
+    pipe = replace(ds.presets.DRILL_PIPE_2, length=200.0)
+    kick = Kick(t=1.0, from_bit=1.0, to_bit=229.0, direction="backward", speed=1.0, speed_unit="rolling")
+    case = replace(collar, sections=(pipe,) + collar.sections, disturbances=(kick,))
+    reference = replace(case, numerics=replace(case.numerics, rtol=1e-7, multirate=False))
+    probes = (15.0, 130.0)
+    runs = [ds.simulate(c, 8.0, probes=probes, probe_rate=1000.0, snapshot_rate=10.0, progress=False)
+            for c in (reference, case)]
+    ref, new = (whirl.analyse_start(r, settle=4.0) for r in runs)
+    in_pipe = runs[0].s.values < pipe.length
+    touching = [float((r.friction_state.values[r.time.values >= 4.0][:, in_pipe] > 0).sum(axis=1).mean())
+                for r in runs]
+    assert min(touching) > 15, f"{touching} of the pipe's {in_pipe.sum()} nodes on the wall: it must whirl on it too"
+    assert list(ref["mode"]) == list(new["mode"]) and set(ref["mode"]) == {"backward whirl (rolling)"}
+    grms = [[metrics.max_grms(r.probe_ar.values[:, k], 1e-3, window=4.0, settle=4.0) for k in range(2)] for r in runs]
+    np.testing.assert_allclose(grms[1], grms[0], rtol=0.03)
+    assert np.all(np.abs(new["dominant_frequency"] - ref["dominant_frequency"]) < 0.25)
+    assert np.all(np.abs(new["contact_share"] - ref["contact_share"]) <= 0.02)
