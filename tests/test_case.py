@@ -352,7 +352,7 @@ def test_to_core_values():
     case = replace(
         presets.paper_bha(stabilizer=Stabilizer(15.0, 1.0, 0.239)),
         physics=Physics(eccentricity=False, friction=False),
-        contact=Contact(literal_static_friction=True),
+        contact=Contact(literal_static_friction=True, exact_rolling_rate=True),
     )
     grid, params = case.to_core()
     np.testing.assert_array_equal(grid["section_length"], [6800.0, 2980.0, 220.0, 0.25])
@@ -370,7 +370,7 @@ def test_to_core_values():
     assert params["eccentric_on"] is False and params["friction_on"] is False
     assert params["gravity_on"] is True and params["contact_on"] is True
     assert params["fluid_torque_on"] is True
-    assert params["literal_static_friction"] is True
+    assert params["literal_static_friction"] is True and params["exact_rolling_rate"] is True
     assert params["hole_diameter"] == 0.2413 and params["bit_torque"] == 3000.0
     assert params["t_ramp"] == 5.0 and params["g"] == 9.81
 

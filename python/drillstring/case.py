@@ -200,6 +200,10 @@ class Contact:
             would stick; docs/model.md, "Friction law").
         literal_static_friction: solve Eq. 18 as printed instead of the
             tangent-plane form (for comparison only).
+        exact_rolling_rate: the rolling condition of Eq. 17 from the contact
+            point's exact kinematics, r_o Ω×(Ω×u) − (r_o/r_c) Ω×v_θ (v_θ the
+            velocity round the hole axis), instead of the print's
+            (r_o/r_c)(Ω×v) (docs/model.md, "Friction").
         min_clearance: nodes whose radial clearance is below this take no
             contact, friction or fluid torque (the full-gauge bit), m. A
             stabilizer must leave at least this clearance.
@@ -211,6 +215,7 @@ class Contact:
     v_s: float = _num("m/s", core="v_s")
     friction_law: str = _core_choice("friction_law", "rolling-check", "regularised")
     literal_static_friction: bool = _core_switch("literal_static_friction")
+    exact_rolling_rate: bool = _core_switch("exact_rolling_rate")
     min_clearance: float = _num("m", core="min_clearance")
 
 

@@ -145,6 +145,7 @@ HELP: dict[str, str] = {
     "contact.v_s": "slip speed below which rolling is checked",
     "contact.friction_law": "\"rolling-check\" (Eqs. 17-19, the paper's) or \"regularised\" (-mu_d f_n slip/v_s below v_s)",
     "contact.literal_static_friction": "solve Eq. 18 as printed (comparison only)",
+    "contact.exact_rolling_rate": "rolling condition of Eq. 17 from the exact contact-point kinematics",
     "contact.min_clearance": "no contact where the radial clearance is below this",
     "numerics.integrator": "time stepper: \"imex\" (implicit-explicit ARK3(2)4L, default) or \"dopri5\"",
     "numerics.rtol": "relative tolerance of the error control",

@@ -266,12 +266,13 @@ impl HolePath {
     }
 
     /// The offset of `x` from its foot point on the axis, in the axis's
-    /// normal plane, inertial components (m): what wall contact measures.
+    /// normal plane, inertial components (m): what wall contact measures;
+    /// and the axis's unit down-hole tangent there.
     #[inline(always)]
-    pub fn lateral_offset(&self, x: &Vector3<f64>, md_guess: f64) -> Vector3<f64> {
+    pub fn lateral_offset(&self, x: &Vector3<f64>, md_guess: f64) -> (Vector3<f64>, Vector3<f64>) {
         let (_, point, tangent) = self.foot(x, md_guess);
         let r = x - point;
-        r - r.dot(&tangent) * tangent
+        (r - r.dot(&tangent) * tangent, tangent)
     }
 
     /// The whole frame at the foot point of `x` (see [`HolePath::foot`]).

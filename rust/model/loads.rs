@@ -98,6 +98,8 @@ pub fn fluid_torque(nc: &NodeConst, p: &Params, omega_z: f64) -> f64 {
 pub struct WallContact {
     /// Unit vector from the hole axis to the centroid, body components.
     pub u: Vector3<f64>,
+    /// The hole axis's direction at the foot point, body components.
+    pub axis: Vector3<f64>,
     /// Normal force per length, body components, N/m.
     pub force: Vector3<f64>,
 }
@@ -106,13 +108,15 @@ pub struct WallContact {
 /// when d ≥ r_c (deviation 4: the damping acts on the normal velocity).
 /// `offset` is the centroid's inertial offset from its foot point on the hole
 /// axis, in the plane normal to the axis (m), `d` its length (m; in the
-/// vertical hole offset = (X, Y, 0)); `v` body velocity.
+/// vertical hole offset = (X, Y, 0)); `axis` the axis's inertial unit
+/// direction there; `rot` the body-to-inertial rotation; `v` body velocity (m/s).
 #[inline(always)]
 pub fn wall_contact(
     nc: &NodeConst,
     p: &Params,
     offset: &Vector3<f64>,
     d: f64,
+    axis: &Vector3<f64>,
     rot: &Matrix3<f64>,
     v: &Vector3<f64>,
 ) -> Option<WallContact> {
@@ -124,7 +128,7 @@ pub fn wall_contact(
     // The wall pushes, never pulls: while separating fast, damping could
     // otherwise outweigh the penalty term.
     let magnitude = (p.kp * (d - nc.clearance) + p.kc * u.dot(v)).max(0.0);
-    Some(WallContact { u, force: -magnitude * u })
+    Some(WallContact { u, axis: rot.transpose() * axis, force: -magnitude * u })
 }
 
 /// Friction force and moment per length on a contacting node (model.md §3 (friction)).
@@ -173,11 +177,11 @@ pub fn friction(
             return (ff, ro * u.cross(&ff), FrictionState::Kinetic, held.branch);
         }
         FrictionBranch::Roll => {
-            let fs = static_friction(nc, p, u, v, omega, lin, ang).unwrap_or_else(Vector3::zeros);
+            let fs = static_friction(nc, p, c, v, omega, lin, ang).unwrap_or_else(Vector3::zeros);
             return (fs, ro * u.cross(&fs), FrictionState::Static, held.branch);
         }
         FrictionBranch::Cap => {
-            let ff = held_along(&|| match static_friction(nc, p, u, v, omega, lin, ang) {
+            let ff = held_along(&|| match static_friction(nc, p, c, v, omega, lin, ang) {
                 Some(fs) if fs.norm() > 0.0 => cap * fs / fs.norm(),
                 _ => Vector3::zeros(),
             });
@@ -192,7 +196,7 @@ pub fn friction(
         // static solve.
         (-cap * slip / p.v_s, FrictionState::Static)
     } else {
-        match static_friction(nc, p, u, v, omega, lin, ang) {
+        match static_friction(nc, p, c, v, omega, lin, ang) {
             Some(fs) if fs.norm() <= cap => (fs, FrictionState::Static),
             Some(fs) => (cap * fs / fs.norm(), FrictionState::Kinetic),
             // Singular rolling system (cannot happen for r_o, J > 0): slide.
@@ -213,14 +217,16 @@ pub fn friction(
 /// Static friction f_s that keeps the contact point rolling: the system of
 /// Eq. 18 (9×9 as printed) in (v̇, f_s, Ω̇). Rows 1–3: ρ_s S v̇ − f_s = k1..3; rows 4–6:
 /// J Ω̇ − r_o u × f_s = k4..6; rows 7–9, the rolling condition of Eq. 17,
-/// v̇ + r_o Ω̇ × u = (r_o/r_c)(Ω × v). Unless `literal_static_friction`, rows 7–9
+/// v̇ + r_o Ω̇ × u = w with the print's w = (r_o/r_c)(Ω × v), or with
+/// `exact_rolling_rate` the kinematic w = r_o Ω × (Ω × u) − (r_o/r_c) Ω × v_θ
+/// (v_θ the velocity round the hole axis; model.md §3). Unless `literal_static_friction`, rows 7–9
 /// are projected on two tangents t1, t2 ⊥ u and the normal row is replaced by
 /// u·f_s = 0 (model.md §3 (friction)): the penalty force owns the normal direction.
 ///
 /// Rows 1–6 give v̇ = (k_lin + f_s)/ρ_s S and Ω̇ = J⁻¹(k_ang + r_o\[u\]× f_s)
 /// explicitly, so the system reduces exactly to A f_s = c with the contact
 /// point's inverse mass A = I/ρ_s S − r_o²\[u\]× J⁻¹ \[u\]× (symmetric positive
-/// definite) and c = w − k_lin/ρ_s S + r_o\[u\]× J⁻¹ k_ang, w = (r_o/r_c)(Ω × v): a
+/// definite) and c = w − k_lin/ρ_s S + r_o\[u\]× J⁻¹ k_ang: a
 /// 3×3 solve (literal). In the tangent plane, with t2 = u × t1 (so u × t1 = t2,
 /// u × t2 = −t1) and f_s = α t1 + β t2, it is the 2×2 system
 /// [1/ρ_s S + r_o² t2ᵀJ⁻¹t2, −r_o² t2ᵀJ⁻¹t1; ·, 1/ρ_s S + r_o² t1ᵀJ⁻¹t1] (α, β) = (t1·c, t2·c),
@@ -229,17 +235,27 @@ pub fn friction(
 pub fn static_friction(
     nc: &NodeConst,
     p: &Params,
-    u: &Vector3<f64>,
+    c: &WallContact,
     v: &Vector3<f64>,
     omega: &Vector3<f64>,
     lin: &Vector3<f64>,
     ang: &Vector3<f64>,
 ) -> Option<Vector3<f64>> {
+    let u = &c.u;
     let ro = nc.r_contact;
     let inv_mass = 1.0 / nc.rho_area;
     let j_inv = nc.inertia.map(|j| 1.0 / j);
+    let rolling_rate = if p.exact_rolling_rate {
+        // −r_o Ω × u̇ with u̇ = −Ω × u + v_θ/r_c, v_θ the velocity round the
+        // hole axis: what keeps v + r_o Ω × u at zero.
+        let round = c.axis.cross(u);
+        let v_round = round.dot(v) * round;
+        ro * omega.cross(&omega.cross(u)) - (ro / nc.clearance) * omega.cross(&v_round)
+    } else {
+        (ro / nc.clearance) * omega.cross(v)
+    };
     // Rolling rate minus what the other loads alone would give the contact point.
-    let free = (ro / nc.clearance) * omega.cross(v) - lin * inv_mass;
+    let free = rolling_rate - lin * inv_mass;
     let spin = j_inv.component_mul(ang); // J⁻¹ k_ang
     if p.literal_static_friction {
         let ux = u.cross_matrix() * ro;

@@ -91,6 +91,8 @@ settings! {
         fluid_torque_on: bool = true, "bool";
         /// Solve Eq. 18 as printed (slip velocity with its normal part, friction not restricted to the tangent plane) instead of model.md §3 (friction).
         literal_static_friction: bool = false, "bool";
+        /// Rolling condition (Eq. 17) from the contact point's exact kinematics instead of the print's (r_o/r_c)(Ω × v).
+        exact_rolling_rate: bool = false, "bool";
     }
 }
 

@@ -661,16 +661,16 @@ fn node_pass(
     }
     if wall {
         // Offset from the hole axis in its normal plane at the foot point.
-        let (offset, d) = match env.hole {
+        let (offset, d, axis) = match env.hole {
             Some(h) => {
-                let r = h.lateral_offset(&x, nc.md);
-                (r, r.norm())
+                let (r, tangent) = h.lateral_offset(&x, nc.md);
+                (r, r.norm(), tangent)
             }
             // √(x² + y²), not hypot: |x| ≤ a metre, and libm's overflow-safe
             // hypot was 5 % of a step's time off the wall (perf, 300 s run).
-            None => (Vector3::new(x.x, x.y, 0.0), (x.x * x.x + x.y * x.y).sqrt()),
+            None => (Vector3::new(x.x, x.y, 0.0), (x.x * x.x + x.y * x.y).sqrt(), Vector3::z()),
         };
-        if let Some(c) = wall_contact(nc, p, &offset, d, &rot, &v) {
+        if let Some(c) = wall_contact(nc, p, &offset, d, &axis, &rot, &v) {
             lin += c.force;
             diag.contact_force = c.force.norm();
             if env.damping > 0.0 {

@@ -2,7 +2,7 @@
 //! and thread-count independence, checked on single right-hand-side evaluations.
 
 use crate::integrate::{DormandPrince, OdeSystem, StepLimits, Stepper, Tolerances};
-use crate::model::loads::{static_friction, wall_contact, NodeConst};
+use crate::model::loads::{static_friction, wall_contact, NodeConst, WallContact};
 use crate::model::state::*;
 use crate::model::{FrictionState, Grid, Model, Params};
 use crate::testing::{short_spec, table2_spec, whirling_state};
@@ -112,7 +112,8 @@ fn pressed_node_settles_at_f_over_kp() {
         fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) {
             let x = Vector3::new(y[0], 0.0, 0.0);
             let v = Vector3::new(y[1], 0.0, 0.0);
-            let f = wall_contact(&self.nc, &self.p, &x, x.x.abs(), &Matrix3::identity(), &v).map_or(0.0, |c| c.force.x);
+            let f = wall_contact(&self.nc, &self.p, &x, x.x.abs(), &Vector3::z(), &Matrix3::identity(), &v)
+                .map_or(0.0, |c| c.force.x);
             dy[0] = y[1];
             dy[1] = (self.load + f) / self.nc.rho_area;
         }
@@ -403,7 +404,8 @@ fn reduced_static_friction_equals_the_9x9_system() {
         let ang = Vector3::new(1e2 * rnd(), 1e2 * rnd(), 1e2 * rnd());
         for literal in [false, true] {
             let p = Params { literal_static_friction: literal, ..Params::default() };
-            let got = static_friction(&nc, &p, &u, &v, &omega, &lin, &ang).unwrap();
+            let c = WallContact { u, axis: Vector3::z(), force: Vector3::zeros() };
+            let got = static_friction(&nc, &p, &c, &v, &omega, &lin, &ang).unwrap();
             let want = static_friction_9x9(&nc, literal, &u, &v, &omega, &lin, &ang);
             assert!((got - want).norm() <= 1e-10 * want.norm(), "case {case} literal {literal}: {got:?} vs {want:?}");
             if !literal {
@@ -411,6 +413,67 @@ fn reduced_static_friction_equals_the_9x9_system() {
             }
         }
     }
+}
+
+/// The rolling condition behind Eq. 18's rows 7–9 is d/dt (v + r_o Ω × u) = 0
+/// (the contact point's velocity held at zero). With `exact_rolling_rate`
+/// the static friction makes the contact point's acceleration, with u's rate
+/// taken by central differences of the rigid motion (u from the turned frame
+/// and the moved centroid, dt = 10⁻⁶ s), vanish in the tangent plane to
+/// 10⁻⁶ m/s² (the quotient's O(dt²) error and round-off are below 10⁻⁸;
+/// the terms it balances are ~10 m/s²), for a tilted section with bending
+/// rates and for an upright one. With the print's (r_o/r_c)(Ω × v) the
+/// contact point accelerates: for the upright section spinning at Ω_z and
+/// moving towards the wall at v_n by exactly (r_o/r_c) Ω_z v_n round the
+/// hole (the print's spurious term), for the tilted one by more (the print
+/// also drops r_o Ω × (Ω × u)).
+#[test]
+fn exact_rolling_rate_holds_the_contact_point_at_rest() {
+    let (ji, ro, rc) = (7850.0 * 4.83e-5, 0.0889, 0.0318);
+    let nc = NodeConst {
+        rho_area: 7850.0 * 0.0208,
+        inertia: Vector3::new(ji, ji, 2.0 * ji),
+        r_contact: ro,
+        clearance: rc,
+        ..NodeConst::default()
+    };
+    let (lin, ang) = (Vector3::new(300.0, -200.0, 900.0), Vector3::new(20.0, 10.0, -5.0));
+    let v_n = 0.02;
+    // A section on the wall at azimuth 40° whose contact point is at rest
+    // but which moves towards the wall at v_n; returns the contact point's
+    // tangential acceleration (m/s²) with the exact and the print's rate.
+    let contact_acceleration = |turn: Vector3<f64>, omega: Vector3<f64>, exact: bool| {
+        let rot: Matrix3<f64> = *nalgebra::Rotation3::from_scaled_axis(turn).matrix();
+        let phi = 40f64.to_radians();
+        let x = rc * Vector3::new(phi.cos(), phi.sin(), 0.0);
+        let u = rot.transpose() * x.normalize();
+        let v = -ro * omega.cross(&u) + v_n * u;
+        let c = WallContact { u, axis: rot.transpose() * Vector3::z(), force: Vector3::zeros() };
+        let p = Params { exact_rolling_rate: exact, ..Params::default() };
+        let fs = static_friction(&nc, &p, &c, &v, &omega, &lin, &ang).unwrap();
+        let dv = (lin + fs) / nc.rho_area;
+        let domega = (ang + ro * u.cross(&fs)).component_div(&nc.inertia);
+        let u_at = |dt: f64| {
+            let x1 = x + dt * (rot * v);
+            let rot1 = rot * *nalgebra::Rotation3::from_scaled_axis(dt * omega).matrix();
+            rot1.transpose() * Vector3::new(x1.x, x1.y, 0.0).normalize()
+        };
+        let dt = 1e-6;
+        let du = (u_at(dt) - u_at(-dt)) / (2.0 * dt);
+        let a = dv + ro * domega.cross(&u) + ro * omega.cross(&du);
+        (a - u.dot(&a) * u).norm()
+    };
+    let tilted = (Vector3::new(0.02, -0.01, 0.7), Vector3::new(0.4, -0.3, 10.5));
+    let upright = (Vector3::new(0.0, 0.0, 0.7), Vector3::new(0.0, 0.0, 10.5));
+    for (turn, omega) in [tilted, upright] {
+        let exact = contact_acceleration(turn, omega, true);
+        assert!(exact < 1e-6, "exact rolling rate: the contact point accelerates at {exact} m/s²");
+    }
+    let spurious = (ro / rc) * 10.5 * v_n;
+    let print = contact_acceleration(upright.0, upright.1, false);
+    assert!((print / spurious - 1.0).abs() < 1e-6, "print, upright: {print} m/s² against {spurious}");
+    let print = contact_acceleration(tilted.0, tilted.1, false);
+    assert!(print > spurious, "print, tilted: {print} m/s²");
 }
 
 /// Eqs. 15–16 with deviation 2: kinetic friction on a node spinning against
