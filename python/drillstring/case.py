@@ -498,10 +498,10 @@ class Case:
         disturbances: :class:`Kick` and :class:`Push` items applied during
             the run (none: the quiet start); see docs/whirl.md.
         well: the well path (:class:`drillstring.well.Well`; no survey: the
-            vertical hole). Deviated wells are described, checked and used by
-            ``drillstring info`` and the soft-string formulas; the simulator
-            itself runs vertical holes only so far (:meth:`to_core` refuses
-            a deviated one).
+            vertical hole). A deviated well is passed to the core, which
+            measures contact from its axis (docs/model.md, "Well paths"),
+            and is used by ``drillstring info`` and the soft-string
+            formulas.
 
     Lists given for ``sections``, ``stabilizers`` and ``disturbances`` are
     stored as tuples.

@@ -679,7 +679,7 @@ def soft_string_torque_drag(trajectory: Any, lengths: Sequence[float], ods: Sequ
     tangent down the hole at the element's ends and ĝ = (0, 0, −1), the wall
     carries the lateral part of the other loads,
 
-        N = |T (t_low − t_up) + w Δs ĝ_⊥|,    T_up = T_low + w Δs (ĝ·(−t̄)) ± μ N,
+        N = |T (t_low − t_up) + w Δs ĝ_⊥|,    T_up = T_low + w Δs (ĝ·t̄) ± μ N,
         M_up = M_low + μ N r_o (rotating),
 
     T the effective tension (buoyed weight w; T = −WOB at the bit), + μN

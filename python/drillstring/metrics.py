@@ -145,8 +145,8 @@ def sensor_acceleration(dv: Any, omega: Any, v: Any) -> np.ndarray:
 
     With v the centroid velocity in body components, v̇ + Ω×v is the body
     components of the inertial acceleration (the transport theorem), which
-    is what a sensor turning with the section measures (gravity aside, which
-    has no lateral component in a straight vertical hole). The result files'
+    is what a sensor turning with the section measures (gravity aside: none
+    of it is lateral in a vertical hole, g sin I in a deviated one). The result files'
     ``ar_sensor``/``probe_ar_sensor``; Eq. 33 (:func:`lateral_acceleration`)
     drops the Ω×v term.
 
@@ -226,7 +226,7 @@ def grms(signal: Any, dt: float, window: float = 10.0, settle: float = 60.0) -> 
         signal: lateral acceleration, m/s², sampled every ``dt``; time along
             axis 0 (further axes, e.g. probes, are kept).
         dt: sampling interval, s (> 0).
-        window: window length, s (> 0); round(window/dt) samples.
+        window: window length, s (> 0); ⌊window/dt⌋ samples.
         settle: time dropped at the start, s (≥ 0); round(settle/dt) samples.
 
     Returns:

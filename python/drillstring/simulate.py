@@ -8,7 +8,8 @@ descriptions on every variable; optionally it writes them to NetCDF.
 Two lateral accelerations are recorded (model.md §7):
 
 - ``ar``: Eq. 33 of the paper, √(v̇_x² + v̇_y²), the lateral part of the body
-  components of dv/dt from the right-hand side at the sample instant;
+  components of dv/dt (Dormand–Prince: the right-hand side at the sample
+  instant; IMEX: the derivative of its dense output, docs/model.md §8);
 - ``ar_sensor``: the lateral part of dv/dt + Ω×v in body components, what an
   accelerometer fixed in the collar reads (kinematic acceleration only: the
   gravity term of a real accelerometer's specific force is not included).

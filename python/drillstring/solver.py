@@ -428,7 +428,7 @@ class Solver:
         solver was made, not carried by checkpoints), ``integrator`` (``"imex"`` or ``"dopri5"``), ``h_last``
         (last step, s), ``max_quat_drift`` (largest | |q| − 1 |),
         ``max_compat_residual`` (largest compatibility residual; both
-        monitored at every sample instant), ``t`` (s); in a deviated well
+        checked at snapshots and run ends), ``t`` (s); in a deviated well
         also ``settle_time`` (simulated s), ``settle_residual`` (g) and
         ``settle_steps`` of the static settle before the run.
         """
