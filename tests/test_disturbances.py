@@ -5,6 +5,7 @@ data round-trips through case files, result files and checkpoints."""
 from __future__ import annotations
 
 import math
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import replace
 
 import numpy as np
@@ -30,6 +31,15 @@ def collar_case(mu: float = 0.2, disturbances=(), **kw) -> ds.Case:
 def run_collar(case: ds.Case, duration: float):
     return ds.simulate(case, duration, probes=(15.0, 7.5), probe_rate=1000.0, snapshot_rate=10.0,
                        progress=False)
+
+
+def side_by_side(run, cases):
+    """run(case) for each case, on a thread each: the core releases the GIL
+    while it integrates, so one-thread cases use both cores (a test comparing
+    two runs takes half the wall time). Each run is deterministic on its own
+    thread, so the results are those of running them one after the other."""
+    with ThreadPoolExecutor(max_workers=len(cases)) as pool:
+        return list(pool.map(run, cases))
 
 
 def windows(result, start: float, width: float = 0.5):
@@ -284,7 +294,8 @@ def test_held_friction_keeps_the_whirl_statistics_of_the_reference():
     case = collar_case(0.2, [kick])
     reference = replace(case, numerics=replace(case.numerics, rtol=1e-7, multirate=False))
     held = replace(case, numerics=replace(case.numerics, hold_friction=True))
-    ref, new = (whirl.analyse_start(run_collar(c, 4.0), settle=2.0, window=1.0) for c in (reference, held))
+    ref, new = (whirl.analyse_start(r, settle=2.0, window=1.0)
+                for r in side_by_side(lambda c: run_collar(c, 4.0), (reference, held)))
     assert list(ref["mode"]) == list(new["mode"]) and "backward whirl (rolling)" in set(ref["mode"])
     np.testing.assert_allclose(new["grms"], ref["grms"], rtol=0.03)
     assert np.all(np.abs(new["dominant_frequency"] - ref["dominant_frequency"]) < 0.5)
@@ -310,7 +321,7 @@ def test_multirate_keeps_the_whirl_statistics_of_the_reference():
     case = replace(collar, sections=(replace(ds.presets.DRILL_PIPE_2, length=1000.0),) + collar.sections)
     reference = replace(case, numerics=replace(case.numerics, rtol=1e-7, multirate=False))
     multirate = replace(case, numerics=replace(case.numerics, multirate=True))
-    runs = [run_collar(c, 4.0) for c in (reference, multirate)]
+    runs = side_by_side(lambda c: run_collar(c, 4.0), (reference, multirate))
     ref, new = (whirl.analyse_start(r, settle=2.0, window=1.0) for r in runs)
     assert runs[1].attrs["solver_accepted"] < runs[0].attrs["solver_accepted"] / 5, "the long steps must be long"
     assert list(ref["mode"]) == list(new["mode"]) and "backward whirl (rolling)" in set(ref["mode"])
@@ -345,8 +356,8 @@ def test_default_stepper_keeps_the_statistics_of_the_reference_with_the_whole_st
     case = replace(collar, sections=(pipe,) + collar.sections, disturbances=(kick,))
     reference = replace(case, numerics=replace(case.numerics, rtol=1e-7, multirate=False))
     probes = (15.0, 130.0)
-    runs = [ds.simulate(c, 8.0, probes=probes, probe_rate=1000.0, snapshot_rate=10.0, progress=False)
-            for c in (reference, case)]
+    runs = side_by_side(lambda c: ds.simulate(c, 8.0, probes=probes, probe_rate=1000.0, snapshot_rate=10.0,
+                                              progress=False), (reference, case))
     ref, new = (whirl.analyse_start(r, settle=4.0) for r in runs)
     in_pipe = runs[0].s.values < pipe.length
     touching = [float((r.friction_state.values[r.time.values >= 4.0][:, in_pipe] > 0).sum(axis=1).mean())
