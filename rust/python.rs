@@ -6,15 +6,15 @@ use crate::error::{Error, IntegrationError};
 use crate::integrate::{Stats, StepperCheckpoint};
 use crate::model::state::{elem_offset, node_offset, state_len, GAMMA, KAPPA, OMEGA, Q, V, X};
 use crate::model::{
-    Disturbances, GridSpec, HoleInterval, Kick, KickDirection, KickSpeed, Params, Push, SectionSpec, StabilizerSpec,
+    Disturbances, GridSpec, HoleInterval, Kick, KickDirection, KickSpeed, Push, SectionSpec, StabilizerSpec,
     SurveyStation,
 };
-use crate::settings::Value;
-use crate::simulation::{Checkpoint, Numerics, Simulation, Stop};
+use crate::settings::{Bounds, Value};
+use crate::simulation::{CaseSettings, Checkpoint, Simulation, Stop};
 use numpy::{PyArray1, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyKeyError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyBool, PyDict, PyInt, PyList};
+use pyo3::types::{PyBool, PyDict, PyInt, PyList, PyString, PyTuple};
 use std::time::{Duration, Instant};
 
 pyo3::create_exception!(
@@ -82,7 +82,7 @@ fn columns<const K: usize>(
     Ok(out)
 }
 
-fn grid_spec(grid: &Bound<'_, PyDict>, hole_diameter: f64) -> PyResult<GridSpec> {
+fn grid_spec(grid: &Bound<'_, PyDict>, settings: &CaseSettings) -> PyResult<GridSpec> {
     let section_keys =
         ["section_length", "section_od", "section_id", "section_eccentricity_ratio", "section_element_length"];
     let [len, od, id, ecc, h] = columns(grid, section_keys, "section", false)?;
@@ -102,53 +102,94 @@ fn grid_spec(grid: &Bound<'_, PyDict>, hole_diameter: f64) -> PyResult<GridSpec>
     Ok(GridSpec {
         sections,
         stabilizers,
-        stabilizer_element_length: f64_of(grid, "stabilizer_element_length")?,
-        grading: f64_of(grid, "grading")?,
-        hole_diameter,
+        refinement: settings.refinement.clone(),
+        hole: settings.hole.clone(),
         hole_intervals,
         survey,
     })
 }
 
-/// Keys of the `params` dict that are not settings of [`Params`] or [`Numerics`].
-const NON_SETTING_KEYS: [&str; 3] = ["hole_diameter", "kicks", "pushes"];
+/// Keys of the `params` dict that are not settings of the schema.
+const NON_SETTING_KEYS: [&str; 2] = ["kicks", "pushes"];
 
-/// [`Params`] and [`Numerics`] from the `params` dict: each other key is the
-/// name of one of their fields (their `settings!` tables, docs/core-interface.md);
-/// a key left out keeps the core's default. Errors name the key.
-fn params_of(p: &Bound<'_, PyDict>) -> PyResult<(Params, Numerics)> {
-    let (mut params, mut numerics) = (Params::default(), Numerics::default());
+/// The case's settings from the `params` dict, keyed by case-file path
+/// (`contact.mu_d`; the schema, `_core.parameters()`); a key left out keeps
+/// the core's default. Every problem — unknown keys, wrong kinds, values out
+/// of bounds, rules between fields — one message each, naming the key.
+fn settings_of(p: &Bound<'_, PyDict>) -> PyResult<(CaseSettings, Vec<String>)> {
+    let mut settings = CaseSettings::default();
+    let mut problems = Vec::new();
+    let mut typed = true;
     for (k, v) in p.iter() {
         let key: String = k.extract().map_err(|_| PyValueError::new_err("parameter names must be strings"))?;
         if NON_SETTING_KEYS.contains(&key.as_str()) {
             continue;
         }
-        let value = value_of(&key, &v)?;
-        let invalid = |e: Error| PyValueError::new_err(e.to_string());
-        if !(params.set(&key, &value).map_err(invalid)? || numerics.set(&key, &value).map_err(invalid)?) {
-            return Err(PyValueError::new_err(format!("unknown parameter {key:?}")));
+        let set = value_of(&key, &v).and_then(|value| settings.set(&key, &value));
+        match set {
+            Ok(true) => {}
+            Ok(false) => problems.push(format!("{key}: unknown parameter")),
+            Err(e) => {
+                problems.push(message(&e));
+                typed = false;
+            }
         }
     }
-    Ok((params, numerics))
+    if typed && problems.is_empty() {
+        problems.extend(settings.problems().iter().map(message));
+    }
+    Ok((settings, problems))
 }
 
-/// A handed-over Python value as a setting value (bool, int, float or str).
-fn value_of(key: &str, v: &Bound<'_, PyAny>) -> PyResult<Value> {
+/// A settings error as the Python layer words its messages: `key = value rule`.
+fn message(e: &Error) -> String {
+    match e {
+        Error::InvalidInput { field, value, rule } => format!("{field} = {value} {rule}"),
+        other => other.to_string(),
+    }
+}
+
+/// Every problem of the settings in the `params` dict (as `Solver` would
+/// find them), one message each naming the case-file key; empty when valid.
+#[pyfunction]
+fn check_parameters(params: &Bound<'_, PyDict>) -> PyResult<Vec<String>> {
+    Ok(settings_of(params)?.1)
+}
+
+/// A handed-over Python value as a setting value (bool, int, float, str, or a list of numbers or of names).
+fn value_of(key: &str, v: &Bound<'_, PyAny>) -> Result<Value, Error> {
+    let wrong = || {
+        Error::invalid(
+            key,
+            v.repr().map_or("?".into(), |r| r.to_string()),
+            "must be a number, true or false, a text or a list of them",
+        )
+    };
     if v.is_instance_of::<PyBool>() {
-        return Ok(Value::Bool(v.extract()?));
+        return Ok(Value::Bool(v.extract().map_err(|_| wrong())?));
     }
     if v.is_instance_of::<PyInt>() {
         if let Ok(i) = v.extract::<u64>() {
             return Ok(Value::Int(i));
         }
     }
+    if v.is_instance_of::<PyString>() {
+        return Ok(Value::Text(v.extract().map_err(|_| wrong())?));
+    }
     if let Ok(x) = v.extract::<f64>() {
         return Ok(Value::Float(x));
     }
-    if let Ok(text) = v.extract::<String>() {
-        return Ok(Value::Text(text));
+    if let Ok(items) =
+        v.cast::<PyTuple>().map(|t| t.as_any().clone()).or_else(|_| v.cast::<PyList>().map(|l| l.as_any().clone()))
+    {
+        if let Ok(names) = items.extract::<Vec<String>>() {
+            return Ok(Value::Texts(names));
+        }
+        if let Ok(numbers) = items.extract::<Vec<f64>>() {
+            return Ok(Value::Floats(numbers));
+        }
     }
-    Err(PyValueError::new_err(format!("{key} must be a number, a bool or a string")))
+    Err(wrong())
 }
 
 fn py_value<'py>(py: Python<'py>, v: &Value) -> PyResult<Bound<'py, PyAny>> {
@@ -157,30 +198,40 @@ fn py_value<'py>(py: Python<'py>, v: &Value) -> PyResult<Bound<'py, PyAny>> {
         Value::Bool(b) => b.into_pyobject(py)?.to_owned().into_any(),
         Value::Int(i) => i.into_pyobject(py)?.into_any(),
         Value::Text(t) => t.into_pyobject(py)?.into_any(),
+        Value::Floats(v) => PyTuple::new(py, v)?.into_any(),
+        Value::Texts(v) => PyTuple::new(py, v)?.into_any(),
     })
 }
 
-/// The settings the `params` dict takes: a list of dicts with `key`, `unit`,
-/// `doc`, `default` and `group` ("params" or "numerics"), from the core's own
-/// tables (the one source of defaults).
+/// The schema: every setting the `params` dict takes, as a list of dicts
+/// with `path` (the case-file key), `unit`, `kind`, `default`, `lower` and
+/// `upper` (limits, ±inf where open-ended) with `lower_inclusive` and
+/// `upper_inclusive`, `rule` (the bounds as a message says them), `choices`
+/// and `doc`, from the core's own tables (the one source of all of it).
 #[pyfunction]
 fn parameters(py: Python<'_>) -> PyResult<Vec<Bound<'_, PyDict>>> {
+    let defaults = CaseSettings::default().values();
     let mut out = Vec::new();
-    let groups = [
-        ("params", Params::INFO, Params::default().values()),
-        ("numerics", Numerics::INFO, Numerics::default().values()),
-    ];
-    for (group, info, values) in groups {
-        for (i, (key, value)) in info.iter().zip(values) {
-            debug_assert_eq!(i.key, key);
-            let d = PyDict::new(py);
-            d.set_item("key", key)?;
-            d.set_item("unit", i.unit)?;
-            d.set_item("doc", i.doc.trim())?;
-            d.set_item("default", py_value(py, &value)?)?;
-            d.set_item("group", group)?;
-            out.push(d);
-        }
+    for (i, (path, value)) in CaseSettings::info().zip(defaults) {
+        debug_assert_eq!(i.path, path);
+        let ((lower, lower_inclusive), (upper, upper_inclusive)) = i.bounds.limits();
+        let d = PyDict::new(py);
+        d.set_item("path", path)?;
+        d.set_item("unit", i.unit)?;
+        d.set_item("kind", i.kind)?;
+        d.set_item("default", py_value(py, &value)?)?;
+        d.set_item("lower", lower)?;
+        d.set_item("lower_inclusive", lower_inclusive)?;
+        d.set_item("upper", upper)?;
+        d.set_item("upper_inclusive", upper_inclusive)?;
+        d.set_item("rule", i.bounds.rule(i.unit))?;
+        let choices = match i.bounds {
+            Bounds::OneOf(names) => names.to_vec(),
+            _ => i.choices.to_vec(),
+        };
+        d.set_item("choices", choices)?;
+        d.set_item("doc", i.doc.trim())?;
+        out.push(d);
     }
     Ok(out)
 }
@@ -266,6 +317,8 @@ fn array2<'py>(py: Python<'py>, data: Vec<f64>, cols: usize) -> PyResult<Bound<'
 #[pyclass(module = "drillstring._core", name = "Solver")]
 struct PySolver {
     sim: Simulation,
+    /// The settings it was built from (as handed over, before the run).
+    settings: CaseSettings,
 }
 
 /// State fields: name, width, node (true) or element, offset inside the block.
@@ -300,13 +353,33 @@ impl PySolver {
 #[pymethods]
 impl PySolver {
     #[new]
-    #[pyo3(signature = (grid, params, threads = 0))]
-    fn new(py: Python<'_>, grid: &Bound<'_, PyDict>, params: &Bound<'_, PyDict>, threads: usize) -> PyResult<Self> {
-        let spec = grid_spec(grid, f64_of(params, "hole_diameter")?)?;
-        let (p, num) = params_of(params)?;
+    #[pyo3(signature = (grid, params, threads = None))]
+    fn new(
+        py: Python<'_>,
+        grid: &Bound<'_, PyDict>,
+        params: &Bound<'_, PyDict>,
+        threads: Option<usize>,
+    ) -> PyResult<Self> {
+        let (settings, problems) = settings_of(params)?;
+        if !problems.is_empty() {
+            return Err(PyValueError::new_err(problems.join("\n")));
+        }
+        let spec = grid_spec(grid, &settings)?;
         let dist = disturbances_of(params)?;
+        let threads = threads.unwrap_or(settings.numerics.threads as usize);
+        let (p, num) = (settings.params.clone(), settings.numerics.clone());
         let sim = py.detach(|| Simulation::new(&spec, p, num, dist, threads)).map_err(|e| to_py_err(py, e))?;
-        Ok(PySolver { sim })
+        Ok(PySolver { sim, settings })
+    }
+
+    /// Every setting it was built from, by case-file key (the schema's
+    /// values as the core holds them: user units for rpm and kN).
+    fn settings<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        for (path, value) in self.settings.values() {
+            d.set_item(path, py_value(py, &value)?)?;
+        }
+        Ok(d)
     }
 
     /// Current time, s.
@@ -355,7 +428,7 @@ impl PySolver {
     fn element_properties<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let m = &self.sim.model;
         let g = &m.grid;
-        let (e, gm) = (m.params.youngs_modulus, m.params.shear_modulus);
+        let (e, gm) = (m.params.material.youngs_modulus, m.params.material.shear_modulus);
         let d = PyDict::new(py);
         d.set_item("length", PyArray1::from_vec(py, g.ds.clone()))?;
         d.set_item("outer_radius", PyArray1::from_vec(py, g.elem_r_out.clone()))?;
@@ -678,6 +751,7 @@ impl PySolver {
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PySolver>()?;
     m.add_function(wrap_pyfunction!(parameters, m)?)?;
+    m.add_function(wrap_pyfunction!(check_parameters, m)?)?;
     let error = m.py().get_type::<SimulationError>();
     // The macro names the module "_core"; the importable name lets the
     // exception pickle (it crosses process pools and Dask workers).

@@ -86,7 +86,7 @@ pub fn node_sample(model: &Model, y: &[f64], dy: &[f64], i: usize) -> NodeSample
         ar: dv.x.hypot(dv.y),
         ar_sensor: sensor.x.hypot(sensor.y),
         sigma_b: sigma,
-        r: if rc >= model.params.min_clearance { d / rc } else { f64::NAN },
+        r: if rc >= model.params.contact.min_clearance { d / rc } else { f64::NAN },
     }
 }
 

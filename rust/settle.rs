@@ -51,14 +51,13 @@ pub struct SettleReport {
 
 /// The model at rest, for the settle.
 fn at_rest(params: &Params) -> Params {
-    Params {
-        rotary_speed: 0.0,
-        bit_torque: 0.0,
-        friction_on: false,
-        eccentric_on: false,
-        fluid_torque_on: false,
-        ..params.clone()
-    }
+    let mut p = params.clone();
+    p.operating.rpm = 0.0;
+    p.operating.bit_torque = 0.0;
+    p.physics.friction = false;
+    p.physics.eccentricity = false;
+    p.physics.fluid_torque = false;
+    p
 }
 
 /// Static residual of `y`: the net force of the state at rest (its
@@ -78,7 +77,7 @@ fn residual(model: &mut Model, y: &[f64], at_rest: &mut [f64], dy: &mut [f64]) -
     model.settle_damping = 0.0;
     model.eval(0.0, at_rest, dy);
     model.settle_damping = damping;
-    let g = if model.params.g > 0.0 { model.params.g } else { 1.0 };
+    let g = if model.params.physics.g > 0.0 { model.params.physics.g } else { 1.0 };
     let mut worst = (0.0, 0);
     for i in 1..model.n_nodes() {
         let o = node_offset(i);

@@ -5,9 +5,9 @@ use crate::error::{check, Error, IntegrationError};
 use crate::integrate::{
     self, ArkImex, DormandPrince, Integrator, OdeSystem, Stats, StepLimits, Stepper, StepperCheckpoint, Tolerances,
 };
-use crate::model::{Disturbances, Grid, GridSpec, Model, Params};
+use crate::model::{Disturbances, Grid, GridRefinement, GridSpec, Hole, Model, Params};
 use crate::sample::Sampler;
-use crate::settings::{settings, text_setting};
+use crate::settings::{breach, composite, info_of, settings, text_setting, Bounds, Info, Table, Value};
 use crate::settle::{settle, SettleReport, SettleSettings};
 use std::time::Instant;
 
@@ -36,46 +36,50 @@ pub enum Scheme {
     #[default]
     Imex,
 }
-text_setting!(Scheme { Dopri5 => "dopri5", Imex => "imex" });
+text_setting!(Scheme { Imex => "imex", Dopri5 => "dopri5" });
 
 settings! {
-    /// Numerical settings of a run. Tolerances in the units of each field.
+    /// The stepper's settings (`[numerics]`; the model's own numerical
+    /// parameters are [`ModelNumerics`](crate::model::ModelNumerics), the grid's [`GridRefinement`]).
+    /// Tolerances in the units of each field.
     #[derive(Debug, Clone, PartialEq)]
-    pub struct Numerics {
-        /// Time stepper: "imex" (`ARK3(2)4L[2]SA`, linear Timoshenko part implicit) or "dopri5".
+    pub struct Numerics in "numerics" {
+        /// Time stepper: "imex" (implicit–explicit `ARK3(2)4L[2]SA`, linear Timoshenko part implicit) or "dopri5" (explicit Dormand–Prince 5(4)).
         integrator: Scheme = Scheme::Imex, "text";
         /// Relative tolerance of the error control.
-        rtol: f64 = 1e-6, "";
+        rtol: f64 = 1e-6, "", Bounds::Inside(0.0, 1.0);
         /// Absolute tolerance on the velocity v.
-        atol_v: f64 = 1e-6, "m/s";
+        atol_v: f64 = 1e-6, "m/s", Bounds::Above(0.0);
         /// Absolute tolerance on the angular velocity Ω.
-        atol_omega: f64 = 1e-5, "rad/s";
+        atol_omega: f64 = 1e-5, "rad/s", Bounds::Above(0.0);
         /// Absolute tolerance on the quaternion q.
-        atol_q: f64 = 1e-8, "";
+        atol_q: f64 = 1e-8, "", Bounds::Above(0.0);
         /// Absolute tolerance on the position X.
-        atol_x: f64 = 1e-7, "m";
+        atol_x: f64 = 1e-7, "m", Bounds::Above(0.0);
         /// Absolute tolerance on the curvature–twist κ.
-        atol_kappa: f64 = 1e-8, "1/m";
+        atol_kappa: f64 = 1e-8, "1/m", Bounds::Above(0.0);
         /// Absolute tolerance on the strain Γ.
-        atol_gamma: f64 = 1e-10, "";
-        /// Smallest step before the integration fails.
-        h_min: f64 = 1e-12, "s";
-        /// Largest step. 10⁻³ s: with 10⁻² s the drill pipe's response to the mass-eccentricity load of the paper string was under-predicted 2.3× by 24 s (docs/integrators.md).
-        h_max: f64 = 1e-3, "s";
+        atol_gamma: f64 = 1e-10, "", Bounds::Above(0.0);
+        /// Smallest step before the integration fails (below h_max).
+        h_min: f64 = 1e-12, "s", Bounds::Above(0.0);
+        /// Largest step; 10⁻² s under-resolves the drill pipe's forced response (docs/integrators.md).
+        h_max: f64 = 1e-3, "s", Bounds::Above(0.0);
         /// Most steps (accepted and rejected) one `advance` call may take (2⁶² is no limit in practice, and fits a TOML integer).
-        max_steps: u64 = 1 << 62, "int";
-        /// IMEX: each contacting node's friction branch (rolling, capped, sliding) and the direction of a capped or sliding force decided at the step's start and held over its stages (docs/integrators.md "Held friction"); false decides them at every evaluation.
+        max_steps: u64 = 1 << 62, "int", Bounds::AtLeast(1.0);
+        /// IMEX only: each contacting node's friction branch (rolling, capped, sliding) and the direction of a capped or sliding force decided at a step's start and held over its stages (docs/integrators.md "Held friction").
         hold_friction: bool = false, "bool";
-        /// IMEX: a step whose error sits on a few stations (nodes on the wall) re-steps them in windows with shorter steps of their own while the rest of the string keeps the long step (docs/integrators.md "Multirate"); in collar whirl 3× fewer seconds of wall, with the whole string on the wall no slower (BENCHMARKS.md "Multirate"); false steps the whole state together. `dopri5` ignores it (its step is held by stability everywhere).
+        /// IMEX: a step whose error sits on a few stations (the nodes on the wall) re-steps them in windows with steps of their own while the rest of the string keeps the long step (docs/integrators.md "Multirate"); `dopri5` ignores it.
         multirate: bool = true, "bool";
-        /// Deviated wells: damping rate of the static settle before the run (docs/model.md "Well paths").
-        settle_damping: f64 = 2.0, "1/s";
-        /// Deviated wells: static residual the settle must reach, largest node acceleration in g.
-        settle_residual: f64 = 1e-4, "";
-        /// Deviated wells: longest settle, simulated seconds.
-        settle_time: f64 = 120.0, "s";
-        /// Deviated wells: settle the string at rest on the walls before the run; false starts from the string laid on the hole axis, not at rest (for property queries, or a state about to be restored).
+        /// Deviated wells: damping rate of the static settle that lays the string on the walls before the run (docs/model.md "Well paths").
+        settle_damping: f64 = 2.0, "1/s", Bounds::Above(0.0);
+        /// Deviated wells: static residual the settle must reach, the largest node acceleration.
+        settle_residual: f64 = 1e-4, "g", Bounds::Above(0.0);
+        /// Deviated wells: longest settle in simulated seconds (an error if the residual is not reached by then).
+        settle_time: f64 = 120.0, "s", Bounds::Above(0.0);
+        /// Deviated wells: settle the string at rest on the walls before the run; false starts from the string laid on the hole axis, not at rest (a Solver's setting, for property queries or a state about to be restored; not a case's).
         settle: bool = true, "bool";
+        /// Worker threads of the core, 0 for all cores (results do not depend on it).
+        threads: u64 = 0, "int";
     }
 }
 
@@ -85,30 +89,87 @@ impl Numerics {
         [self.atol_v, self.atol_omega, self.atol_q, self.atol_x, self.atol_kappa, self.atol_gamma]
     }
 
-    /// Checks every value; the error names the field and the rule.
-    pub fn validate(&self) -> Result<(), Error> {
-        check("rtol", self.rtol, self.rtol > 0.0 && self.rtol < 1.0, "must be in (0, 1)")?;
-        for (name, a) in
-            ["atol_v", "atol_omega", "atol_q", "atol_x", "atol_kappa", "atol_gamma"].iter().zip(self.atol())
-        {
-            check(name, a, a > 0.0, "must be positive")?;
+    /// Every value out of its bounds, then the rules between fields.
+    pub fn problems(&self) -> Vec<Error> {
+        let mut out = Table::problems(self);
+        let info = |path| info_of(&[Self::INFO], path);
+        if out.is_empty() && self.h_min >= self.h_max {
+            let rule = format!(
+                "must be smaller than numerics.h_max = {}",
+                info("numerics.h_max").shown(&Value::Float(self.h_max))
+            );
+            out.push(breach(&info("numerics.h_min"), &Value::Float(self.h_min), rule));
         }
-        check("h_min", self.h_min, self.h_min > 0.0, "must be positive (s)")?;
-        check("h_max", self.h_max, self.h_max > self.h_min, &format!("must exceed h_min = {} s", self.h_min))?;
-        if self.max_steps == 0 {
-            return Err(Error::invalid("max_steps", 0, "must be at least 1"));
-        }
-        check("settle_damping", self.settle_damping, self.settle_damping > 0.0, "must be positive (1/s)")?;
-        check("settle_residual", self.settle_residual, self.settle_residual > 0.0, "must be positive (g)")?;
-        check("settle_time", self.settle_time, self.settle_time > 0.0, "must be positive (s)")?;
         if self.hold_friction && self.integrator == Scheme::Dopri5 {
-            return Err(Error::invalid(
-                "hold_friction",
-                true,
-                "applies to the imex integrator only (integrator = \"dopri5\")",
-            ));
+            let rule = "applies to the imex integrator only (numerics.integrator = \"dopri5\")";
+            out.push(breach(&info("numerics.hold_friction"), &Value::Bool(true), rule));
         }
-        Ok(())
+        out
+    }
+
+    /// Checks every value; the error names the case-file key and the rule.
+    pub fn validate(&self) -> Result<(), Error> {
+        self.problems().into_iter().next().map_or(Ok(()), Err)
+    }
+}
+
+settings! {
+    /// How long a run lasts and what it records (read by the Python driver;
+    /// declared here so that the schema is in one place).
+    #[derive(Debug, Clone, PartialEq)]
+    pub struct Run in "run" {
+        /// Simulated time (longer than numerics.t_ramp).
+        duration: f64 = 60.0, "s", Bounds::Above(0.0);
+        /// Distances above the bit of the probes, where time series are recorded (at least one; distinct; inside the string).
+        probes: Vec<f64> = vec![3.0, 10.0], "m";
+        /// Sampling rate of the probes and the surface.
+        probe_rate: f64 = 1000.0, "Hz", Bounds::Above(0.0);
+        /// Sampling rate of whole-string snapshots.
+        snapshot_rate: f64 = 20.0, "Hz", Bounds::Above(0.0);
+        /// Wall-clock time between checkpoints of a result file.
+        checkpoint_every: f64 = 60.0, "s", Bounds::Above(0.0);
+        /// Whole-string fields a result file stores (fewer give smaller files; maps, shapes and the report's contact column need x, y, vt, ar, sigma_b, R and contact_force).
+        snapshot_fields: Vec<String> = SNAPSHOT_FIELDS.iter().map(|s| s.to_string()).collect(), "text", Bounds::OneOf(&SNAPSHOT_FIELDS);
+    }
+}
+
+/// Whole-string fields a result file can store.
+pub const SNAPSHOT_FIELDS: [&str; 10] =
+    ["x", "y", "vt", "ar", "ar_sensor", "sigma_b", "R", "slip", "contact_force", "friction_state"];
+
+/// Every scalar setting of a case — the schema, table by table — and the
+/// rules between tables. The bindings hand a case over by these paths.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct CaseSettings {
+    pub hole: Hole,
+    pub params: Params,
+    pub numerics: Numerics,
+    pub refinement: GridRefinement,
+    pub run: Run,
+}
+composite!(CaseSettings { hole, params, numerics, refinement, run });
+
+impl CaseSettings {
+    /// Every setting's [`Info`], in case-file order.
+    pub fn info() -> impl Iterator<Item = &'static Info> {
+        let tables =
+            [Hole::INFO].into_iter().chain(Params::TABLES).chain([Numerics::INFO, GridRefinement::INFO, Run::INFO]);
+        tables.flat_map(|t| t.iter())
+    }
+
+    /// Every problem: values out of bounds, then the rules between fields and tables.
+    pub fn problems(&self) -> Vec<Error> {
+        let mut out = self.own_problems();
+        let (duration, t_ramp) = (self.run.duration, self.params.numerics.t_ramp);
+        if out.is_empty() && duration <= t_ramp {
+            let info = |path| *Self::info().find(|i| i.path == path).expect("declared");
+            let rule = format!(
+                "must be longer than numerics.t_ramp = {} (a run shorter than its start-up ramp never reaches the operating point)",
+                info("numerics.t_ramp").shown(&Value::Float(t_ramp))
+            );
+            out.push(breach(&info("run.duration"), &Value::Float(duration), rule));
+        }
+        out
     }
 }
 

@@ -3,7 +3,7 @@
 //! Not part of the modelling API.
 
 use crate::model::state::*;
-use crate::model::{GridSpec, Model, SectionSpec, StabilizerSpec};
+use crate::model::{GridRefinement, GridSpec, Hole, Model, SectionSpec, StabilizerSpec};
 
 fn section(length: f64, od: f64, id: f64, e: f64, h: f64) -> SectionSpec {
     SectionSpec { length, od, id, eccentricity_ratio: e, element_length: h }
@@ -20,9 +20,8 @@ pub fn table2_spec(stabilizer: Option<StabilizerSpec>) -> GridSpec {
             section(0.25, 0.2413, 0.0, 0.013, 0.25),
         ],
         stabilizers: stabilizer.into_iter().collect(),
-        stabilizer_element_length: 0.5,
-        grading: 2.0,
-        hole_diameter: 0.2413,
+        refinement: GridRefinement::default(),
+        hole: Hole::default(),
         hole_intervals: vec![],
         survey: vec![],
     }

@@ -71,7 +71,7 @@ BAD_CASES = [
     ("element-length-zero", lambda: section(1, element_length=0.0),
      ["sections[1].element_length = 0.0 m", "must be positive"]),
     ("od-above-hole", lambda: section(1, od=0.25),
-     ["sections[1].od = 0.25 m", "must not exceed hole_diameter = 0.2413 m"]),
+     ["sections[1].od = 0.25 m", "must not exceed hole.diameter = 0.2413 m"]),
     ("eccentricity-negative", lambda: section(0, eccentricity_ratio=-0.003),
      ["sections[0].eccentricity_ratio = -0.003", "must not be negative"]),
     ("eccentricity-outside-tube", lambda: section(0, eccentricity_ratio=1.5),
@@ -86,9 +86,9 @@ BAD_CASES = [
     ("nan-section-length", lambda: section(0, length=math.nan),
      ["sections[0].length = nan m", "must be finite"]),
     ("inf-hole", lambda: replace(BASE, hole_diameter=math.inf),
-     ["hole_diameter = inf m", "must be finite"]),
+     ["hole.diameter = inf m", "must be finite"]),
     ("nan-rpm", lambda: replace(BASE, rpm=math.nan),
-     ["rpm = nan rpm", "must be finite"]),
+     ["operating.rpm = nan rpm", "must be finite"]),
     ("nan-rho", lambda: group("material", rho=math.nan),
      ["material.rho = nan kg/m³", "must be finite"]),
     ("nan-fluid", lambda: group("fluid", plastic_viscosity=math.nan),
@@ -102,19 +102,19 @@ BAD_CASES = [
     ("nan-stabilizer", lambda: stabilizers(Stabilizer(15.0, 1.0, math.nan)),
      ["stabilizers[0].od = nan m", "must be finite"]),
     ("not-a-number", lambda: replace(BASE, wob_kN="70"),
-     ["wob_kN = '70'", "must be a number"]),
+     ["operating.wob_kN = '70'", "must be a number"]),
     # operating point
     ("rpm-negative", lambda: replace(BASE, rpm=-10.0),
-     ["rpm = -10.0 rpm", "must not be negative"]),
+     ["operating.rpm = -10.0 rpm", "must not be negative"]),
     ("wob-negative", lambda: replace(BASE, wob_kN=-1.0),
-     ["wob_kN = -1.0 kN", "must not be negative"]),
+     ["operating.wob_kN = -1.0 kN", "must not be negative"]),
     ("bit-torque-negative", lambda: replace(BASE, bit_torque=-5.0),
-     ["bit_torque = -5.0 N·m", "must not be negative"]),
+     ["operating.bit_torque = -5.0 N·m", "must not be negative"]),
     ("hole-zero", lambda: replace(BASE, hole_diameter=0.0),
-     ["hole_diameter = 0.0 m", "must be positive"]),
+     ["hole.diameter = 0.0 m", "must be positive"]),
     # stabilizers
     ("stabilizer-full-hole", lambda: stabilizers(Stabilizer(15.0, 1.0, 0.2413)),
-     ["stabilizers[0].od = 0.2413 m", "must be smaller than hole_diameter = 0.2413 m"]),
+     ["stabilizers[0].od = 0.2413 m", "must be smaller than hole.diameter = 0.2413 m"]),
     ("stabilizer-below-collar", lambda: stabilizers(Stabilizer(15.0, 1.0, 0.17)),
      ["stabilizers[0].od = 0.17 m", "must be larger than od = 0.1778 m",
       "'drill collar'"]),
@@ -167,7 +167,7 @@ BAD_CASES = [
     ("min-clearance-zero", lambda: group("contact", min_clearance=0.0),
      ["contact.min_clearance = 0.0 m", "must be positive"]),
     ("literal-not-bool", lambda: group("contact", literal_static_friction="no"),
-     ["contact.literal_static_friction = 'no'", "must be True or False"]),
+     ["contact.literal_static_friction = 'no'", "must be true or false"]),
     # numerics
     ("rtol-zero", lambda: group("numerics", rtol=0.0),
      ["numerics.rtol = 0.0", "must lie in (0, 1)"]),
@@ -181,25 +181,27 @@ BAD_CASES = [
     ("h-min-zero", lambda: group("numerics", h_min=0.0),
      ["numerics.h_min = 0.0 s", "must be positive"]),
     ("h-min-above-h-max", lambda: group("numerics", h_min=0.1, h_max=0.01),
-     ["numerics.h_min = 0.1 s", "must be smaller than h_max = 0.01 s"]),
+     ["numerics.h_min = 0.1 s", "must be smaller than numerics.h_max = 0.01 s"]),
     ("hold-friction-dopri5", lambda: group("numerics", integrator="dopri5", hold_friction=True),
-     ["numerics.hold_friction = True", "applies to the imex integrator only"]),
+     ["numerics.hold_friction = true", "applies to the imex integrator only"]),
     ("max-steps-zero", lambda: group("numerics", max_steps=0),
      ["numerics.max_steps = 0", "must be at least 1"]),
     ("max-steps-fraction", lambda: group("numerics", max_steps=1.5),
-     ["numerics.max_steps = 1.5", "must be an integer"]),
+     ["numerics.max_steps = 1.5", "must be a non-negative integer"]),
     ("t-ramp-negative", lambda: group("numerics", t_ramp=-1.0),
      ["numerics.t_ramp = -1.0 s", "must not be negative"]),
     ("sign-eps-zero", lambda: group("numerics", sign_eps=0.0),
      ["numerics.sign_eps = 0.0 rad/s", "must be positive"]),
     ("stabilizer-element-too-long", lambda: group("numerics", stabilizer_element_length=0.6),
-     ["numerics.stabilizer_element_length = 0.6 m", "must not exceed 0.5 m"]),
+     ["numerics.stabilizer_element_length = 0.6 m", "must be positive and at most 0.5 m"]),
     ("stabilizer-element-zero", lambda: group("numerics", stabilizer_element_length=0.0),
      ["numerics.stabilizer_element_length = 0.0 m", "must be positive"]),
     ("grading-below-one", lambda: group("numerics", grading=0.9),
-     ["numerics.grading = 0.9", "must be at least 1"]),
+     ["numerics.grading = 0.9", "must be between 1 and 10"]),
+    ("grading-above-ten", lambda: group("numerics", grading=12.0),
+     ["numerics.grading = 12.0 must be between 1 and 10"]),
     ("threads-negative", lambda: group("numerics", threads=-1),
-     ["numerics.threads = -1", "must not be negative"]),
+     ["numerics.threads = -1.0", "must be a non-negative integer"]),
     ("quaternion-stabilization-negative",
      lambda: group("numerics", quaternion_stabilization=-1.0),
      ["numerics.quaternion_stabilization = -1.0 1/s", "must not be negative"]),
@@ -207,7 +209,7 @@ BAD_CASES = [
     ("g-negative", lambda: group("physics", g=-9.81),
      ["physics.g = -9.81 m/s²", "must not be negative"]),
     ("switch-not-bool", lambda: group("physics", gravity="yes"),
-     ["physics.gravity = 'yes'", "must be True or False"]),
+     ["physics.gravity = 'yes'", "must be true or false"]),
 ]
 
 
@@ -230,7 +232,7 @@ def test_all_problems_are_collected_in_one_message():
     lines = message.splitlines()
     assert lines[0] == "invalid Case:"
     assert any(line.startswith("sections[1].id = 0.19 m") for line in lines)
-    assert any(line.startswith("rpm = -10.0 rpm") for line in lines)
+    assert any(line.startswith("operating.rpm = -10.0 rpm") for line in lines)
     assert len(lines) == 3
 
 
@@ -314,41 +316,43 @@ def test_unit_conversions():
     case = presets.paper_bha(rpm=100.0, wob_kN=70.0)
     assert case.rotary_speed == pytest.approx(10.471975511965976, rel=1e-15)
     assert case.wob == 70000.0
+    # The core takes them in the user's units, under the case-file keys, and
+    # converts them itself (rust/model/params.rs, Operating; its unit test
+    # checks the same figures there).
     _, params = case.to_core()
-    assert params["rotary_speed"] == pytest.approx(100 * 2 * math.pi / 60, rel=1e-15)
-    assert params["wob"] == 70000.0
+    assert params["operating.rpm"] == 100.0 and params["operating.wob_kN"] == 70.0
 
 
 GRID_KEYS = {
     "section_length", "section_od", "section_id", "section_eccentricity_ratio",
     "section_element_length", "stabilizer_center_from_bit", "stabilizer_length",
-    "stabilizer_od", "stabilizer_element_length", "grading",
-    "hole_interval_top", "hole_interval_bottom", "hole_interval_diameter",
+    "stabilizer_od", "hole_interval_top", "hole_interval_bottom", "hole_interval_diameter",
 }
 # The core's settings (declared once, in the core; less those a Solver sets,
-# not a case) plus the grid-side hole diameter and the disturbance lists.
-PARAM_KEYS = ({p["key"] for p in _core.parameters()} - set(SOLVER_SETTINGS)) | {"hole_diameter", "kicks", "pushes"}
+# not a case), by case-file key, plus the disturbance lists.
+PARAM_KEYS = ({p["path"] for p in _core.parameters()} - set(SOLVER_SETTINGS)) | {"kicks", "pushes"}
 
 
 def test_to_core_has_exactly_the_documented_keys_and_types():
     """to_core gives the grid and params dicts of docs/core-interface.md: the
-    documented keys only, float64 1-D arrays, plain floats, bools and an int."""
+    documented keys only, float64 1-D arrays, and settings of the schema's
+    kinds (float, int, bool, str, tuples)."""
     case = presets.paper_bha(stabilizer=Stabilizer(15.0, 1.0, 0.239))
     grid, params = case.to_core()
     assert set(grid) == GRID_KEYS
     assert set(params) == PARAM_KEYS
-    for key in GRID_KEYS - {"stabilizer_element_length", "grading"}:
+    for key in GRID_KEYS:
         assert grid[key].dtype == np.float64 and grid[key].ndim == 1, key
-    assert type(grid["stabilizer_element_length"]) is float
-    assert type(grid["grading"]) is float
-    kinds = {p["key"]: type(p["default"]) for p in _core.parameters()} | {"kicks": list, "pushes": list}
+    kinds = {"number": float, "integer": int, "bool": bool, "text": str, "list": tuple, "names": tuple}
+    expected = {p["path"]: kinds[p["kind"]] for p in _core.parameters()} | {"kicks": list, "pushes": list}
     for key, value in params.items():
-        assert type(value) is kinds.get(key, float), key
+        assert type(value) is expected[key], key
 
 
 def test_to_core_values():
-    """Section and stabilizer columns run top to bottom, and parameter groups map
-    onto the core's names (rho → rho_s, density → rho_m, yield_point → tau0, …)."""
+    """Section and stabilizer columns run top to bottom, and every setting goes
+    over under its case-file key, in the file's units (rpm and kN included):
+    no name changes on the way down."""
     case = replace(
         presets.paper_bha(stabilizer=Stabilizer(15.0, 1.0, 0.239)),
         physics=Physics(eccentricity=False, friction=False),
@@ -363,16 +367,18 @@ def test_to_core_values():
     np.testing.assert_array_equal(grid["stabilizer_center_from_bit"], [15.0])
     np.testing.assert_array_equal(grid["stabilizer_length"], [1.0])
     np.testing.assert_array_equal(grid["stabilizer_od"], [0.239])
-    assert grid["stabilizer_element_length"] == 0.5 and grid["grading"] == 2.0
-    assert params["rho_s"] == 7850.0 and params["rho_m"] == 1300.0
-    assert params["tau0"] == 10.0 and params["mu_p"] == 0.038
-    assert params["c_kappa_bending"] == 6300.0 and params["c_gamma_axial"] == 18800.0
-    assert params["eccentric_on"] is False and params["friction_on"] is False
-    assert params["gravity_on"] is True and params["contact_on"] is True
-    assert params["fluid_torque_on"] is True
-    assert params["literal_static_friction"] is True and params["exact_rolling_rate"] is True
-    assert params["hole_diameter"] == 0.2413 and params["bit_torque"] == 3000.0
-    assert params["t_ramp"] == 5.0 and params["g"] == 9.81
+    assert params["numerics.stabilizer_element_length"] == 0.5 and params["numerics.grading"] == 2.0
+    assert params["material.rho"] == 7850.0 and params["fluid.density"] == 1300.0
+    assert params["fluid.yield_point"] == 10.0 and params["fluid.plastic_viscosity"] == 0.038
+    assert params["material.c_kappa_bending"] == 6300.0 and params["material.c_gamma_axial"] == 18800.0
+    assert params["physics.eccentricity"] is False and params["physics.friction"] is False
+    assert params["physics.gravity"] is True and params["physics.contact"] is True
+    assert params["physics.fluid_torque"] is True
+    assert params["contact.literal_static_friction"] is True and params["contact.exact_rolling_rate"] is True
+    assert params["hole.diameter"] == 0.2413 and params["operating.bit_torque"] == 3000.0
+    assert params["operating.rpm"] == 100.0 and params["operating.wob_kN"] == 70.0
+    assert params["numerics.t_ramp"] == 5.0 and params["physics.g"] == 9.81
+    assert params["run.probes"] == (3.0, 10.0)
 
 
 def test_to_core_without_stabilizers_gives_empty_arrays():

@@ -344,7 +344,7 @@ def test_wrong_types_are_errors():
     assert "sections[2].length = '220' must be a number" in message
     assert "operating.rpm = '100' must be a number" in message
     assert "physics.gravity = 1 must be true or false" in message
-    assert "numerics.max_steps = 1.5 must be an integer" in message
+    assert "numerics.max_steps = 1.5 must be a non-negative integer" in message
     assert "numerics.material = 3: unknown key" in message
     assert problems("material = 3\n" + SECTIONS_TOML) == [
         "material = 3 must be a table, written [material]"
@@ -384,9 +384,9 @@ def test_problems_are_collected_in_one_error():
     )
     assert problems(text) == [
         "operating.wob = 70: unknown key; did you mean 'wob_kN'?",
-        "sections[2].id = 0.19 m must be smaller than od = 0.1778 m",
         ("run.duration = 3.0 s must be longer than numerics.t_ramp = 5.0 s (a run shorter "
          "than its start-up ramp never reaches the operating point)"),
+        "sections[2].id = 0.19 m must be smaller than od = 0.1778 m",
     ]
 
 

@@ -263,12 +263,12 @@ def test_bad_disturbances_give_collected_errors():
 
 
 def test_constant_bit_torque_law_acts_from_the_start():
-    """The printed Eq. 28 (bit_torque_law = "constant") applies −T_b at the
+    """The printed Eq. 28 (bit.torque_law = "constant") applies −T_b at the
     bit from t = 0 whatever its spin, so the static start accelerates the
     bit's spin at −T_b/(ℓ_N J_z) exactly (everything else is in balance at
     rest); the regularised law gives zero torque on a bit at rest."""
     for law, expected in (("constant", 1.0), ("regularised", 0.0)):
-        case = replace(collar_case(0.2), numerics=Numerics(t_ramp=0.0, threads=1, bit_torque_law=law))
+        case = replace(collar_case(0.2), numerics=Numerics(t_ramp=0.0, threads=1), bit=ds.Bit(torque_law=law))
         solver = ds.Solver(case)
         props = solver.node_properties()
         rate = solver.derivatives()["omega"][-1, 2]

@@ -47,9 +47,9 @@ def test_step_limit_is_an_error(short):
 
 
 @pytest.mark.parametrize("change, field", [
-    (dict(rpm=-10.0), "rpm"),
-    (dict(wob_kN=float("nan")), "wob_kN"),
-    (dict(hole_diameter=0.1), "hole_diameter"),
+    (dict(rpm=-10.0), "operating.rpm"),
+    (dict(wob_kN=float("nan")), "operating.wob_kN"),
+    (dict(hole_diameter=0.1), "hole.diameter"),
 ])
 def test_bad_case_names_field(short, change, field):
     """Non-physical input is a ValueError naming the field and its value."""
@@ -88,8 +88,10 @@ def test_core_rejects_bad_input_without_panicking():
     with pytest.raises(ValueError, match="stabilizers\\[0\\].distance_from_bit"):
         ds._core.Solver(grid, params)
     grid, params = case.to_core()
-    with pytest.raises(ValueError, match="rtol"):
-        ds._core.Solver(grid, dict(params, rtol=2.0))
+    with pytest.raises(ValueError, match=r"numerics\.rtol = 2\.0 must lie in \(0, 1\)"):
+        ds._core.Solver(grid, dict(params, **{"numerics.rtol": 2.0}))
+    with pytest.raises(ValueError, match="rtol: unknown parameter"):
+        ds._core.Solver(grid, dict(params, rtol=1e-6))
 
 
 def test_checkpoint_with_other_sampling_is_refused(short):

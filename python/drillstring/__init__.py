@@ -20,7 +20,7 @@ from typing import Any
 from . import formulas, presets, studies
 from ._core import SimulationError
 from ._version import __version__
-from .case import Case, Contact, Fluid, Kick, Material, Numerics, Physics, Push, Run, Section, Stabilizer
+from .case import Bit, Case, Contact, Fluid, Kick, Material, Numerics, Physics, Push, Run, Section, Stabilizer
 from .casefile import CaseFileError, dumps_case, load_case, loads_case, save_case
 from .results import open_result
 from .simulate import resume, simulate
@@ -30,6 +30,7 @@ __all__ = [
     "Case",
     "Section",
     "Stabilizer",
+    "Bit",
     "Material",
     "Fluid",
     "Contact",

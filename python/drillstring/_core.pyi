@@ -9,7 +9,12 @@ import numpy.typing as npt
 GIT_HASH: str
 
 def parameters() -> list[dict[str, Any]]:
-    """The core's settings: key, unit, doc, default, group (\"params\" or \"numerics\")."""
+    """The schema: every setting by case-file key (``path``), with ``unit``, ``kind``,
+    ``default``, ``lower``/``upper`` (and ``*_inclusive``), ``rule``, ``choices`` and ``doc``."""
+    ...
+
+def check_parameters(params: dict[str, Any]) -> list[str]:
+    """Every problem of the settings in ``params`` (keyed by case-file path), one message each."""
     ...
 
 class SimulationError(RuntimeError):
@@ -22,7 +27,10 @@ class SimulationError(RuntimeError):
 class Solver:
     """Model, time stepper (IMEX or Dormand–Prince) and sampler of one case."""
 
-    def __init__(self, grid: dict[str, Any], params: dict[str, Any], threads: int = 0) -> None: ...
+    def __init__(self, grid: dict[str, Any], params: dict[str, Any], threads: int | None = None) -> None: ...
+    def settings(self) -> dict[str, Any]:
+        """Every setting it was built from, by case-file key."""
+        ...
     @property
     def t(self) -> float: ...
     @property

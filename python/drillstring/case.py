@@ -15,17 +15,25 @@ minute) and ``wob_kN`` (kilonewtons). The properties :attr:`Case.rotary_speed`
 
 Defaults are those of Table 1 of the seed paper (Yu et al., Petroleum Science
 2026); the numerical defaults are the project's own (see model.md §6 and
-docs/core-interface.md). A field the core takes (marked ``core=`` below) has
-the core's own default, read from ``_core.parameters()``: the core declares
-each parameter once, and :meth:`Case.to_core` hands the fields over by those
-names.
+docs/core-interface.md).
+
+Every scalar setting is declared once, in the core's schema
+(``_core.parameters()``, exported here as :data:`SCHEMA`): its case-file key
+(``contact.mu_d``), unit, default, bounds and meaning. The parameter groups
+(:class:`Material`, :class:`Contact`, ...) are built from it, field for key;
+the core checks the values (:func:`drillstring._core.check_parameters`), so a
+bad value gets the same message, naming the case-file key, whether it came
+from a file, ``--set`` or Python. Only rules that involve the string's
+geometry (stabilizer placement, probes, surveys, disturbance spans) are
+written here.
 """
 
 from __future__ import annotations
 
+import functools
 import math
 import numbers
-from dataclasses import MISSING, dataclass, field, fields
+from dataclasses import MISSING, dataclass, field, fields, make_dataclass
 from typing import Any
 
 import numpy as np
@@ -34,8 +42,10 @@ from . import _core, formulas
 from .well import Trajectory, Well, survey_problems
 
 __all__ = [
+    "SCHEMA",
     "Section",
     "Stabilizer",
+    "Bit",
     "Material",
     "Fluid",
     "Contact",
@@ -48,53 +58,110 @@ __all__ = [
 ]
 
 
-CORE_DEFAULTS: dict[str, Any] = {p["key"]: p["default"] for p in _core.parameters()}
-"""The core's parameters and their defaults (SI), by the names the core takes."""
+SCHEMA: dict[str, dict[str, Any]] = {p["path"]: p for p in _core.parameters()}
+"""The schema: every scalar setting of a case by its case-file key
+(``contact.mu_d``), each a dict with ``unit``, ``kind``, ``default``,
+``lower``/``upper`` (and whether inclusive), ``rule``, ``choices`` and
+``doc`` — as the core declares them (docs/core-interface.md)."""
+
+SOLVER_SETTINGS = ("numerics.settle",)
+"""Keys of the schema that belong to a Solver, not to a case (``Solver(settle=...)``)."""
+
+RENAMED: dict[str, str] = {"numerics.bit_torque_law": "bit.torque_law"}
+"""Keys of earlier releases and the key that replaced each: giving the old one
+(in a file, with ``--set`` or as a keyword) is an error naming the new."""
 
 
-def _meta(kind: str, core: str | None, **extra: Any) -> dict[str, Any]:
-    if core is not None and core not in CORE_DEFAULTS:
-        raise KeyError(f"{core!r} is not a parameter of the core")
-    return {"kind": kind, **({"core": core} if core else {}), **extra}
+def _meta(kind: str, **extra: Any) -> dict[str, Any]:
+    return {"kind": kind, **extra}
 
 
-def _num(unit: str, default: Any = MISSING, integer: bool = False, core: str | None = None) -> Any:
-    """A numeric dataclass field; its unit is used in validation messages. With
-    ``core``, the core parameter it is handed over as, whose default it takes."""
-    if core is not None and default is MISSING:
-        default = CORE_DEFAULTS[core]
-    return field(default=default, metadata=_meta("integer" if integer else "number", core, unit=unit))
+def _num(unit: str, default: Any = MISSING, integer: bool = False) -> Any:
+    """A numeric field of an item the schema does not hold (a section, a
+    stabilizer, a disturbance); its unit is used in validation messages."""
+    return field(default=default, metadata=_meta("integer" if integer else "number", unit=unit))
 
 
 def _choice(default: str, *choices: str) -> Any:
     """A text field with a fixed set of values."""
-    return field(default=default, metadata=_meta("text", None, choices=choices))
+    return field(default=default, metadata=_meta("text", choices=choices))
 
 
 def _switch(default: bool) -> Any:
     """A boolean dataclass field."""
-    return field(default=default, metadata=_meta("bool", None))
+    return field(default=default, metadata=_meta("bool"))
 
 
-def _core_choice(core: str, *choices: str) -> Any:
-    """A text field with a fixed set of values, handed to the core as ``core``."""
-    return field(default=CORE_DEFAULTS[core], metadata=_meta("text", core, choices=choices))
+def _setting(path: str) -> Any:
+    """The dataclass field of the schema's setting ``path``: its default, and
+    its schema row as metadata."""
+    return field(default=SCHEMA[path]["default"], metadata=SCHEMA[path])
 
 
-def _core_switch(core: str) -> Any:
-    """A boolean field handed to the core as ``core``."""
-    return field(default=CORE_DEFAULTS[core], metadata=_meta("bool", core))
+_PYTHON_TYPES: dict[str, Any] = {
+    "number": float, "integer": int, "bool": bool, "text": str,
+    "list": tuple[float, ...], "names": tuple[str, ...],
+}
+
+
+def _tuples(self: Any) -> None:
+    """Lists given for list settings are stored as tuples (frozen and hashable)."""
+    for f in fields(self):
+        if f.metadata.get("kind") in ("list", "names") and isinstance(getattr(self, f.name), list):
+            object.__setattr__(self, f.name, tuple(getattr(self, f.name)))
+
+
+def _described(row: dict[str, Any]) -> str:
+    """A schema row as one ``Attributes:`` entry of a docstring."""
+    unit = {"": "dimensionless", "text": "text", "bool": "true or false", "int": "integer"}.get(row["unit"], row["unit"])
+    rule = f"; {row['rule']}" if row["rule"] else ""
+    return f"{row['doc'].rstrip('.')} ({unit}{rule}; case file: ``{row['path']}``)."
+
+
+def _refuse_renamed(cls: type, table: str) -> None:
+    """``cls(old_key=...)`` for a key of :data:`RENAMED` raises a TypeError naming the new key."""
+    renamed = {old.split(".", 1)[1]: new for old, new in RENAMED.items() if old.split(".")[0] == table}
+    if not renamed:
+        return
+    init = cls.__init__
+
+    @functools.wraps(init)
+    def __init__(self: Any, *args: Any, **kwargs: Any) -> None:
+        for old, new in renamed.items():
+            if old in kwargs:
+                group, key = new.split(".", 1)
+                raise TypeError(f"{cls.__name__}({old}=...): {table}.{old} is now {new}, "
+                                f"given as Case({group}={group.capitalize()}({key}=...))")
+        init(self, *args, **kwargs)
+
+    cls.__init__ = __init__  # type: ignore[misc]
+
+
+def _group(table: str, name: str, summary: str) -> type:
+    """The frozen dataclass of case-file table ``table``: one field per key of
+    the schema (the Solver's own settings left out), named as the file names it."""
+    rows = [r for path, r in SCHEMA.items() if path.split(".")[0] == table and path not in SOLVER_SETTINGS]
+    specs = [(r["path"].split(".", 1)[1], _PYTHON_TYPES[r["kind"]], _setting(r["path"])) for r in rows]
+    cls = make_dataclass(name, specs, frozen=True, namespace={"__post_init__": _tuples})
+    cls.__module__ = __name__
+    _refuse_renamed(cls, table)
+    entries = "\n".join(f"    {key}: {_described(r)}" for (key, _, _), r in zip(specs, rows))
+    cls.__doc__ = f"{summary}\n\nBuilt from the core's schema ([{table}] of a case file).\n\nAttributes:\n{entries}\n"
+    return cls
 
 
 def _plain(value: Any) -> Any:
-    """A field value as the core takes it: bool, int, float or str."""
+    """A field value as the core takes it: bool, int, float, str or a tuple of
+    them (anything else is passed on for the core to refuse by name)."""
     if isinstance(value, (bool, np.bool_)):
         return bool(value)
     if isinstance(value, numbers.Integral):
         return int(value)
     if isinstance(value, numbers.Real):
         return float(value)
-    return str(value)
+    if isinstance(value, (tuple, list)):
+        return tuple(_plain(v) for v in value)
+    return value
 
 
 # --------------------------------------------------------------------------
@@ -146,208 +213,17 @@ class Stabilizer:
 # Parameter groups (Table 1 defaults)
 
 
-@dataclass(frozen=True)
-class Material:
-    """Steel of the string.
+Bit = _group("bit", "Bit", "The bit–rock interaction: the bit's reactive torque law (model.md §4).")
+Material = _group("material", "Material", "Steel of the string (Table 1).")
+Fluid = _group("fluid", "Fluid", "Drilling fluid, a Bingham plastic (buoyancy and fluid torque).")
+Contact = _group("contact", "Contact", "Wall contact and friction (model.md §3).")
+Numerics = _group("numerics", "Numerics", "Grid refinement, time integration and the model's regularisations.")
+Physics = _group("physics", "Physics", "Switches of the physical effects, for verification and teaching.")
+Run = _group("run", "Run", "How long to run a case and what to record (read by simulate and the "
+             "command line; the core does not see it).")
 
-    Attributes:
-        rho: density ρ_s, kg/m³.
-        youngs_modulus: E, Pa.
-        shear_modulus: G, Pa.
-        c_kappa_bending: Kelvin–Voigt bending damping C_K,x = C_K,y, N·s·m².
-        c_kappa_torsion: torsional damping C_K,z, N·s·m².
-        c_gamma_shear: shear damping C_Γ,x = C_Γ,y, N·s.
-        c_gamma_axial: axial (tensile) damping C_Γ,z, N·s.
-    """
-
-    rho: float = _num("kg/m³", core="rho_s")
-    youngs_modulus: float = _num("Pa", core="youngs_modulus")
-    shear_modulus: float = _num("Pa", core="shear_modulus")
-    c_kappa_bending: float = _num("N·s·m²", core="c_kappa_bending")
-    c_kappa_torsion: float = _num("N·s·m²", core="c_kappa_torsion")
-    c_gamma_shear: float = _num("N·s", core="c_gamma_shear")
-    c_gamma_axial: float = _num("N·s", core="c_gamma_axial")
-
-
-@dataclass(frozen=True)
-class Fluid:
-    """Drilling fluid, a Bingham plastic (buoyancy and fluid torque).
-
-    Attributes:
-        density: ρ_m, kg/m³.
-        yield_point: τ_0, Pa.
-        plastic_viscosity: μ_p, Pa·s.
-    """
-
-    density: float = _num("kg/m³", core="rho_m")
-    yield_point: float = _num("Pa", core="tau0")
-    plastic_viscosity: float = _num("Pa·s", core="mu_p")
-
-
-@dataclass(frozen=True)
-class Contact:
-    """Wall contact and friction (model.md §3).
-
-    Attributes:
-        kp: penalty stiffness per unit length, N/m².
-        kc: contact damping per unit length, N·s/m².
-        mu_d: kinetic friction coefficient, dimensionless.
-        v_s: slip speed below which the static (rolling) check is made, m/s.
-        friction_law: ``"rolling-check"`` (default, the paper's: below v_s the
-            static friction of Eqs. 17–19, limited to the Coulomb cone) or
-            ``"regularised"`` (below v_s, −μ_d|f_n| v_slip/v_s: no static
-            solve; faster on the wall, the contact point creeps where it
-            would stick; docs/model.md, "Friction law").
-        literal_static_friction: solve Eq. 18 as printed instead of the
-            tangent-plane form (for comparison only).
-        exact_rolling_rate: the rolling condition of Eq. 17 from the contact
-            point's exact kinematics, r_o Ω×(Ω×u) − (r_o/r_c) Ω×v_θ (v_θ the
-            velocity round the hole axis), instead of the print's
-            (r_o/r_c)(Ω×v) (docs/model.md, "Friction").
-        min_clearance: nodes whose radial clearance is below this take no
-            contact, friction or fluid torque (the full-gauge bit), m. A
-            stabilizer must leave at least this clearance.
-    """
-
-    kp: float = _num("N/m²", core="kp")
-    kc: float = _num("N·s/m²", core="kc")
-    mu_d: float = _num("", core="mu_d")
-    v_s: float = _num("m/s", core="v_s")
-    friction_law: str = _core_choice("friction_law", "rolling-check", "regularised")
-    literal_static_friction: bool = _core_switch("literal_static_friction")
-    exact_rolling_rate: bool = _core_switch("exact_rolling_rate")
-    min_clearance: float = _num("m", core="min_clearance")
-
-
-@dataclass(frozen=True)
-class Numerics:
-    """Grid refinement and time-integration settings.
-
-    Attributes:
-        integrator: time stepper, ``"imex"`` (implicit–explicit ARK3(2)4L[2]SA
-            with the linear Timoshenko operator implicit; steps set by the
-            dynamics) or ``"dopri5"`` (explicit Dormand–Prince 5(4); steps held
-            near 1e-5 s by the stiff shear and damping modes).
-        rtol: relative tolerance of the error control, dimensionless.
-        atol_v: absolute tolerance on v, m/s.
-        atol_omega: absolute tolerance on Ω, rad/s.
-        atol_q: absolute tolerance on the quaternion, dimensionless.
-        atol_x: absolute tolerance on the position, m.
-        atol_kappa: absolute tolerance on the curvature-twist ω, 1/m.
-        atol_gamma: absolute tolerance on the strain Γ, dimensionless.
-        h_min: smallest step before the integration fails, s.
-        h_max: largest step, s.
-        max_steps: most steps one ``advance`` call may take.
-        t_ramp: duration of the start-up ramp of rotary speed and bit
-            torque, s (0 gives the paper's step).
-        bit_torque_law: ``"regularised"`` (default: −T_b tanh(Ω_bit/ε),
-            ramped with the speed) or ``"constant"`` (the printed Eq. 28: −T_b
-            from t = 0 whatever the bit does; with ``t_ramp = 0`` this is the
-            paper's start).
-        sign_eps: width ε of the smooth sign tanh(x/ε), rad/s.
-        stabilizer_element_length: largest element across a stabilizer, m
-            (at most 0.5).
-        grading: largest ratio of adjacent element lengths, dimensionless.
-        quaternion_stabilization: rate of the |q| drift-correction term, 1/s.
-        hold_friction: IMEX only: each contacting node's friction branch
-            (rolling, capped, sliding) and the direction of a capped or
-            sliding force decided at a step's start and held over its stages
-            (docs/integrators.md "Held friction"; off by default).
-        multirate: IMEX: a step whose error sits on a few stations (the
-            nodes on the wall) re-steps them in windows with shorter steps of
-            their own while the rest of the string keeps the long step
-            (docs/integrators.md "Multirate"; on by default: about 3× less
-            wall time in collar whirl, no slower with the whole string on the
-            wall). ``dopri5`` ignores it.
-        settle_damping: deviated wells: damping rate of the static settle
-            that lays the string on the walls before the run, 1/s.
-        settle_residual: deviated wells: static residual the settle reaches,
-            the largest node acceleration in g.
-        settle_time: deviated wells: longest settle, simulated s.
-        threads: worker threads of the core, 0 for all cores.
-    """
-
-    integrator: str = _core_choice("integrator", "imex", "dopri5")
-    rtol: float = _num("", core="rtol")
-    atol_v: float = _num("m/s", core="atol_v")
-    atol_omega: float = _num("rad/s", core="atol_omega")
-    atol_q: float = _num("", core="atol_q")
-    atol_x: float = _num("m", core="atol_x")
-    atol_kappa: float = _num("1/m", core="atol_kappa")
-    atol_gamma: float = _num("", core="atol_gamma")
-    h_min: float = _num("s", core="h_min")
-    h_max: float = _num("s", core="h_max")
-    max_steps: int = _num("", integer=True, core="max_steps")
-    t_ramp: float = _num("s", core="t_ramp")
-    bit_torque_law: str = _core_choice("bit_torque_law", "regularised", "constant")
-    sign_eps: float = _num("rad/s", core="sign_eps")
-    stabilizer_element_length: float = _num("m", 0.5)
-    grading: float = _num("", 2.0)
-    quaternion_stabilization: float = _num("1/s", core="quaternion_stabilization")
-    hold_friction: bool = _core_switch("hold_friction")
-    multirate: bool = _core_switch("multirate")
-    settle_damping: float = _num("1/s", core="settle_damping")
-    settle_residual: float = _num("g", core="settle_residual")
-    settle_time: float = _num("s", core="settle_time")
-    threads: int = _num("", 0, integer=True)
-
-
-@dataclass(frozen=True)
-class Physics:
-    """Switches of the physical effects, for verification and teaching.
-
-    Attributes:
-        gravity: buoyed weight (Eq. 21).
-        contact: wall contact (Eqs. 10–11).
-        friction: wall friction (Eqs. 12–19); needs ``contact``.
-        eccentricity: centrifugal load of the mass eccentricity (Eq. 20).
-        fluid_torque: drilling-fluid torque (Eq. 22).
-        g: gravitational acceleration, m/s².
-    """
-
-    gravity: bool = _core_switch("gravity_on")
-    contact: bool = _core_switch("contact_on")
-    friction: bool = _core_switch("friction_on")
-    eccentricity: bool = _core_switch("eccentric_on")
-    fluid_torque: bool = _core_switch("fluid_torque_on")
-    g: float = _num("m/s²", core="g")
-
-
-SNAPSHOT_FIELDS = ("x", "y", "vt", "ar", "ar_sensor", "sigma_b", "R", "slip", "contact_force", "friction_state")
+SNAPSHOT_FIELDS: tuple[str, ...] = tuple(SCHEMA["run.snapshot_fields"]["choices"])
 """Whole-string snapshot fields a result file can store (drillstring.results)."""
-
-
-@dataclass(frozen=True)
-class Run:
-    """How long to run a case and what to record (used by simulate and the CLI;
-    the core does not see it).
-
-    Attributes:
-        duration: simulated time, s (longer than ``numerics.t_ramp``).
-        probes: distances above the bit where time series are recorded, m
-            (each 0 < d < string length, all distinct). A list is stored as a
-            tuple.
-        probe_rate: sampling rate of the probes and the surface, Hz.
-        snapshot_rate: sampling rate of whole-string snapshots, Hz.
-        checkpoint_every: wall-clock time between checkpoints of a result
-            file, s.
-        snapshot_fields: the whole-string fields a result file stores, any of
-            :data:`SNAPSHOT_FIELDS` (default all; fewer make smaller files —
-            maps, shapes and the report's wall-contact column need ``x``,
-            ``y``, ``vt``, ``ar``, ``sigma_b``, ``R`` and ``contact_force``).
-    """
-
-    duration: float = _num("s", 60.0)
-    probes: tuple[float, ...] = field(default=(3.0, 10.0), metadata={"kind": "list", "unit": "m"})
-    probe_rate: float = _num("Hz", 1000.0)
-    snapshot_rate: float = _num("Hz", 20.0)
-    checkpoint_every: float = _num("s", 60.0)
-    snapshot_fields: tuple[str, ...] = field(default=SNAPSHOT_FIELDS, metadata={"kind": "names"})
-
-    def __post_init__(self) -> None:
-        for name in ("probes", "snapshot_fields"):
-            if isinstance(getattr(self, name), list):
-                object.__setattr__(self, name, tuple(getattr(self, name)))
 
 
 # --------------------------------------------------------------------------
@@ -493,7 +369,7 @@ class Case:
             string turns clockwise seen from above).
         wob_kN: weight on bit, kN (compressive, ≥ 0).
         bit_torque: magnitude of the bit reactive torque, N·m.
-        material, fluid, contact, numerics, physics: parameter groups.
+        bit, material, fluid, contact, numerics, physics: parameter groups.
         run: duration and sampling of a simulation (:class:`Run`).
         disturbances: :class:`Kick` and :class:`Push` items applied during
             the run (none: the quiet start); see docs/whirl.md.
@@ -503,6 +379,8 @@ class Case:
             and is used by ``drillstring info`` and the soft-string
             formulas.
 
+    In a case file and in messages these four are ``hole.diameter``,
+    ``operating.rpm``, ``operating.wob_kN`` and ``operating.bit_torque``.
     Lists given for ``sections``, ``stabilizers`` and ``disturbances`` are
     stored as tuples.
     Construction raises :class:`ValueError` listing every problem found, one
@@ -511,11 +389,11 @@ class Case:
 
     sections: tuple[Section, ...]
     stabilizers: tuple[Stabilizer, ...] = ()
-    hole_diameter: float = _num("m", 0.2413)
-    # The core's defaults, in the user's units.
-    rpm: float = _num("rpm", round(CORE_DEFAULTS["rotary_speed"] * 30.0 / math.pi, 9))
-    wob_kN: float = _num("kN", CORE_DEFAULTS["wob"] / 1e3)
-    bit_torque: float = _num("N·m", core="bit_torque")
+    hole_diameter: float = _setting("hole.diameter")
+    rpm: float = _setting("operating.rpm")
+    wob_kN: float = _setting("operating.wob_kN")
+    bit_torque: float = _setting("operating.bit_torque")
+    bit: Bit = field(default_factory=Bit)
     material: Material = field(default_factory=Material)
     fluid: Fluid = field(default_factory=Fluid)
     contact: Contact = field(default_factory=Contact)
@@ -617,18 +495,27 @@ class Case:
 
     # -- hand-over to the core -------------------------------------------
 
+    def settings(self) -> dict[str, Any]:
+        """Every setting of the schema (:data:`SCHEMA`) by its case-file key,
+        in the file's units (SI, rpm and kN), as plain values."""
+        out: dict[str, Any] = {}
+        for group in (self, *(getattr(self, name) for name in _GROUPS)):
+            for fd in fields(group):
+                if "path" in fd.metadata:
+                    out[fd.metadata["path"]] = _plain(getattr(group, fd.name))
+        return out
+
     def to_core(self) -> tuple[dict[str, Any], dict[str, Any]]:
         """The ``grid`` and ``params`` dicts of docs/core-interface.md.
 
-        Arrays are 1-D float64, sections top to bottom; everything is SI
-        (rpm converted to rad/s, kN to N).
+        Grid arrays are 1-D float64, sections top to bottom, SI; ``params``
+        holds every setting by its case-file key (:meth:`settings`) and the
+        disturbance lists.
 
         Returns:
             (grid, params) for ``drillstring._core.Solver(grid, params)``.
         """
         sections, stabilizers = self.sections, self.stabilizers
-        n, c, p, f = self.numerics, self.contact, self.physics, self.fluid
-        m = self.material
 
         def column(items: tuple[Any, ...], name: str) -> np.ndarray:
             return np.array([getattr(item, name) for item in items], dtype=np.float64)
@@ -642,8 +529,6 @@ class Case:
             "stabilizer_center_from_bit": column(stabilizers, "distance_from_bit"),
             "stabilizer_length": column(stabilizers, "length"),
             "stabilizer_od": column(stabilizers, "od"),
-            "stabilizer_element_length": float(n.stabilizer_element_length),
-            "grading": float(n.grading),
             "hole_interval_top": np.array([h[0] for h in self.well.hole], dtype=np.float64),
             "hole_interval_bottom": np.array([h[1] for h in self.well.hole], dtype=np.float64),
             "hole_interval_diameter": np.array([h[2] for h in self.well.hole], dtype=np.float64),
@@ -653,17 +538,9 @@ class Case:
             grid["survey_md"] = survey[:, 0].astype(np.float64)
             grid["survey_inclination"] = np.radians(survey[:, 1])
             grid["survey_azimuth"] = np.radians(survey[:, 2])
-        # Every field marked core= goes over under that name; rpm and kN are
-        # converted to SI here, at the user boundary.
-        params: dict[str, Any] = {
-            "hole_diameter": float(self.hole_diameter),
-            "rotary_speed": self.rotary_speed,
-            "wob": self.wob,
-        }
-        for group in (self, m, f, c, n, p):
-            for fd in fields(group):
-                if "core" in fd.metadata:
-                    params[fd.metadata["core"]] = _plain(getattr(group, fd.name))
+        # Every setting goes over under its case-file key, in the file's units
+        # (the core converts rpm and kN to SI).
+        params = self.settings()
         params.update(_disturbances_to_core(self.disturbances))
         return grid, params
 
@@ -746,68 +623,35 @@ class _Fields:
                 self.fail(name, "must not be negative")
 
 
-def _group(case: Case, name: str, cls: type, problems: list[str]) -> _Fields | None:
-    """Fields of the parameter group ``case.<name>``, None if of the wrong type."""
-    obj = getattr(case, name)
-    if not isinstance(obj, cls):
-        problems.append(f"{name} = {obj!r} must be a {cls.__name__}")
-        return None
-    return _Fields(obj, f"{name}.", problems)
+_GROUPS: dict[str, type] = {
+    "bit": Bit, "material": Material, "fluid": Fluid, "contact": Contact,
+    "numerics": Numerics, "physics": Physics, "run": Run,
+}
+"""The Case's parameter groups by field name (= case-file table)."""
 
 
 def _validate_case(case: Case) -> list[str]:
     """Every problem of ``case``, one message each (empty when valid)."""
     problems: list[str] = []
-    top = _Fields(case, "", problems)
-    top.positive("hole_diameter")
-    top.non_negative("rpm", "wob_kN", "bit_torque")
-    hole = top.get("hole_diameter")
-    if hole is not None and not hole > 0:
-        hole = None
+    wrong = [name for name, cls in _GROUPS.items() if not isinstance(getattr(case, name), cls)]
+    for name in wrong:
+        problems.append(f"{name} = {getattr(case, name)!r} must be a {_GROUPS[name].__name__}")
+    if not wrong:  # the core checks every setting: kinds, bounds, rules between them
+        problems += _core.check_parameters(case.settings())
+    hole = case.hole_diameter if _is_real(case.hole_diameter) and case.hole_diameter > 0 else None
 
     sections = _validate_sections(case.sections, hole, problems)
     min_clearance = getattr(case.contact, "min_clearance", None)
     if not (_is_real(min_clearance) and min_clearance > 0):
-        min_clearance = None  # reported by the contact group's own checks
+        min_clearance = None  # reported by the core's check
     _validate_stabilizers(case.stabilizers, sections, hole, problems, min_clearance)
 
-    material = _group(case, "material", Material, problems)
-    if material is not None:
-        material.positive("rho", "youngs_modulus", "shear_modulus")
-        material.non_negative(
-            "c_kappa_bending", "c_kappa_torsion", "c_gamma_shear", "c_gamma_axial"
-        )
-    rho_s = material.get("rho") if material is not None else None
-
-    fluid = _group(case, "fluid", Fluid, problems)
-    if fluid is not None:
-        fluid.non_negative("density", "yield_point", "plastic_viscosity")
-        density = fluid.get("density")
-        if density is not None and rho_s is not None and rho_s > 0 and density >= rho_s:
-            fluid.fail("density", f"must be smaller than material.rho = {_fmt(rho_s, 'kg/m³')}")
-
-    contact = _group(case, "contact", Contact, problems)
-    if contact is not None:
-        contact.positive("kp", "v_s", "min_clearance")
-        contact.non_negative("kc", "mu_d")
-
-    numerics = _group(case, "numerics", Numerics, problems)
-    if numerics is not None:
-        _validate_numerics(numerics)
-
-    physics = _group(case, "physics", Physics, problems)
-    if physics is not None:
-        physics.non_negative("g")
-
-    run = _group(case, "run", Run, problems)
-    if run is not None:
-        t_ramp = numerics.get("t_ramp") if numerics is not None else None
-        length = float(sum(s.length for s in sections)) if sections is not None else None
-        _validate_run(run, t_ramp, length)
+    length = float(sum(s.length for s in sections)) if sections is not None else None
+    if "run" not in wrong:
+        _validate_probes(case.run.probes, length, problems)
     if not isinstance(case.disturbances, tuple):
         problems.append(f"disturbances = {case.disturbances!r} must be a list of Kick and Push")
     else:
-        length = float(sum(s.length for s in sections)) if sections is not None else None
         for k, item in enumerate(case.disturbances):
             _validate_disturbance(item, k, length, problems)
     _validate_well(case.well, sections, hole, problems)
@@ -921,7 +765,7 @@ def _validate_sections(
         if od is not None and inner is not None and inner >= 0 and od > 0 and inner >= od:
             f.fail("id", f"must be smaller than od = {_fmt(od, 'm')}")
         if od is not None and hole is not None and od > hole:
-            f.fail("od", f"must not exceed hole_diameter = {_fmt(hole, 'm')}")
+            f.fail("od", f"must not exceed hole.diameter = {_fmt(hole, 'm')}")
         if ratio is not None and ratio >= 1:
             f.fail("eccentricity_ratio", "must be smaller than 1 (e < r_o)")
         length = f.get("length")
@@ -960,7 +804,7 @@ def _validate_stabilizers(
         f.positive("length", "od")
         d, length, od = f.get("distance_from_bit"), f.get("length"), f.get("od")
         if od is not None and hole is not None and od >= hole:
-            f.fail("od", f"must be smaller than hole_diameter = {_fmt(hole, 'm')}")
+            f.fail("od", f"must be smaller than hole.diameter = {_fmt(hole, 'm')}")
         elif od is not None and hole is not None and min_clearance is not None \
                 and (hole - od) / 2 < min_clearance:
             # Such a node would silently take no contact at all (model.md §3 guard).
@@ -1008,80 +852,29 @@ def _validate_stabilizers(
         placed.append((lower, upper, j))
 
 
-INTEGRATORS = ("imex", "dopri5")
-
-
-def _validate_numerics(f: _Fields) -> None:
-    """Rules of the Numerics group."""
-    if f.obj.integrator not in INTEGRATORS:
-        f.fail("integrator", f"must be one of {', '.join(map(repr, INTEGRATORS))}")
-    rtol = f.get("rtol")
-    if rtol is not None and not 0 < rtol < 1:
-        f.fail("rtol", "must lie in (0, 1)")
-    f.positive(
-        "atol_v", "atol_omega", "atol_q", "atol_x", "atol_kappa", "atol_gamma",
-        "h_min", "h_max", "sign_eps", "stabilizer_element_length",
-        "settle_damping", "settle_residual", "settle_time",
-    )
-    h_min, h_max = f.get("h_min"), f.get("h_max")
-    if h_min is not None and h_max is not None and h_min > 0 and h_min >= h_max:
-        f.fail("h_min", f"must be smaller than h_max = {_fmt(h_max, 's')}")
-    if f.obj.hold_friction and f.obj.integrator == "dopri5":
-        f.fail("hold_friction", "applies to the imex integrator only (integrator = 'dopri5')")
-    max_steps = f.get("max_steps")
-    if max_steps is not None and max_steps < 1:
-        f.fail("max_steps", "must be at least 1")
-    f.non_negative("t_ramp", "quaternion_stabilization", "threads")
-    grading = f.get("grading")
-    if grading is not None and grading < 1:
-        f.fail("grading", "must be at least 1")
-    stab = f.get("stabilizer_element_length")
-    if stab is not None and stab > 0.5:
-        f.fail("stabilizer_element_length", "must not exceed 0.5 m (model.md §2)")
-
-
-def _validate_run(f: _Fields, t_ramp: float | None, length: float | None) -> None:
-    """Rules of the Run group; ``t_ramp`` (s) and the string ``length`` (m) are
-    None when they are themselves invalid."""
-    f.positive("duration", "probe_rate", "snapshot_rate", "checkpoint_every")
-    duration = f.get("duration")
-    if duration is not None and duration > 0 and t_ramp is not None and t_ramp >= 0 \
-            and not duration > t_ramp:
-        f.fail("duration", f"must be longer than numerics.t_ramp = {_fmt(t_ramp, 's')} "
-                           "(a run shorter than its start-up ramp never reaches the "
-                           "operating point)")
-
-    chosen = f.obj.snapshot_fields
-    if not isinstance(chosen, tuple) or not all(isinstance(n, str) for n in chosen):
-        f.problems.append(f"run.snapshot_fields = {chosen!r} must be a list of field names")
-    else:
-        for k, name in enumerate(chosen):
-            if name not in SNAPSHOT_FIELDS:
-                f.problems.append(f"run.snapshot_fields[{k}] = {name!r} must be one of {', '.join(SNAPSHOT_FIELDS)}")
-        if len(set(chosen)) != len(chosen):
-            f.problems.append(f"run.snapshot_fields = {list(chosen)!r} must not repeat a field")
-
-    probes = f.obj.probes
+def _validate_probes(probes: Any, length: float | None, problems: list[str]) -> None:
+    """``run.probes``: at least one, distinct, each inside the string of
+    ``length`` m (None when the sections are themselves invalid)."""
     if not isinstance(probes, tuple):
-        f.problems.append(f"run.probes = {probes!r} must be a list of distances above the bit, m")
+        problems.append(f"run.probes = {probes!r} must be a list of distances above the bit, m")
         return
     if not probes:
-        f.problems.append("run.probes = () must hold at least one distance above the bit")
+        problems.append("run.probes = () must hold at least one distance above the bit")
     seen: dict[float, int] = {}
     for k, d in enumerate(probes):
         path = f"run.probes[{k}] = {_fmt(d, 'm')}"
         if isinstance(d, bool) or not isinstance(d, numbers.Real):
-            f.problems.append(f"run.probes[{k}] = {d!r} must be a number")
+            problems.append(f"run.probes[{k}] = {d!r} must be a number")
             continue
         if not math.isfinite(d):
-            f.problems.append(f"{path} must be finite")
+            problems.append(f"{path} must be finite")
             continue
         if length is not None and not 0 < d < length:
-            f.problems.append(f"{path} must lie inside the string (0 < d < {_fmt(length, 'm')})")
+            problems.append(f"{path} must lie inside the string (0 < d < {_fmt(length, 'm')})")
         elif not d > 0:
-            f.problems.append(f"{path} must be positive")
+            problems.append(f"{path} must be positive")
         if float(d) in seen:
-            f.problems.append(f"{path} repeats run.probes[{seen[float(d)]}]: "
-                              "probe distances must be distinct")
+            problems.append(f"{path} repeats run.probes[{seen[float(d)]}]: "
+                            "probe distances must be distinct")
         else:
             seen[float(d)] = k

@@ -9,8 +9,12 @@ unit, default and meaning)::
     [well]            survey = [[MD, inclination, azimuth], ...] (m, deg, deg),
                       or survey_file = "survey.csv" (read on loading)
     [operating]       rpm, wob_kN, bit_torque
-    [material]  [fluid]  [contact]  [numerics]  [physics]  [run]
+    [bit]  [material]  [fluid]  [contact]  [numerics]  [physics]  [run]
                       the fields of the parameter groups of the same name
+
+The keys of ``[hole]``, ``[operating]`` and the parameter tables are the
+core's schema (``drillstring.case.SCHEMA``): units, defaults, bounds and
+meanings come from there.
     [[disturbances]]  kind = "kick" or "push", then the fields of Kick or Push
 
 Units are those of the Case: SI (m, s, N, Pa, kg), except ``operating.rpm``
@@ -40,6 +44,10 @@ from pathlib import Path
 from typing import Any
 
 from .case import (
+    RENAMED,
+    SCHEMA,
+    SOLVER_SETTINGS,
+    Bit,
     Case,
     Contact,
     Fluid,
@@ -88,6 +96,7 @@ _TABLES: dict[str, tuple[type, dict[str, str]]] = {
     "stabilizers": (Stabilizer, _same_names(Stabilizer)),
     "well": (Well, _same_names(Well)),
     "operating": (Case, {"rpm": "rpm", "wob_kN": "wob_kN", "bit_torque": "bit_torque"}),
+    "bit": (Bit, _same_names(Bit)),
     "material": (Material, _same_names(Material)),
     "fluid": (Fluid, _same_names(Fluid)),
     "contact": (Contact, _same_names(Contact)),
@@ -112,9 +121,9 @@ _CASE_TO_FILE = {
 }
 
 # Meaning of every key, shown as a comment next to it (units come from the
-# dataclass metadata, so that messages and comments agree).
-HELP: dict[str, str] = {
-    "hole.diameter": "diameter of the vertical hole",
+# dataclass metadata, so that messages and comments agree): the schema's for
+# its settings, and these for the items it does not hold yet.
+_ITEM_HELP: dict[str, str] = {
     "sections.name": "label used in messages and plots",
     "sections.length": "length along the string",
     "sections.od": "outer diameter",
@@ -126,62 +135,6 @@ HELP: dict[str, str] = {
     "stabilizers.od": "blade outer diameter (smaller than the hole)",
     "well.survey": "directional survey [[MD, inclination, azimuth], ...], MD increasing; [] = vertical hole",
     "well.hole": "hole diameter by interval [[top MD, bottom MD, diameter], ...]; elsewhere hole.diameter",
-    "operating.rpm": "top-drive speed after the ramp (clockwise from above)",
-    "operating.wob_kN": "weight on bit (compressive)",
-    "operating.bit_torque": "magnitude of the bit reactive torque",
-    "material.rho": "steel density",
-    "material.youngs_modulus": "Young's modulus E",
-    "material.shear_modulus": "shear modulus G",
-    "material.c_kappa_bending": "Kelvin-Voigt bending damping C_K,x = C_K,y",
-    "material.c_kappa_torsion": "torsional damping C_K,z",
-    "material.c_gamma_shear": "shear damping C_G,x = C_G,y",
-    "material.c_gamma_axial": "axial damping C_G,z",
-    "fluid.density": "drilling-fluid density (buoyancy)",
-    "fluid.yield_point": "Bingham yield point tau_0",
-    "fluid.plastic_viscosity": "Bingham plastic viscosity mu_p",
-    "contact.kp": "wall penalty stiffness per length",
-    "contact.kc": "wall contact damping per length",
-    "contact.mu_d": "kinetic friction coefficient",
-    "contact.v_s": "slip speed below which rolling is checked",
-    "contact.friction_law": "\"rolling-check\" (Eqs. 17-19, the paper's) or \"regularised\" (-mu_d f_n slip/v_s below v_s)",
-    "contact.literal_static_friction": "solve Eq. 18 as printed (comparison only)",
-    "contact.exact_rolling_rate": "rolling condition of Eq. 17 from the exact contact-point kinematics",
-    "contact.min_clearance": "no contact where the radial clearance is below this",
-    "numerics.integrator": "time stepper: \"imex\" (implicit-explicit ARK3(2)4L, default) or \"dopri5\"",
-    "numerics.rtol": "relative tolerance of the error control",
-    "numerics.atol_v": "absolute tolerance on the velocity v",
-    "numerics.atol_omega": "absolute tolerance on the angular velocity",
-    "numerics.atol_q": "absolute tolerance on the quaternion",
-    "numerics.atol_x": "absolute tolerance on the position",
-    "numerics.atol_kappa": "absolute tolerance on the curvature-twist",
-    "numerics.atol_gamma": "absolute tolerance on the strain",
-    "numerics.h_min": "smallest step before the integration fails",
-    "numerics.h_max": "largest step",
-    "numerics.max_steps": "most steps one advance call may take",
-    "numerics.t_ramp": "start-up ramp of speed and bit torque (0: a step)",
-    "numerics.sign_eps": "width of the smooth sign tanh(x/eps)",
-    "numerics.stabilizer_element_length": "largest element across a stabilizer (<= 0.5)",
-    "numerics.grading": "largest ratio of adjacent element lengths",
-    "numerics.quaternion_stabilization": "rate of the |q| drift correction",
-    "numerics.hold_friction": "imex: friction branches and directions held over each step",
-    "numerics.multirate": "imex: the stations carrying a step's error re-stepped in windows of shorter steps (dopri5 ignores it)",
-    "numerics.settle_damping": "deviated wells: damping rate of the static settle",
-    "numerics.settle_residual": "deviated wells: static residual the settle reaches (g)",
-    "numerics.settle_time": "deviated wells: longest static settle (simulated s)",
-    "numerics.threads": "worker threads of the core (0: all cores)",
-    "physics.gravity": "buoyed weight (Eq. 21)",
-    "physics.contact": "wall contact (Eqs. 10-11)",
-    "physics.friction": "wall friction (Eqs. 12-19; needs contact)",
-    "physics.eccentricity": "centrifugal load of the mass eccentricity (Eq. 20)",
-    "physics.fluid_torque": "drilling-fluid torque (Eq. 22)",
-    "physics.g": "gravitational acceleration",
-    "run.duration": "simulated time (longer than numerics.t_ramp)",
-    "run.probes": "distances above the bit of the probes",
-    "run.probe_rate": "sampling rate of probes and surface",
-    "run.snapshot_rate": "sampling rate of whole-string snapshots",
-    "run.checkpoint_every": "wall-clock time between checkpoints",
-    "run.snapshot_fields": "whole-string fields stored in result files (any of the defaults)",
-    "numerics.bit_torque_law": "\"regularised\" (-T_b tanh(spin/eps), ramped) or \"constant\" (printed Eq. 28)",
     "disturbances.kind": "\"kick\" (a velocity at one instant) or \"push\" (a force over a window)",
     "kick.t": "time of the kick",
     "kick.from_bit": "lower end of the kicked span, above the bit",
@@ -200,6 +153,8 @@ HELP: dict[str, str] = {
     "push.azimuth": "direction of the force at the start, from X to Y",
     "push.rate": "revolution rate of a revolving push (0 when fixed)",
 }
+HELP: dict[str, str] = {**{path: row["doc"] for path, row in SCHEMA.items() if path not in SOLVER_SETTINGS},
+                        **_ITEM_HELP}
 
 _PREAMBLE = """\
 drillstring case file (TOML).
@@ -226,7 +181,8 @@ def _unit(cls: type, name: str) -> str:
         return "[true/false]"
     if kind in ("text", "names"):
         return "[text]"
-    return f"[{_field(cls, name).metadata['unit'] or '-'}]"
+    unit = _field(cls, name).metadata["unit"]
+    return f"[{'-' if unit in ('', 'int') else unit}]"
 
 
 def _required(cls: type, name: str) -> bool:
@@ -425,6 +381,9 @@ def _read_table(
     values: dict[str, Any] = {}
     for key, value in table.items():
         where = f"{path}.{key}"
+        if where in RENAMED:
+            problems.append((where, f"{where} = {_fmt(value)}: this key is now {RENAMED[where]}"))
+            continue
         if key not in keys:
             problems.append((where, _unknown(where, value, list(keys))))
             continue
@@ -500,12 +459,8 @@ def _elsewhere() -> dict[str, str]:
 
 
 def _file_message(line: str) -> tuple[str, str]:
-    """A Case validation message with its path as it is in the file."""
-    path, sep, rest = line.partition(" = ")
-    path = _CASE_TO_FILE.get(path, path)
-    rest = rest.replace("hole_diameter = ", "hole.diameter = ")
-    rest = rest.replace("must be True or False", "must be true or false")
-    return path, f"{path}{sep}{rest}"
+    """A Case validation message (which names keys as the file does) and its path."""
+    return line.partition(" = ")[0].partition(":")[0], line
 
 
 def _within(path: str, other: str) -> bool:

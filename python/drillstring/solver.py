@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 
 from . import _core
-from .case import Case
+from .case import SOLVER_SETTINGS, Case
 
 __all__ = ["Solver", "STATE_FIELDS", "SOLVER_SETTINGS"]
 
@@ -73,8 +73,6 @@ def check_sampling(
     return problems
 
 
-SOLVER_SETTINGS = ("settle",)
-"""Core settings that belong to a Solver, not to a case (``Solver(settle=...)``)."""
 
 
 class Solver:
@@ -106,7 +104,7 @@ class Solver:
             raise ValueError(f"settle = {settle!r} must be True or False")
         grid, params = case.to_core()
         if not settle:
-            params["settle"] = False
+            params["numerics.settle"] = False
         self._case: Case = case
         self._core: Any = _core.Solver(grid, params, threads=int(threads))
 

@@ -4,7 +4,28 @@
 
 use super::hole::{HolePath, SurveyStation};
 use crate::error::{check, Error};
+use crate::settings::{settings, Bounds, Table};
 use std::f64::consts::PI;
+
+settings! {
+    /// The hole (`[hole]`): its diameter wherever no `well.hole` interval applies.
+    #[derive(Debug, Clone, PartialEq)]
+    pub struct Hole in "hole" {
+        /// Diameter of the hole (the bit's gauge).
+        diameter: f64 = 0.2413, "m", Bounds::Above(0.0);
+    }
+}
+
+settings! {
+    /// How the grid refines (`[numerics]`).
+    #[derive(Debug, Clone, PartialEq)]
+    pub struct GridRefinement in "numerics" {
+        /// Largest element across a stabilizer (model.md §2).
+        stabilizer_element_length: f64 = 0.5, "m", Bounds::AboveUpTo(0.0, 0.5);
+        /// Largest ratio of adjacent element lengths.
+        grading: f64 = 2.0, "", Bounds::Between(1.0, 10.0);
+    }
+}
 
 /// One section of the string (top to bottom). Lengths in m.
 #[derive(Debug, Clone, PartialEq)]
@@ -43,12 +64,10 @@ pub struct HoleInterval {
 pub struct GridSpec {
     pub sections: Vec<SectionSpec>,
     pub stabilizers: Vec<StabilizerSpec>,
-    /// Largest element length across a stabilizer, m (≤ 0.5).
-    pub stabilizer_element_length: f64,
-    /// Largest ratio of adjacent element lengths (≥ 1).
-    pub grading: f64,
-    /// Borehole diameter, m, wherever no interval of `hole_intervals` applies.
-    pub hole_diameter: f64,
+    /// Largest element across a stabilizer and grading of element lengths.
+    pub refinement: GridRefinement,
+    /// Borehole diameter wherever no interval of `hole_intervals` applies.
+    pub hole: Hole,
     /// Stretches of other diameter (non-overlapping).
     pub hole_intervals: Vec<HoleInterval>,
     /// Directional survey of the hole axis; empty (or every station at
@@ -123,7 +142,7 @@ impl Grid {
         validate(spec)?;
         let hole_radius_at = |s: f64| -> f64 {
             let inside = spec.hole_intervals.iter().find(|h| s > h.top && s < h.bottom);
-            0.5 * inside.map_or(spec.hole_diameter, |h| h.diameter)
+            0.5 * inside.map_or(spec.hole.diameter, |h| h.diameter)
         };
         let length: f64 = spec.sections.iter().map(|s| s.length).sum();
 
@@ -156,7 +175,7 @@ impl Grid {
         // are never moved.
         let local_h = |s: f64| {
             let k = section_at(s.min(length - 1e-12));
-            spec.sections[k].element_length.min(spec.stabilizer_element_length)
+            spec.sections[k].element_length.min(spec.refinement.stabilizer_element_length)
         };
         let mut breaks: Vec<f64> = sec_top.clone();
         // Stabilizer edges and the ends of hole intervals inside the string.
@@ -180,7 +199,7 @@ impl Grid {
                 let mid = 0.5 * (w[0] + w[1]);
                 let mut h = spec.sections[section_at(mid)].element_length;
                 if stab_at(mid).is_some() {
-                    h = h.min(spec.stabilizer_element_length);
+                    h = h.min(spec.refinement.stabilizer_element_length);
                 }
                 (w[0], w[1], h)
             })
@@ -190,7 +209,7 @@ impl Grid {
         // distance. Equidistributing ∫ds/h over h = a + k·s makes successive
         // elements grow by e^k, so slope k = ln(grading) keeps adjacent
         // elements within the grading ratio.
-        let slope = spec.grading.ln();
+        let slope = spec.refinement.grading.ln();
         let size = |s: f64| -> f64 {
             intervals
                 .iter()
@@ -272,7 +291,7 @@ impl Grid {
             if rc > rw {
                 let what = match spec.hole_intervals.iter().position(|h| mid > h.top && mid < h.bottom) {
                     Some(h) => format!("hole_intervals[{h}].diameter"),
-                    None => "hole_diameter".to_string(),
+                    None => "hole.diameter".to_string(),
                 };
                 return Err(Error::invalid(
                     what,
@@ -336,15 +355,9 @@ fn validate(spec: &GridSpec) -> Result<(), Error> {
     if spec.sections.is_empty() {
         return Err(Error::invalid("sections", "[]", "at least one section is needed"));
     }
-    let dw = spec.hole_diameter;
-    check("hole_diameter", dw, dw > 0.0, "must be positive (m)")?;
-    check(
-        "stabilizer_element_length",
-        spec.stabilizer_element_length,
-        spec.stabilizer_element_length > 0.0 && spec.stabilizer_element_length <= 0.5,
-        "must be in (0, 0.5] m",
-    )?;
-    check("grading", spec.grading, spec.grading >= 1.0 && spec.grading <= 10.0, "must be in [1, 10]")?;
+    if let Some(e) = spec.hole.problems().into_iter().chain(spec.refinement.problems()).next() {
+        return Err(e);
+    }
     for (k, s) in spec.sections.iter().enumerate() {
         let f = |name: &str| format!("sections[{k}].{name}");
         check(&f("length"), s.length, s.length > 0.0, "must be positive (m)")?;

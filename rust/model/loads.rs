@@ -89,8 +89,8 @@ pub fn eccentric_load(nc: &NodeConst, omega_z: f64) -> Vector3<f64> {
 #[inline(always)]
 pub fn fluid_torque(nc: &NodeConst, p: &Params, omega_z: f64) -> f64 {
     let shear_rate = omega_z * nc.fluid_shear_factor;
-    let tau = p.tau0 + p.mu_p * shear_rate.abs();
-    -nc.fluid_area_lever * tau * smooth_sign(omega_z, p.sign_eps)
+    let tau = p.fluid.yield_point + p.fluid.plastic_viscosity * shear_rate.abs();
+    -nc.fluid_area_lever * tau * smooth_sign(omega_z, p.numerics.sign_eps)
 }
 
 /// A node touching the wall.
@@ -127,7 +127,7 @@ pub fn wall_contact(
     let u = rot.transpose() * u_in;
     // The wall pushes, never pulls: while separating fast, damping could
     // otherwise outweigh the penalty term.
-    let magnitude = (p.kp * (d - nc.clearance) + p.kc * u.dot(v)).max(0.0);
+    let magnitude = (p.contact.kp * (d - nc.clearance) + p.contact.kc * u.dot(v)).max(0.0);
     Some(WallContact { u, axis: rot.transpose() * axis, force: -magnitude * u })
 }
 
@@ -153,10 +153,10 @@ pub fn friction(
 ) -> (Vector3<f64>, Vector3<f64>, FrictionState, FrictionBranch) {
     let u = &c.u;
     let ro = nc.r_contact;
-    let cap = p.mu_d * c.force.norm();
+    let cap = p.contact.mu_d * c.force.norm();
     // Velocity of the contact point P + r_o u (Eq. 14) and its slip part.
     let vc = v + ro * omega.cross(u);
-    let slip = if p.literal_static_friction { vc } else { vc - u.dot(&vc) * u };
+    let slip = if p.contact.literal_static_friction { vc } else { vc - u.dot(&vc) * u };
     let speed = slip.norm();
     // A held capped or sliding force keeps its direction, projected on the
     // tangent plane (the contact point moves round the wall within a step).
@@ -188,13 +188,13 @@ pub fn friction(
             return (ff, ro * u.cross(&ff), FrictionState::Kinetic, held.branch);
         }
     }
-    let (ff, state) = if speed > p.v_s {
+    let (ff, state) = if speed > p.contact.v_s {
         (-cap * slip / speed, FrictionState::Kinetic)
-    } else if p.friction_law == FrictionLaw::Regularised {
+    } else if p.contact.friction_law == FrictionLaw::Regularised {
         // Continuous at v_s and linear below it: a smooth damper of rate
         // μ_d|f_n| A/v_s (A the contact point's inverse mass) instead of the
         // static solve.
-        (-cap * slip / p.v_s, FrictionState::Static)
+        (-cap * slip / p.contact.v_s, FrictionState::Static)
     } else {
         match static_friction(nc, p, c, v, omega, lin, ang) {
             Some(fs) if fs.norm() <= cap => (fs, FrictionState::Static),
@@ -206,9 +206,9 @@ pub fn friction(
     };
     // The regularised law is continuous: nothing to hold.
     let branch = match state {
-        _ if p.friction_law == FrictionLaw::Regularised => FrictionBranch::Free,
+        _ if p.contact.friction_law == FrictionLaw::Regularised => FrictionBranch::Free,
         FrictionState::Static => FrictionBranch::Roll,
-        _ if speed > p.v_s => FrictionBranch::Slide,
+        _ if speed > p.contact.v_s => FrictionBranch::Slide,
         _ => FrictionBranch::Cap,
     };
     (ff, ro * u.cross(&ff), state, branch)
@@ -245,7 +245,7 @@ pub fn static_friction(
     let ro = nc.r_contact;
     let inv_mass = 1.0 / nc.rho_area;
     let j_inv = nc.inertia.map(|j| 1.0 / j);
-    let rolling_rate = if p.exact_rolling_rate {
+    let rolling_rate = if p.contact.exact_rolling_rate {
         // −r_o Ω × u̇ with u̇ = −Ω × u + v_θ/r_c, v_θ the velocity round the
         // hole axis: what keeps v + r_o Ω × u at zero.
         let round = c.axis.cross(u);
@@ -257,7 +257,7 @@ pub fn static_friction(
     // Rolling rate minus what the other loads alone would give the contact point.
     let free = rolling_rate - lin * inv_mass;
     let spin = j_inv.component_mul(ang); // J⁻¹ k_ang
-    if p.literal_static_friction {
+    if p.contact.literal_static_friction {
         let ux = u.cross_matrix() * ro;
         let a = Matrix3::identity() * inv_mass - ux * Matrix3::from_diagonal(&j_inv) * ux;
         return a.lu().solve(&(free + ux * spin));

@@ -14,7 +14,7 @@ pub mod rhs;
 pub mod state;
 
 pub use disturbance::{Disturbances, Kick, KickDirection, KickSpeed, Push};
-pub use grid::{Grid, GridSpec, HoleInterval, SectionSpec, StabilizerSpec};
+pub use grid::{Grid, GridRefinement, GridSpec, Hole, HoleInterval, SectionSpec, StabilizerSpec};
 pub use hole::{HoleFrame, HolePath, SurveyStation};
-pub use params::{BitTorqueLaw, FrictionLaw, Params};
+pub use params::{Bit, BitTorqueLaw, Contact, Fluid, FrictionLaw, Material, ModelNumerics, Operating, Params, Physics};
 pub use rhs::{FrictionBranch, FrictionState, HeldFriction, Model, NodeDiagnostics};

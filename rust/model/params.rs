@@ -1,7 +1,9 @@
-//! Physical parameters and switches (Table 1 of the paper), SI units.
+//! Physical parameters and switches (Table 1 of the paper), one settings
+//! table per case-file table; SI units except the two user units of
+//! [`Operating`] (read in SI through its methods).
 
-use crate::error::{check, Error};
-use crate::settings::{settings, text_setting};
+use crate::error::Error;
+use crate::settings::{breach, composite, info_of, settings, text_setting, Bounds, Info, Table, Value};
 
 /// The bit's reactive torque law (model.md §4).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -27,92 +29,63 @@ pub enum FrictionLaw {
 text_setting!(FrictionLaw { RollingCheck => "rolling-check", Regularised => "regularised" });
 
 settings! {
-    /// Everything the right-hand side needs besides the grid (Table 1 of the
-    /// paper at 100 rpm and 70 kN by default). SI units.
+    /// The operating point (Table 1: 100 rpm, 70 kN). Speed and weight on bit
+    /// are in the user's units; [`Operating::rotary_speed`] and
+    /// [`Operating::wob`] give them in SI.
     #[derive(Debug, Clone, PartialEq)]
-    pub struct Params {
-        /// Top-drive rotary speed after the ramp (Ω_z > 0 turns clockwise seen from above).
-        rotary_speed: f64 = 100.0 * std::f64::consts::PI / 30.0, "rad/s";
-        /// Weight on bit W_b (compressive, ≥ 0).
-        wob: f64 = 70e3, "N";
-        /// Bit reactive torque magnitude T_b.
-        bit_torque: f64 = 3000.0, "N·m";
-        /// Start-up ramp of rotary speed and bit torque (0 = the paper's step).
-        t_ramp: f64 = 5.0, "s";
-        /// Bit torque law: "regularised" (−T_b tanh(Ω_z/ε) r(t)) or "constant" (−T_b, printed Eq. 28).
-        bit_torque_law: BitTorqueLaw = BitTorqueLaw::Regularised, "text";
-        /// Steel density ρ_s.
-        rho_s: f64 = 7850.0, "kg/m³";
-        /// Young's modulus E.
-        youngs_modulus: f64 = 2.10e11, "Pa";
-        /// Shear modulus G.
-        shear_modulus: f64 = 7.84e10, "Pa";
-        /// Kelvin–Voigt shear damping C_Γ,x = C_Γ,y (Eq. 5).
-        c_gamma_shear: f64 = 7000.0, "N·s";
-        /// Kelvin–Voigt axial damping C_Γ,z (Eq. 5).
-        c_gamma_axial: f64 = 18800.0, "N·s";
-        /// Kelvin–Voigt bending damping C_K,x = C_K,y (Eq. 6).
-        c_kappa_bending: f64 = 6300.0, "N·s·m²";
-        /// Kelvin–Voigt torsional damping C_K,z (Eq. 6).
-        c_kappa_torsion: f64 = 4850.0, "N·s·m²";
-        /// Drilling-fluid density ρ_m.
-        rho_m: f64 = 1300.0, "kg/m³";
-        /// Drilling-fluid yield point τ_0.
-        tau0: f64 = 10.0, "Pa";
-        /// Drilling-fluid plastic viscosity μ_p.
-        mu_p: f64 = 0.038, "Pa·s";
-        /// Gravity g.
-        g: f64 = 9.81, "m/s²";
-        /// Wall penalty stiffness k_p, per unit length.
-        kp: f64 = 1e8, "N/m²";
-        /// Wall penalty damping k_c, per unit length.
-        kc: f64 = 60.0, "N·s/m²";
-        /// Kinetic friction coefficient μ_d.
-        mu_d: f64 = 0.2, "";
-        /// Stick threshold v_s of the slip speed.
-        v_s: f64 = 0.01, "m/s";
-        /// Friction below v_s: "rolling-check" (Eqs. 17–19, the paper's) or "regularised" (−μ_d|f_n| v_slip/v_s).
-        friction_law: FrictionLaw = FrictionLaw::RollingCheck, "text";
-        /// Width ε of the smooth sign tanh(x/ε) applied to spins.
-        sign_eps: f64 = 0.5, "rad/s";
-        /// Nodes with a clearance below this take no contact, friction or fluid torque.
-        min_clearance: f64 = 1e-4, "m";
-        /// Rate λ of the quaternion-norm drift correction λ(1 − ‖q‖²)q.
-        quaternion_stabilization: f64 = 10.0, "1/s";
-        /// Buoyed weight on (Eq. 21).
-        gravity_on: bool = true, "bool";
-        /// Wall contact on (Eqs. 10–11).
-        contact_on: bool = true, "bool";
-        /// Wall friction on (Eqs. 12–19); needs contact.
-        friction_on: bool = true, "bool";
-        /// Centrifugal load of the mass eccentricity on (Eq. 20).
-        eccentric_on: bool = true, "bool";
-        /// Drilling-fluid torque on (Eqs. 22–24).
-        fluid_torque_on: bool = true, "bool";
-        /// Solve Eq. 18 as printed (slip velocity with its normal part, friction not restricted to the tangent plane) instead of model.md §3 (friction).
-        literal_static_friction: bool = false, "bool";
-        /// Rolling condition (Eq. 17) from the contact point's exact kinematics instead of the print's (r_o/r_c)(Ω × v).
-        exact_rolling_rate: bool = false, "bool";
+    #[allow(non_snake_case)] // wob_kN: the key names its unit, as the case file does
+    pub struct Operating in "operating" {
+        /// Top-drive speed after the start-up ramp (clockwise seen from above).
+        rpm: f64 = 100.0, "rpm", Bounds::AtLeast(0.0);
+        /// Weight on bit W_b (compressive).
+        wob_kN: f64 = 70.0, "kN", Bounds::AtLeast(0.0);
+        /// Magnitude T_b of the bit reactive torque.
+        bit_torque: f64 = 3000.0, "N·m", Bounds::AtLeast(0.0);
     }
 }
 
-impl Params {
-    /// These parameters with every load that is not part of the linear
-    /// Timoshenko operator switched off (contact, friction, fluid torque,
-    /// eccentric load, bit torque, rotary speed): the reference about which
-    /// `Model::linear_operator` linearises.
-    pub fn linear_reference(&self) -> Params {
-        Params {
-            contact_on: false,
-            friction_on: false,
-            fluid_torque_on: false,
-            eccentric_on: false,
-            bit_torque: 0.0,
-            rotary_speed: 0.0,
-            ..self.clone()
-        }
+impl Operating {
+    /// Top-drive speed after the ramp, rad/s (Ω_z > 0 turns clockwise seen from above).
+    pub fn rotary_speed(&self) -> f64 {
+        self.rpm * 2.0 * std::f64::consts::PI / 60.0
     }
+    /// Weight on bit, N.
+    pub fn wob(&self) -> f64 {
+        self.wob_kN * 1e3
+    }
+}
 
+settings! {
+    /// The bit–rock interaction.
+    #[derive(Debug, Clone, PartialEq)]
+    pub struct Bit in "bit" {
+        /// Bit torque law: "regularised" (−T_b tanh(Ω_bit/ε), ramped with the speed) or "constant" (−T_b from t = 0 whatever the bit does: the printed Eq. 28).
+        torque_law: BitTorqueLaw = BitTorqueLaw::Regularised, "text";
+    }
+}
+
+settings! {
+    /// Steel of the string (Table 1).
+    #[derive(Debug, Clone, PartialEq)]
+    pub struct Material in "material" {
+        /// Steel density ρ_s.
+        rho: f64 = 7850.0, "kg/m³", Bounds::Above(0.0);
+        /// Young's modulus E.
+        youngs_modulus: f64 = 2.10e11, "Pa", Bounds::Above(0.0);
+        /// Shear modulus G.
+        shear_modulus: f64 = 7.84e10, "Pa", Bounds::Above(0.0);
+        /// Kelvin–Voigt bending damping C_K,x = C_K,y (Eq. 6).
+        c_kappa_bending: f64 = 6300.0, "N·s·m²", Bounds::AtLeast(0.0);
+        /// Kelvin–Voigt torsional damping C_K,z (Eq. 6).
+        c_kappa_torsion: f64 = 4850.0, "N·s·m²", Bounds::AtLeast(0.0);
+        /// Kelvin–Voigt shear damping C_Γ,x = C_Γ,y (Eq. 5).
+        c_gamma_shear: f64 = 7000.0, "N·s", Bounds::AtLeast(0.0);
+        /// Kelvin–Voigt axial damping C_Γ,z (Eq. 5).
+        c_gamma_axial: f64 = 18800.0, "N·s", Bounds::AtLeast(0.0);
+    }
+}
+
+impl Material {
     /// Kelvin–Voigt coefficients C_Γ (x, y, z), N·s (Eq. 5).
     pub fn c_gamma(&self) -> [f64; 3] {
         [self.c_gamma_shear, self.c_gamma_shear, self.c_gamma_axial]
@@ -121,43 +94,148 @@ impl Params {
     pub fn c_kappa(&self) -> [f64; 3] {
         [self.c_kappa_bending, self.c_kappa_bending, self.c_kappa_torsion]
     }
+}
 
-    /// Checks every value; the error names the field and the rule.
+settings! {
+    /// Drilling fluid, a Bingham plastic (Table 1): buoyancy and fluid torque.
+    #[derive(Debug, Clone, PartialEq)]
+    pub struct Fluid in "fluid" {
+        /// Drilling-fluid density ρ_m (buoyancy; below the steel's).
+        density: f64 = 1300.0, "kg/m³", Bounds::AtLeast(0.0);
+        /// Bingham yield point τ_0.
+        yield_point: f64 = 10.0, "Pa", Bounds::AtLeast(0.0);
+        /// Bingham plastic viscosity μ_p.
+        plastic_viscosity: f64 = 0.038, "Pa·s", Bounds::AtLeast(0.0);
+    }
+}
+
+settings! {
+    /// Wall contact and friction (model.md §3).
+    #[derive(Debug, Clone, PartialEq)]
+    pub struct Contact in "contact" {
+        /// Wall penalty stiffness k_p, per unit length.
+        kp: f64 = 1e8, "N/m²", Bounds::Above(0.0);
+        /// Wall penalty damping k_c, per unit length.
+        kc: f64 = 60.0, "N·s/m²", Bounds::AtLeast(0.0);
+        /// Kinetic friction coefficient μ_d.
+        mu_d: f64 = 0.2, "", Bounds::AtLeast(0.0);
+        /// Stick threshold v_s: slip speed below which the static (rolling) check is made.
+        v_s: f64 = 0.01, "m/s", Bounds::Above(0.0);
+        /// Friction below v_s: "rolling-check" (the static solve of Eqs. 17–19, the paper's) or "regularised" (−μ_d|f_n| v_slip/v_s; no static solve, faster on the wall, the contact point creeps where it would stick).
+        friction_law: FrictionLaw = FrictionLaw::RollingCheck, "text";
+        /// Solve Eq. 18 as printed (slip velocity with its normal part, friction not restricted to the tangent plane), for comparison only.
+        literal_static_friction: bool = false, "bool";
+        /// Rolling condition of Eq. 17 from the contact point's exact kinematics, r_o Ω×(Ω×u) − (r_o/r_c) Ω×v_θ, instead of the print's (r_o/r_c)(Ω×v).
+        exact_rolling_rate: bool = false, "bool";
+        /// Nodes whose radial clearance is below this take no contact, friction or fluid torque (the full-gauge bit).
+        min_clearance: f64 = 1e-4, "m", Bounds::Above(0.0);
+    }
+}
+
+settings! {
+    /// Switches of the physical effects, for verification and teaching.
+    #[derive(Debug, Clone, PartialEq)]
+    pub struct Physics in "physics" {
+        /// Buoyed weight (Eq. 21).
+        gravity: bool = true, "bool";
+        /// Wall contact (Eqs. 10–11).
+        contact: bool = true, "bool";
+        /// Wall friction (Eqs. 12–19); needs contact.
+        friction: bool = true, "bool";
+        /// Centrifugal load of the mass eccentricity (Eq. 20).
+        eccentricity: bool = true, "bool";
+        /// Drilling-fluid torque (Eqs. 22–24).
+        fluid_torque: bool = true, "bool";
+        /// Gravitational acceleration g.
+        g: f64 = 9.81, "m/s²", Bounds::AtLeast(0.0);
+    }
+}
+
+settings! {
+    /// The model's own numerical parameters (the rest of `[numerics]` is the stepper's).
+    #[derive(Debug, Clone, PartialEq)]
+    pub struct ModelNumerics in "numerics" {
+        /// Start-up ramp of rotary speed and bit torque (0: the paper's step).
+        t_ramp: f64 = 5.0, "s", Bounds::AtLeast(0.0);
+        /// Width ε of the smooth sign tanh(x/ε) applied to spins.
+        sign_eps: f64 = 0.5, "rad/s", Bounds::Above(0.0);
+        /// Rate λ of the quaternion-norm drift correction λ(1 − ‖q‖²)q.
+        quaternion_stabilization: f64 = 10.0, "1/s", Bounds::AtLeast(0.0);
+    }
+}
+
+/// Everything the right-hand side needs besides the grid (Table 1 of the
+/// paper at 100 rpm and 70 kN by default), one field per case-file table.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Params {
+    pub operating: Operating,
+    pub bit: Bit,
+    pub material: Material,
+    pub fluid: Fluid,
+    pub contact: Contact,
+    pub physics: Physics,
+    pub numerics: ModelNumerics,
+}
+composite!(Params { operating, bit, material, fluid, contact, physics, numerics });
+
+impl Params {
+    /// The tables' [`Info`], in case-file order.
+    pub const TABLES: [&'static [Info]; 7] =
+        [Operating::INFO, Bit::INFO, Material::INFO, Fluid::INFO, Contact::INFO, Physics::INFO, ModelNumerics::INFO];
+
+    /// Every value out of its bounds, then the rules between tables.
+    pub fn problems(&self) -> Vec<Error> {
+        let mut out = self.own_problems();
+        let (rho_m, rho_s) = (self.fluid.density, self.material.rho);
+        if out.is_empty() && rho_m >= rho_s {
+            let steel = info_of(&Self::TABLES, "material.rho");
+            let rule = format!("must be smaller than material.rho = {}", steel.shown(&Value::Float(rho_s)));
+            out.push(breach(&info_of(&Self::TABLES, "fluid.density"), &Value::Float(rho_m), rule));
+        }
+        out
+    }
+
+    /// Checks every value; the error names the case-file key and the rule.
     pub fn validate(&self) -> Result<(), Error> {
-        check("rotary_speed", self.rotary_speed, self.rotary_speed >= 0.0, "must be non-negative (rad/s)")?;
-        check("wob", self.wob, self.wob >= 0.0, "must be non-negative (N)")?;
-        check("bit_torque", self.bit_torque, self.bit_torque >= 0.0, "must be non-negative (N·m)")?;
-        check("t_ramp", self.t_ramp, self.t_ramp >= 0.0, "must be non-negative (s)")?;
-        check("rho_s", self.rho_s, self.rho_s > 0.0, "must be positive (kg/m³)")?;
-        check("youngs_modulus", self.youngs_modulus, self.youngs_modulus > 0.0, "must be positive (Pa)")?;
-        check("shear_modulus", self.shear_modulus, self.shear_modulus > 0.0, "must be positive (Pa)")?;
-        for (name, c) in [("c_gamma_shear", self.c_gamma_shear), ("c_gamma_axial", self.c_gamma_axial)] {
-            check(name, c, c >= 0.0, "must be non-negative (N·s)")?;
-        }
-        for (name, c) in [("c_kappa_bending", self.c_kappa_bending), ("c_kappa_torsion", self.c_kappa_torsion)] {
-            check(name, c, c >= 0.0, "must be non-negative (N·s·m²)")?;
-        }
-        check(
-            "rho_m",
-            self.rho_m,
-            self.rho_m >= 0.0 && self.rho_m < self.rho_s,
-            "must be non-negative and below the steel density (kg/m³)",
-        )?;
-        check("tau0", self.tau0, self.tau0 >= 0.0, "must be non-negative (Pa)")?;
-        check("mu_p", self.mu_p, self.mu_p >= 0.0, "must be non-negative (Pa·s)")?;
-        check("g", self.g, self.g >= 0.0, "must be non-negative (m/s²)")?;
-        check("kp", self.kp, self.kp > 0.0, "must be positive (N/m²)")?;
-        check("kc", self.kc, self.kc >= 0.0, "must be non-negative (N·s/m²)")?;
-        check("mu_d", self.mu_d, self.mu_d >= 0.0, "must be non-negative")?;
-        check("v_s", self.v_s, self.v_s > 0.0, "must be positive (m/s)")?;
-        check("sign_eps", self.sign_eps, self.sign_eps > 0.0, "must be positive (rad/s)")?;
-        check("min_clearance", self.min_clearance, self.min_clearance > 0.0, "must be positive (m)")?;
-        check(
-            "quaternion_stabilization",
-            self.quaternion_stabilization,
-            self.quaternion_stabilization >= 0.0,
-            "must be non-negative (1/s)",
-        )?;
-        Ok(())
+        self.problems().into_iter().next().map_or(Ok(()), Err)
+    }
+
+    /// These parameters with every load that is not part of the linear
+    /// Timoshenko operator switched off (contact, friction, fluid torque,
+    /// eccentric load, bit torque, rotary speed): the reference about which
+    /// `Model::linear_operator` linearises.
+    pub fn linear_reference(&self) -> Params {
+        let mut p = self.clone();
+        p.physics.contact = false;
+        p.physics.friction = false;
+        p.physics.fluid_torque = false;
+        p.physics.eccentricity = false;
+        p.operating.bit_torque = 0.0;
+        p.operating.rpm = 0.0;
+        p
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// rpm → rad/s and kN → N, exactly as the Python layer computed them
+    /// before the core took the user's units: x · 2π / 60 and x · 10³.
+    #[test]
+    fn user_units_convert_to_si() {
+        let op = Operating { rpm: 100.0, wob_kN: 70.0, bit_torque: 0.0 };
+        assert_eq!(op.rotary_speed(), 100.0 * 2.0 * std::f64::consts::PI / 60.0);
+        assert!((op.rotary_speed() - 10.471975511965976).abs() < 1e-14); // 100 rpm, to a few ulp
+        assert_eq!(op.wob(), 70_000.0);
+    }
+
+    /// A fluid denser than the steel is refused, naming both keys.
+    #[test]
+    fn fluid_lighter_than_steel() {
+        let mut p = Params::default();
+        p.fluid.density = 8000.0;
+        let e = p.validate().unwrap_err().to_string();
+        assert!(e.starts_with("fluid.density = 8000.0 kg/m³") && e.contains("material.rho = 7850.0 kg/m³"), "{e}");
     }
 }

@@ -104,7 +104,7 @@ impl Model {
     pub fn new(grid: Grid, params: Params) -> Result<Model, Error> {
         params.validate()?;
         let n = grid.n_elements();
-        let (e, g, rho) = (params.youngs_modulus, params.shear_modulus, params.rho_s);
+        let (e, g, rho) = (params.material.youngs_modulus, params.material.shear_modulus, params.material.rho);
         let elem: Vec<ElemConst> = (0..n)
             .map(|j| {
                 let (area, inertia) = (grid.elem_area[j], grid.elem_inertia[j]);
@@ -119,7 +119,7 @@ impl Model {
             .collect();
         let rho_area: Vec<f64> = grid.elem_area.iter().map(|a| rho * a).collect();
         let rho_inertia: Vec<f64> = grid.elem_inertia.iter().map(|i| rho * i).collect();
-        let buoyancy = if params.gravity_on { (1.0 - params.rho_m / rho) * params.g } else { 0.0 };
+        let buoyancy = if params.physics.gravity { (1.0 - params.fluid.density / rho) * params.physics.g } else { 0.0 };
         let node: Vec<NodeConst> = (0..=n)
             .map(|i| {
                 let rs = grid.node_mean(&rho_area, i);
@@ -134,8 +134,8 @@ impl Model {
                     ecc: grid.node_mean(&grid.elem_ecc, i),
                     r_contact: ro,
                     clearance: rc,
-                    has_clearance: rc >= params.min_clearance,
-                    touches_wall: rc >= params.min_clearance && i > 0 && i < n,
+                    has_clearance: rc >= params.contact.min_clearance,
+                    touches_wall: rc >= params.contact.min_clearance && i > 0 && i < n,
                     buoyed_weight: buoyancy * rs,
                     fluid_area_lever: lever,
                     fluid_shear_factor: shear,
@@ -177,8 +177,8 @@ impl Model {
 
     /// Top-drive speed Ω_0(t) and its rate, rad/s and rad/s².
     pub fn rotary_speed(&self, t: f64) -> (f64, f64) {
-        let (r, dr) = ramp(t, self.params.t_ramp);
-        (self.params.rotary_speed * r, self.params.rotary_speed * dr)
+        let (r, dr) = ramp(t, self.params.numerics.t_ramp);
+        (self.params.operating.rotary_speed() * r, self.params.operating.rotary_speed() * dr)
     }
 
     /// Axial strain Γ_z of each element in the initial state, from the
@@ -187,7 +187,7 @@ impl Model {
     fn initial_axial_strain(&self) -> Vec<f64> {
         let n = self.n_elements();
         let mut gamma = vec![0.0; n];
-        let mut fz_below = -self.params.wob;
+        let mut fz_below = -self.params.operating.wob();
         for i in (1..=n).rev() {
             let mut weight = self.node[i].buoyed_weight / self.node[i].inv_ctrl;
             if let Some(hole) = &self.grid.hole {
@@ -324,13 +324,14 @@ impl Model {
             let x = vec3(y, o + X);
             let v = match self.hole_frame(i, &x) {
                 None => {
-                    let dv = kick_velocity(kick, &x, nc.r_contact, nc.clearance, self.params.rotary_speed);
+                    let dv = kick_velocity(kick, &x, nc.r_contact, nc.clearance, self.params.operating.rotary_speed());
                     kicked_body_velocity(&vec3(y, o + V), &rot, &dv, kick.replace)
                 }
                 // The same kick in the hole's local axes (e1, e2, up-hole).
                 Some(f) => {
                     let local = f.to_local(&f.offset(&x));
-                    let dv = kick_velocity(kick, &local, nc.r_contact, nc.clearance, self.params.rotary_speed);
+                    let dv =
+                        kick_velocity(kick, &local, nc.r_contact, nc.clearance, self.params.operating.rotary_speed());
                     kicked_body_velocity(&vec3(y, o + V), &(f.local_axes() * rot), &dv, kick.replace)
                 }
             };
@@ -465,7 +466,7 @@ impl Model {
         });
 
         // Pass 2: nodes (and copy κ̇, Γ̇ into dy).
-        let (r, _) = ramp(t, p.t_ramp);
+        let (r, _) = ramp(t, p.numerics.t_ramp);
         self.push_now.clear();
         for (push, a, b) in &self.pushes {
             let f = push.force_at(t);
@@ -537,8 +538,8 @@ fn element_pass(ec: &ElemConst, p: &Params, y: &[f64], j: usize, omega0: f64) ->
     let tangent = gamma + Vector3::z(); // e3 + Γ
     let dkappa = (wb - wa) * ec.inv_ds + kappa.cross(&w_mean);
     let dgamma = (vb - va) * ec.inv_ds + kappa.cross(&v_mean) - w_mean.cross(&tangent);
-    let c_gamma = Vector3::from(p.c_gamma());
-    let c_kappa = Vector3::from(p.c_kappa());
+    let c_gamma = Vector3::from(p.material.c_gamma());
+    let c_kappa = Vector3::from(p.material.c_kappa());
     let force = ec.stiff_gamma.component_mul(&gamma) + 2.0 * c_gamma.component_mul(&dgamma);
     let moment = ec.stiff_kappa.component_mul(&kappa) + 2.0 * c_kappa.component_mul(&dkappa);
     ElemWork {
@@ -558,13 +559,13 @@ fn element_pass(ec: &ElemConst, p: &Params, y: &[f64], j: usize, omega0: f64) ->
 #[inline(always)]
 fn bit_end(y: &[f64], last: &ElemWork, p: &Params, ramp_value: f64, n: usize) -> ElemWork {
     let spin = y[node_offset(n) + OMEGA + 2];
-    let torque = if p.bit_torque_law == BitTorqueLaw::Constant {
-        p.bit_torque
+    let torque = if p.bit.torque_law == BitTorqueLaw::Constant {
+        p.operating.bit_torque
     } else {
-        p.bit_torque * smooth_sign(spin, p.sign_eps) * ramp_value
+        p.operating.bit_torque * smooth_sign(spin, p.numerics.sign_eps) * ramp_value
     };
     ElemWork {
-        force: Vector3::new(last.force.x, last.force.y, -p.wob),
+        force: Vector3::new(last.force.x, last.force.y, -p.operating.wob()),
         moment: Vector3::new(0.0, 0.0, -torque),
         ..ElemWork::default()
     }
@@ -577,7 +578,7 @@ fn surface_node(y: &[f64], omega0: f64, domega0: f64, p: &Params, out: &mut [f64
     let omega = Vector3::new(0.0, 0.0, omega0);
     put3(out, V, &Vector3::zeros());
     put3(out, OMEGA, &Vector3::new(0.0, 0.0, domega0));
-    put4(out, Q, &quaternion_rate(&q, &omega, p.quaternion_stabilization));
+    put4(out, Q, &quaternion_rate(&q, &omega, p.numerics.quaternion_stabilization));
     put3(out, X, &Vector3::zeros());
 }
 
@@ -587,7 +588,7 @@ fn surface_node(y: &[f64], omega0: f64, domega0: f64, p: &Params, out: &mut [f64
 fn surface_reactions(nc: &NodeConst, p: &Params, y: &[f64], first: &ElemWork, omega0: f64, domega0: f64) -> (f64, f64) {
     let ctrl = 1.0 / nc.inv_ctrl;
     let rot = rotation(&vec4(y, Q));
-    let m_z = if p.fluid_torque_on && nc.has_clearance { fluid_torque(nc, p, omega0) } else { 0.0 };
+    let m_z = if p.physics.fluid_torque && nc.has_clearance { fluid_torque(nc, p, omega0) } else { 0.0 };
     let torque = ctrl * (nc.inertia.z * domega0 - m_z) - first.moment.z;
     let hook = first.force.z + ctrl * buoyed_weight(nc, &rot).z;
     (torque, hook)
@@ -637,7 +638,7 @@ fn node_pass(
         + nc.inertia.component_mul(&omega).cross(&omega);
     lin += buoyed_weight(nc, &rot);
     let pushed = env.pushes.iter().any(|(a, b, _)| (*a..=*b).contains(&i));
-    let wall = nc.touches_wall && p.contact_on;
+    let wall = nc.touches_wall && p.physics.contact;
     if pushed {
         // A push's azimuth is in the hole frame at the node's foot point.
         let frame = env.hole.map(|h| h.project(&x, nc.md));
@@ -652,11 +653,11 @@ fn node_pass(
         lin -= env.damping * nc.rho_area * v;
         ang -= env.damping * nc.inertia.component_mul(&omega);
     }
-    if p.eccentric_on {
+    if p.physics.eccentricity {
         lin += eccentric_load(nc, omega.z);
     }
     let mut diag = NodeDiagnostics::default();
-    if p.fluid_torque_on && nc.has_clearance {
+    if p.physics.fluid_torque && nc.has_clearance {
         ang.z += fluid_torque(nc, p, omega.z);
     }
     if wall {
@@ -676,9 +677,9 @@ fn node_pass(
             if env.damping > 0.0 {
                 // Settle only: the penalty spring k_p critically damped, so a node
                 // on the wall comes to rest instead of ringing at √(k_p/ρS).
-                lin -= 2.0 * (p.kp * nc.rho_area).sqrt() * c.u.dot(&v) * c.u;
+                lin -= 2.0 * (p.contact.kp * nc.rho_area).sqrt() * c.u.dot(&v) * c.u;
             }
-            if p.friction_on {
+            if p.physics.friction {
                 let held = match env.held.get(i) {
                     Some(h) => HeldFriction { along: rot.transpose() * h.along, ..*h },
                     None => HeldFriction::default(),
@@ -702,7 +703,7 @@ fn node_pass(
     }
     put3(out, V, &dv);
     put3(out, OMEGA, &ang.component_div(&nc.inertia));
-    put4(out, Q, &quaternion_rate(&q, &omega, p.quaternion_stabilization));
+    put4(out, Q, &quaternion_rate(&q, &omega, p.numerics.quaternion_stabilization));
     put3(out, X, &(rot * v));
     diag
 }
@@ -744,15 +745,15 @@ impl OdeSystem for Model {
     /// derivative on the bit's Ω_z, for implicit treatment.
     fn stiff_diagonal(&self, t: f64, y: &[f64], out: &mut [(usize, f64)]) -> usize {
         let p = &self.params;
-        if p.bit_torque == 0.0 || p.bit_torque_law == BitTorqueLaw::Constant || out.is_empty() {
+        if p.operating.bit_torque == 0.0 || p.bit.torque_law == BitTorqueLaw::Constant || out.is_empty() {
             return 0;
         }
         let n = self.n_elements();
         let i = node_offset(n) + OMEGA + 2;
-        let (r, _) = ramp(t, p.t_ramp);
-        let sech = 1.0 / (y[i] / p.sign_eps).cosh();
+        let (r, _) = ramp(t, p.numerics.t_ramp);
+        let sech = 1.0 / (y[i] / p.numerics.sign_eps).cosh();
         let nc = &self.node[n];
-        out[0] = (i, -p.bit_torque * r * sech * sech / p.sign_eps * nc.inv_ctrl / nc.inertia.z);
+        out[0] = (i, -p.operating.bit_torque * r * sech * sech / p.numerics.sign_eps * nc.inv_ctrl / nc.inertia.z);
         1
     }
 }

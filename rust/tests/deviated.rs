@@ -24,7 +24,7 @@ fn settled(p: &Params) -> Simulation {
 
 /// Buoyed weight per length of the collar, N/m.
 fn collar_weight(sim: &Simulation, p: &Params, node: usize) -> f64 {
-    sim.model.node_mass(node).0 * p.g * (1.0 - p.rho_m / p.rho_s)
+    sim.model.node_mass(node).0 * p.physics.g * (1.0 - p.fluid.density / p.material.rho)
 }
 
 /// Collar nodes more than 60 m from its ends: bending shares the load with
@@ -41,7 +41,12 @@ fn collar_interior(sim: &Simulation) -> Vec<usize> {
 /// tolerances are 10⁻³ of each quantity.
 #[test]
 fn inclined_hole_static_contact_and_axial_force() {
-    let p = Params { rotary_speed: 0.0, wob: 20e3, ..Params::default() };
+    let p = {
+        let mut p = Params::default();
+        p.operating.rpm = 0.0;
+        p.operating.wob_kN = 20.0;
+        p
+    };
     let mut sim = settled(&p);
     let report = sim.settle_report.expect("a deviated hole settles");
     assert!(report.residual <= 1e-4, "{report:?}");
@@ -62,7 +67,11 @@ fn inclined_hole_static_contact_and_axial_force() {
     let along: f64 =
         (0..m.n_nodes()).map(|i| collar_weight(&sim, &p, i) * m.grid.node_ctrl_len[i]).sum::<f64>() * theta.cos();
     let hook = m.hook_load();
-    assert!((hook - (along - p.wob)).abs() < 1e-3 * along, "hook load {hook} vs {}", along - p.wob);
+    assert!(
+        (hook - (along - p.operating.wob())).abs() < 1e-3 * along,
+        "hook load {hook} vs {}",
+        along - p.operating.wob()
+    );
     // At rest on the low side: every interior node's offset points down the slope.
     let y = sim.state();
     for &i in &interior {
@@ -87,14 +96,15 @@ fn inclined_hole_static_contact_and_axial_force() {
 /// angle within 0.5°, soft-string gradient within 3 % (its missing √(1+μ²)).
 #[test]
 fn rotating_friction_torque_gradient() {
-    let p = Params {
-        rotary_speed: 60.0 * std::f64::consts::PI / 30.0,
-        wob: 20e3,
-        bit_torque: 0.0,
-        t_ramp: 0.5,
-        fluid_torque_on: false,
-        eccentric_on: false,
-        ..Params::default()
+    let p = {
+        let mut p = Params::default();
+        p.operating.rpm = 60.0;
+        p.operating.wob_kN = 20.0;
+        p.operating.bit_torque = 0.0;
+        p.numerics.t_ramp = 0.5;
+        p.physics.fluid_torque = false;
+        p.physics.eccentricity = false;
+        p
     };
     let mut sim = settled(&p);
     let (mut gradient, mut angle, mut count) = (0.0, 0.0, 0.0);
@@ -120,7 +130,7 @@ fn rotating_friction_torque_gradient() {
     }
     let (gradient, angle) = (gradient / count, angle / count);
     let i = collar_interior(&sim)[0];
-    let (w, ro, mu) = (collar_weight(&sim, &p, i), sim.model.grid.node_r_contact[i], p.mu_d);
+    let (w, ro, mu) = (collar_weight(&sim, &p, i), sim.model.grid.node_r_contact[i], p.contact.mu_d);
     let normal = w * 30f64.to_radians().sin() / (1.0 + mu * mu).sqrt();
     let expected = mu * normal * ro;
     assert!((gradient - expected).abs() < 0.02 * expected, "dT/ds {gradient} N·m/m vs μ N r_o {expected}");

@@ -71,7 +71,11 @@ fn push_window_and_revolution() {
 /// unkicked run's by the kick alone at the kicked nodes.
 #[test]
 fn a_kick_is_applied_once_and_thread_independently() {
-    let p = Params { t_ramp: 0.01, ..Params::default() };
+    let p = {
+        let mut p = Params::default();
+        p.numerics.t_ramp = 0.01;
+        p
+    };
     let d = Disturbances { kicks: vec![kick(KickDirection::Azimuth(0.0), KickSpeed::Absolute(0.5))], pushes: vec![] };
     let run = |threads: usize, d: Disturbances, t_end: f64| {
         let mut sim = Simulation::new(&short_spec(50.0, 30.0), p.clone(), Numerics::default(), d, threads).unwrap();

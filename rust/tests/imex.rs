@@ -246,7 +246,11 @@ fn axial_and_torsion_chains_have_the_damped_wave_eigenvalues() {
     let mut spec = short_spec(200.0, 0.0);
     spec.sections.retain(|s| s.length > 0.0 && s.od < 0.2);
     spec.sections[0].element_length = 1.0;
-    let p = Params { bit_torque: 0.0, ..Params::default() };
+    let p = {
+        let mut p = Params::default();
+        p.operating.bit_torque = 0.0;
+        p
+    };
     let m = Model::new(Grid::build(&spec).unwrap(), p.clone()).unwrap();
     let op = m.linear_operator();
     let (od, id) = (spec.sections[0].od, spec.sections[0].id);
@@ -254,8 +258,8 @@ fn axial_and_torsion_chains_have_the_damped_wave_eigenvalues() {
     let iz = std::f64::consts::PI / 32.0 * (od.powi(4) - id.powi(4));
     let length = m.grid.length();
     let cases = [
-        ("axial", AXIAL_CHAIN, p.rho_s * area, p.youngs_modulus * area, p.c_gamma_axial),
-        ("torsion", TORSION_CHAIN, p.rho_s * iz, p.shear_modulus * iz, p.c_kappa_torsion),
+        ("axial", AXIAL_CHAIN, p.material.rho * area, p.material.youngs_modulus * area, p.material.c_gamma_axial),
+        ("torsion", TORSION_CHAIN, p.material.rho * iz, p.material.shear_modulus * iz, p.material.c_kappa_torsion),
     ];
     for (name, chain, mass, stiffness, c) in cases {
         let eig = chain_matrix(&op.chains[chain]).complex_eigenvalues();
@@ -336,7 +340,11 @@ fn third_order_on_the_linear_beam() {
 /// clearance), and the error falls by more than 10 when the tolerances fall by 100.
 #[test]
 fn imex_agrees_with_dormand_prince_on_the_model() {
-    let p = Params { t_ramp: 0.0, ..Params::default() };
+    let p = {
+        let mut p = Params::default();
+        p.numerics.t_ramp = 0.0;
+        p
+    };
     let run = |imex: bool, scale: f64| {
         let mut m = short_model(p.clone());
         let y0 = whirling_state(&m);
@@ -483,7 +491,11 @@ fn tight(m: &Model, scale: f64) -> Tolerances {
 /// string), which is what the windows are for.
 #[test]
 fn multirate_agrees_with_single_rate_imex() {
-    let p = Params { t_ramp: 0.0, ..Params::default() };
+    let p = {
+        let mut p = Params::default();
+        p.numerics.t_ramp = 0.0;
+        p
+    };
     let run = |multirate: bool, scale: f64| {
         let mut m = Model::new(Grid::build(&short_spec(1000.0, 220.0)).unwrap(), p.clone()).unwrap();
         let y0 = whirling_state(&m);

@@ -24,7 +24,12 @@ fn eval(m: &mut Model, t: f64, y: &[f64]) -> Vec<f64> {
 /// ε·F/(ℓ ρS) ≈ 2·10⁻¹⁶·3·10⁶/20 ≈ 3·10⁻¹¹ m/s², hence the bound 10⁻¹⁰.
 #[test]
 fn static_state_has_zero_rhs() {
-    let p = Params { rotary_speed: 0.0, wob: 50e3, ..Params::default() };
+    let p = {
+        let mut p = Params::default();
+        p.operating.rpm = 0.0;
+        p.operating.wob_kN = 50.0;
+        p
+    };
     let mut m = model(table2_spec(None), p);
     let y = m.initial_state();
     for t in [0.0, 10.0] {
@@ -40,18 +45,33 @@ fn static_state_has_zero_rhs() {
 /// the bit's own weight, to within one collar element (1 m).
 #[test]
 fn hook_load_and_neutral_point() {
-    let p = Params { rotary_speed: 0.0, wob: 50e3, ..Params::default() };
+    let p = {
+        let mut p = Params::default();
+        p.operating.rpm = 0.0;
+        p.operating.wob_kN = 50.0;
+        p
+    };
     let mut m = model(table2_spec(None), p.clone());
     let y = m.initial_state();
     eval(&mut m, 0.0, &y);
-    let w =
-        |od: f64, id: f64| (1.0 - p.rho_m / p.rho_s) * p.rho_s * p.g * std::f64::consts::PI * (od * od - id * id) / 4.0;
+    let w = |od: f64, id: f64| {
+        (1.0 - p.fluid.density / p.material.rho)
+            * p.material.rho
+            * p.physics.g
+            * std::f64::consts::PI
+            * (od * od - id * id)
+            / 4.0
+    };
     let (w1, w2, wc, wb) = (w(0.1492, 0.127), w(0.1270, 0.109), w(0.1778, 0.0714), w(0.2413, 0.0));
     let weight = 6800.0 * w1 + 2980.0 * w2 + 220.0 * wc + 0.25 * wb;
     let hook = m.hook_load();
-    assert!((hook - (weight - p.wob)).abs() < 1e-10 * weight, "hook load {hook} vs {}", weight - p.wob);
+    assert!(
+        (hook - (weight - p.operating.wob())).abs() < 1e-10 * weight,
+        "hook load {hook} vs {}",
+        weight - p.operating.wob()
+    );
 
-    let neutral_expected = 0.25 + (p.wob - 0.25 * wb) / wc;
+    let neutral_expected = 0.25 + (p.operating.wob() - 0.25 * wb) / wc;
     let l = m.grid.length();
     let s_el = m.grid.s_elements();
     let j = (0..m.n_elements()).find(|&j| m.element_resultants(j).0.z < 0.0).unwrap();
@@ -70,8 +90,13 @@ fn collar_node(m: &Model) -> (usize, f64, f64) {
 /// balance only through contact), to round-off.
 #[test]
 fn penetration_gives_penalty_acceleration() {
-    let mut m =
-        model(short_spec(50.0, 30.0), Params { rotary_speed: 0.0, gravity_on: false, wob: 0.0, ..Params::default() });
+    let mut m = model(short_spec(50.0, 30.0), {
+        let mut p = Params::default();
+        p.operating.rpm = 0.0;
+        p.physics.gravity = false;
+        p.operating.wob_kN = 0.0 / 1e3;
+        p
+    });
     let mut y = m.initial_state();
     let (i, _, rc) = collar_node(&m);
     let delta = 1e-3;
@@ -83,7 +108,7 @@ fn penetration_gives_penalty_acceleration() {
     let (rho_area, _) = m.node_mass(i);
     let a = vec3(&dy, node_offset(i) + V);
     // u in body components: R = diag(1, −1, −1) at the straight state.
-    let expected = -(m.params.kp * delta / rho_area) * Vector3::new(c, -s, 0.0);
+    let expected = -(m.params.contact.kp * delta / rho_area) * Vector3::new(c, -s, 0.0);
     assert!((a - expected).norm() < 1e-12 * expected.norm(), "{a:?} vs {expected:?}");
     assert_eq!(m.diagnostics()[i].friction, FrictionState::Static);
     for k in 0..m.n_nodes() {
@@ -122,7 +147,11 @@ fn pressed_node_settles_at_f_over_kp() {
         }
     }
     let rho_area = 163.4;
-    let p = Params { kc: 2.0 * (1e8f64 * rho_area).sqrt(), ..Params::default() };
+    let p = {
+        let mut p = Params::default();
+        p.contact.kc = 2.0 * (1e8f64 * rho_area).sqrt();
+        p
+    };
     let nc = NodeConst { rho_area, clearance: 0.0318, r_contact: 0.0889, ..NodeConst::default() };
     let load = 5e4; // N/m
     let mut sys = Pressed { nc, p: p.clone(), load };
@@ -131,12 +160,17 @@ fn pressed_node_settles_at_f_over_kp() {
     st.reset(&mut sys, 0.0, &[0.0, 0.0]);
     crate::integrate::advance(&mut st, &mut sys, 1.0, u64::MAX, |_, _| true).unwrap();
     let penetration = st.y()[0] - 0.0318;
-    assert!((penetration - load / p.kp).abs() < 1e-9 * load / p.kp + 1e-15, "{penetration}");
+    assert!((penetration - load / p.contact.kp).abs() < 1e-9 * load / p.contact.kp + 1e-15, "{penetration}");
 }
 
 /// A rigidly spinning collar (Ω_z = 10 rad/s) with one node pressed 10 mm in.
 fn pressed_spinning(literal: bool, friction: bool, rolling: bool) -> (Model, Vec<f64>, Vec<f64>, usize) {
-    let p = Params { literal_static_friction: literal, friction_on: friction, ..Params::default() };
+    let p = {
+        let mut p = Params::default();
+        p.contact.literal_static_friction = literal;
+        p.physics.friction = friction;
+        p
+    };
     pressed_with_slip(p, rolling.then_some(0.0))
 }
 
@@ -145,7 +179,13 @@ fn pressed_spinning(literal: bool, friction: bool, rolling: bool) -> (Model, Vec
 /// the contact point slips at `slip` m/s along Y (None: v = 0, the contact
 /// point slips at r_o Ω).
 fn pressed_with_slip(p: Params, slip: Option<f64>) -> (Model, Vec<f64>, Vec<f64>, usize) {
-    let p = Params { rotary_speed: 10.0, t_ramp: 0.0, gravity_on: false, ..p };
+    let p = {
+        let mut p = p;
+        p.operating.rpm = 10.0 * 30.0 / std::f64::consts::PI;
+        p.numerics.t_ramp = 0.0;
+        p.physics.gravity = false;
+        p
+    };
     let mut m = model(short_spec(50.0, 30.0), p);
     let mut y = m.initial_state();
     for k in 0..m.n_nodes() {
@@ -201,14 +241,18 @@ fn regularised_friction_is_linear_below_v_s_and_coulomb_above() {
     for ratio in [0.3, 0.999, 1.001, 2.0] {
         let mut forces = Vec::new();
         for law in [FrictionLaw::Regularised, FrictionLaw::RollingCheck] {
-            let p = Params { friction_law: law, ..Params::default() };
-            let slip = -ratio * p.v_s;
+            let p = {
+                let mut p = Params::default();
+                p.contact.friction_law = law;
+                p
+            };
+            let slip = -ratio * p.contact.v_s;
             let (m, _, _, i) = pressed_with_slip(p, Some(slip));
             let d = &m.diagnostics()[i];
-            let cap = m.params.mu_d * d.contact_force;
+            let cap = m.params.contact.mu_d * d.contact_force;
             let ff = Vector3::from(d.friction_force);
             if law == FrictionLaw::Regularised {
-                let want = Vector3::new(0.0, -cap * slip / m.params.v_s.max(slip.abs()), 0.0);
+                let want = Vector3::new(0.0, -cap * slip / m.params.contact.v_s.max(slip.abs()), 0.0);
                 assert!((ff - want).norm() < 1e-9 * cap, "slip {ratio} v_s: {ff:?} vs {want:?}");
                 let state = if ratio > 1.0 { FrictionState::Kinetic } else { FrictionState::Static };
                 assert_eq!(d.friction, state);
@@ -251,9 +295,17 @@ fn static_friction_takes_up_a_fixed_share_of_the_axial_elastic_force() {
         (dv, rho_area * ro * ro / j_bend, state)
     };
     for law in [FrictionLaw::RollingCheck, FrictionLaw::Regularised] {
-        let p = Params { friction_law: law, ..Params::default() };
+        let p = {
+            let mut p = Params::default();
+            p.contact.friction_law = law;
+            p
+        };
         let (with, s_ro2_over_i, state) = axial_response(p.clone());
-        let (without, _, _) = axial_response(Params { mu_d: 0.0, ..p });
+        let (without, _, _) = axial_response({
+            let mut p = p;
+            p.contact.mu_d = 0.0;
+            p
+        });
         assert!(without.abs() > 1e6, "the axial elastic response {without} 1/s² must be stiff");
         let expected = match law {
             FrictionLaw::RollingCheck => {
@@ -279,10 +331,10 @@ fn static_friction_takes_up_a_fixed_share_of_the_axial_elastic_force() {
 fn held_friction_gives_its_own_force() {
     use crate::model::{FrictionBranch, HeldFriction};
     let p = Params::default();
-    let v_s = p.v_s;
+    let v_s = p.contact.v_s;
     let (mut m, y_roll, _, i) = pressed_with_slip(p.clone(), Some(0.2 * v_s));
     assert_eq!(m.diagnostics()[i].branch, FrictionBranch::Roll, "slipping at 0.2 v_s the node must roll");
-    let cap = p.mu_d * m.diagnostics()[i].contact_force;
+    let cap = p.contact.mu_d * m.diagnostics()[i].contact_force;
     let f_static = Vector3::from(m.diagnostics()[i].friction_force);
     assert!(f_static.norm() < cap);
     let (_, y_slide, _, _) = pressed_with_slip(p.clone(), Some(2.0 * v_s));
@@ -403,7 +455,11 @@ fn reduced_static_friction_equals_the_9x9_system() {
         let lin = Vector3::new(1e4 * rnd(), 1e4 * rnd(), 1e3 * rnd());
         let ang = Vector3::new(1e2 * rnd(), 1e2 * rnd(), 1e2 * rnd());
         for literal in [false, true] {
-            let p = Params { literal_static_friction: literal, ..Params::default() };
+            let p = {
+                let mut p = Params::default();
+                p.contact.literal_static_friction = literal;
+                p
+            };
             let c = WallContact { u, axis: Vector3::z(), force: Vector3::zeros() };
             let got = static_friction(&nc, &p, &c, &v, &omega, &lin, &ang).unwrap();
             let want = static_friction_9x9(&nc, literal, &u, &v, &omega, &lin, &ang);
@@ -449,7 +505,11 @@ fn exact_rolling_rate_holds_the_contact_point_at_rest() {
         let u = rot.transpose() * x.normalize();
         let v = -ro * omega.cross(&u) + v_n * u;
         let c = WallContact { u, axis: rot.transpose() * Vector3::z(), force: Vector3::zeros() };
-        let p = Params { exact_rolling_rate: exact, ..Params::default() };
+        let p = {
+            let mut p = Params::default();
+            p.contact.exact_rolling_rate = exact;
+            p
+        };
         let fs = static_friction(&nc, &p, &c, &v, &omega, &lin, &ang).unwrap();
         let dv = (lin + fs) / nc.rho_area;
         let domega = (ang + ro * u.cross(&fs)).component_div(&nc.inertia);
@@ -492,10 +552,10 @@ fn kinetic_friction_opposes_slip_and_brakes_spin() {
     let slip = ro * vec3(&y, o + OMEGA).cross(&Vector3::x());
     assert!((ff.normalize() + slip.normalize()).norm() < 1e-12, "friction {ff:?} vs slip {slip:?}");
     let fn_mag = d.contact_force;
-    assert!((ff.norm() - m.params.mu_d * fn_mag).abs() < 1e-9 * fn_mag);
+    assert!((ff.norm() - m.params.contact.mu_d * fn_mag).abs() < 1e-9 * fn_mag);
     let (rho_area, jx) = m.node_mass(i);
     let brake = dy[o + OMEGA + 2] - dy_free[o + OMEGA + 2];
-    let expected = -ro * m.params.mu_d * fn_mag / (2.0 * jx);
+    let expected = -ro * m.params.contact.mu_d * fn_mag / (2.0 * jx);
     assert!((brake - expected).abs() < 1e-9 * expected.abs(), "{brake} vs {expected}");
     let push = vec3(&dy, o + V) - vec3(&dy_free, o + V);
     assert!((push - ff / rho_area).norm() < 1e-9 * ff.norm() / rho_area);
@@ -540,7 +600,11 @@ fn identical_results_with_one_and_two_threads() {
 /// truncation of both differences and the round-off ε|f|/h ≈ 1e-16·10⁶/10⁻⁶.
 #[test]
 fn jacobian_is_the_derivative_of_the_rhs() {
-    let mut m = model(short_spec(50.0, 30.0), Params { contact_on: false, ..Params::default() });
+    let mut m = model(short_spec(50.0, 30.0), {
+        let mut p = Params::default();
+        p.physics.contact = false;
+        p
+    });
     let y = whirling_state(&m);
     let t = 10.0;
     let jac = m.jacobian(t, &y);
