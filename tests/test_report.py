@@ -15,7 +15,8 @@ import xarray as xr
 
 import drillstring as ds
 from drillstring import metrics
-from drillstring.report import analysis_windows, make_report
+from drillstring.metrics import grms_windows
+from drillstring.report import make_report
 
 FIGURES = ("vt_map.png", "ar_map.png", "sigma_b_map.png", "r_map.png", "probes.png", "surface.png",
            "orbit_3m.png", "orbit_10m.png", "esd_3m.png", "esd_10m.png", "centerline_3d.png")
@@ -35,14 +36,14 @@ def drillstring(*args: str) -> subprocess.CompletedProcess:
                           timeout=300, check=False)
 
 
-def test_analysis_windows_paper_or_adapted():
+def test_grms_windows_paper_or_adapted():
     """The paper's 60 s settle and 10 s windows from 70 s of run on; a
     shorter run settles for its first half and cuts the rest into six
     windows, flagged as adapted; given values are kept."""
-    assert analysis_windows(100.0) == (60.0, 10.0, False)
-    assert analysis_windows(70.0) == (60.0, 10.0, False)
-    assert analysis_windows(30.0) == (15.0, 2.5, True)
-    assert analysis_windows(0.3, settle=0.1, window=0.05) == (0.1, 0.05, False)
+    assert grms_windows(100.0) == (60.0, 10.0, False)
+    assert grms_windows(70.0) == (60.0, 10.0, False)
+    assert grms_windows(30.0) == (15.0, 2.5, True)
+    assert grms_windows(0.3, settle=0.1, window=0.05) == (0.1, 0.05, False)
 
 
 def test_report_writes_markdown_html_and_figures(report):

@@ -82,6 +82,40 @@ ResultLike = Union[xr.Dataset, str, "os.PathLike[str]"]
 # Point quantities (model.md §7, paper Section 2.4)
 
 
+
+PAPER_SETTLE = 60.0  # s, the paper's settling time before GRMS windows
+PAPER_WINDOW = 10.0  # s, the paper's GRMS window
+SHORT_WINDOWS = 6  # windows after the first half of a short run
+# A probe counts as touching the wall while R ≥ this (R = 1 at the wall and
+# slightly above while the penalty contact is compressed; docs/metrics.md).
+CONTACT_R = 0.98
+# Below this share of contact time a probe only grazes the wall.
+MIN_CONTACT_SHARE = 0.05
+
+
+def grms_windows(duration: float, settle: float | None = None,
+                     window: float | None = None) -> tuple[float, float, bool]:
+    """Settling time and GRMS window for a run of ``duration`` s.
+
+    The paper's 60 s and 10 s when the run covers at least their sum (70 s);
+    otherwise the first half of the run settles and the rest is cut into six
+    windows. A ``settle`` or ``window`` given is used as is.
+
+    Returns:
+        (settle s, window s, adapted: True when the paper's values were
+        replaced because the run is too short).
+    """
+    if settle is not None and window is not None:
+        return float(settle), float(window), False
+    if duration >= PAPER_SETTLE + PAPER_WINDOW:
+        return (PAPER_SETTLE if settle is None else float(settle),
+                PAPER_WINDOW if window is None else float(window), False)
+    s = 0.5 * duration if settle is None else float(settle)
+    w = (duration - s) / SHORT_WINDOWS if window is None else float(window)
+    return s, w, True
+
+
+
 def lateral_deviation_ratio(x: Any, y: Any, clearance: Any) -> np.ndarray:
     """Lateral deviation ratio R = √(X² + Y²)/r_c (Eq. 30), dimensionless.
 
@@ -536,8 +570,8 @@ def classify_whirl(
     dt: float,
     *,
     contact_radius: float,
-    contact_r: float = 0.98,
-    min_contact_share: float = 0.05,
+    contact_r: float = CONTACT_R,
+    min_contact_share: float = MIN_CONTACT_SHARE,
     sustained_share: float = 0.8,
     static_ratio: float = 0.05,
     rolling_slip: float = 0.1,

@@ -35,14 +35,11 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
-from . import plots
+from . import metrics, plots
 from ._version import __version__
 
-__all__ = ["make_report", "analysis_windows", "PAPER_SETTLE", "PAPER_WINDOW"]
+__all__ = ["make_report"]
 
-PAPER_SETTLE = 60.0  # s, the paper's settling time before GRMS windows
-PAPER_WINDOW = 10.0  # s, the paper's GRMS window
-SHORT_WINDOWS = 6  # windows after the first half of a short run
 MAX_WHIRL_ROWS = 20  # at most this many whirl windows in the table
 
 _REQUIRED = ("time_probe", "time", "s", "probe", "probe_node", "probe_x", "probe_y", "probe_vt",
@@ -53,37 +50,15 @@ _REQUIRED = ("time_probe", "time", "s", "probe", "probe_node", "probe_x", "probe
 # Windows
 
 
-def analysis_windows(duration: float, settle: float | None = None,
-                     window: float | None = None) -> tuple[float, float, bool]:
-    """Settling time and GRMS window for a run of ``duration`` s.
-
-    The paper's 60 s and 10 s when the run covers at least their sum (70 s);
-    otherwise the first half of the run settles and the rest is cut into six
-    windows. A ``settle`` or ``window`` given is used as is.
-
-    Returns:
-        (settle s, window s, adapted: True when the paper's values were
-        replaced because the run is too short).
-    """
-    if settle is not None and window is not None:
-        return float(settle), float(window), False
-    if duration >= PAPER_SETTLE + PAPER_WINDOW:
-        return (PAPER_SETTLE if settle is None else float(settle),
-                PAPER_WINDOW if window is None else float(window), False)
-    s = 0.5 * duration if settle is None else float(settle)
-    w = (duration - s) / SHORT_WINDOWS if window is None else float(window)
-    return s, w, True
-
-
 def _whirl_windows(duration: float, ramp: float) -> tuple[float, float]:
     """Settle and window of the whirl table: from the end of the start-up ramp
     (at most half the run), windows of 10 s, fewer than 20 of them; a short
     run is cut into six."""
     settle = min(ramp, 0.5 * duration)
     rest = duration - settle
-    if rest >= 3 * PAPER_WINDOW:
-        return settle, max(PAPER_WINDOW, rest / MAX_WHIRL_ROWS)
-    return settle, rest / SHORT_WINDOWS
+    if rest >= 3 * metrics.PAPER_WINDOW:
+        return settle, max(metrics.PAPER_WINDOW, rest / MAX_WHIRL_ROWS)
+    return settle, rest / metrics.SHORT_WINDOWS
 
 
 # --------------------------------------------------------------------------
@@ -245,7 +220,7 @@ def make_report(result_path: str | os.PathLike[str], out_dir: str | os.PathLike[
             to the result, its name without the suffix plus ``-report``.
         settle, window: GRMS settling time and window, s; default the paper's
             60 s and 10 s, or for a run shorter than 70 s its first half and
-            a sixth of the rest (see :func:`analysis_windows`). The spectra
+            a sixth of the rest (see :func:`drillstring.metrics.grms_windows`). The spectra
             use the same settling time.
         title: heading of the report (default: the file name).
 
@@ -325,7 +300,7 @@ def _write(doc: _Doc, ds: xr.Dataset, path: Path, out: Path, settle_arg: float |
     length = case.length
     probes = [float(d) for d in ds["probe"].values]
     late = t >= t0 + 0.5 * duration
-    settle, window, adapted = analysis_windows(duration, settle_arg, window_arg)
+    settle, window, adapted = metrics.grms_windows(duration, settle_arg, window_arg)
 
     # -- header ----------------------------------------------------------
     doc.h(1, f"drillstring report: {title}")
@@ -404,7 +379,6 @@ def _write(doc: _Doc, ds: xr.Dataset, path: Path, out: Path, settle_arg: float |
                 lambda p: plots.trajectory(case, result=ds, path=p))
 
     def wall() -> None:
-        from . import metrics
 
         along = metrics.wall_contact_along(ds)
         intervals = metrics.contact_intervals(along, share=0.5)
@@ -438,12 +412,11 @@ def _write(doc: _Doc, ds: xr.Dataset, path: Path, out: Path, settle_arg: float |
     w_settle, w_window = _whirl_windows(duration, case.numerics.t_ramp)
 
     def whirl() -> None:
-        from . import metrics
 
         modes = metrics.whirl_modes(ds, window=w_window, settle=w_settle)
         doc.p(f"Mode of each probe in windows of {_fmt(w_window)} s from t = {_fmt(t0 + w_settle)} s "
               "(`drillstring.metrics.whirl_modes`; criteria in docs/metrics.md). v_t > 0 is backward "
-              "whirl; the contact share is the fraction of samples with R ≥ 0.98.")
+              "whirl; the contact share is the fraction of samples with R ≥ {metrics.CONTACT_R:g}.")
         header = (["window (s)"] + [f"{_probe_name(float(d))} above bit" for d in modes["probe"].values]
                   + ["wall contact along the string (snapshots)"])
         # The probes see two points; the snapshots see where else the string touches.
@@ -484,7 +457,7 @@ def _write(doc: _Doc, ds: xr.Dataset, path: Path, out: Path, settle_arg: float |
     doc.h(2, "Lateral vibration (GRMS)")
     if adapted:
         doc.p(f"**The run ({_fmt(duration)} s) is shorter than the paper's settling time + one window "
-              f"({PAPER_SETTLE:g} s + {PAPER_WINDOW:g} s): GRMS here uses settle = {_fmt(settle)} s (the "
+              f"({metrics.PAPER_SETTLE:g} s + {metrics.PAPER_WINDOW:g} s): GRMS here uses settle = {_fmt(settle)} s (the "
               f"first half of the run) and windows of {_fmt(window)} s (a sixth of the rest). Values are not "
               "comparable with the paper's.**")
     else:
@@ -492,7 +465,6 @@ def _write(doc: _Doc, ds: xr.Dataset, path: Path, out: Path, settle_arg: float |
               "largest window.")
 
     def grms() -> None:
-        from . import metrics
 
         paper = metrics.bha_grms(ds, depth_range=(0.0, length), window=window, settle=settle)
         sensor = (metrics.bha_grms(ds, depth_range=(0.0, length), window=window, settle=settle,
@@ -558,7 +530,6 @@ def _write(doc: _Doc, ds: xr.Dataset, path: Path, out: Path, settle_arg: float |
     doc.h(2, "Frequencies")
 
     def frequencies() -> None:
-        from . import metrics
 
         sel = t >= t0 + settle
         n = int(sel.sum())

@@ -9,7 +9,7 @@ from typing import Any
 import numpy as np
 
 from .results import open_result
-from .summary import analysis_windows, summarize
+from .summary import run_windows, summarize
 
 
 def summarize_case(path: str | os.PathLike[str]) -> dict[str, Any]:
@@ -17,14 +17,14 @@ def summarize_case(path: str | os.PathLike[str]) -> dict[str, Any]:
     simulated and wall time (s), steps, hook load (kN) and surface torque
     (kN·m) means over the second half, bit speed (rpm), largest σ_b (MPa) and
     where (m above the bit), GRMS (g) per probe and the largest with the
-    settling time and window used (:func:`drillstring.summary.analysis_windows`),
+    settling time and window used (:func:`drillstring.summary.run_windows`),
     and at each probe the dominant whirl mode with its share of the windows
     and the share of time in contact."""
     from . import metrics
 
     with open_result(path) as r:
         s = summarize(r)
-        settle, window, _ = analysis_windows(r)
+        settle, window, _ = run_windows(r)
         dt = float(np.median(np.diff(r.time_probe.values)))
         out: dict[str, Any] = {
             "simulated_time": float(r.attrs["simulated_time"]),

@@ -11,10 +11,7 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
-# A probe counts as touching the wall while R ≥ this (R = 1 at the wall).
-CONTACT_R = 0.98
-# Below this share of contact time a probe is reported as off the wall.
-MIN_CONTACT_SHARE = 0.05
+from .metrics import CONTACT_R, MIN_CONTACT_SHARE, grms_windows
 
 
 def whirl_direction(vt: np.ndarray, r: np.ndarray) -> str:
@@ -36,18 +33,16 @@ def whirl_direction(vt: np.ndarray, r: np.ndarray) -> str:
     return "backward" if vt[touching].mean() > 0 else "forward"
 
 
-def analysis_windows(result: xr.Dataset) -> tuple[float, float, float]:
+def run_windows(result: xr.Dataset) -> tuple[float, float, float]:
     """Settling time, GRMS window and whirl window of a run, s: the GRMS
-    rule of :func:`drillstring.report.analysis_windows` (the paper's 60 s and
+    rule of :func:`drillstring.metrics.grms_windows` (the paper's 60 s and
     10 s from 70 s of run on; else half the run and a sixth of the rest), the
     GRMS window at least one sample, and the whirl window at least 40 samples
     (the classifier looks at sub-windows) but no longer than the rest."""
-    from .report import analysis_windows as grms_rule
-
     t = result.time_probe.values
     duration = float(t[-1] - t[0]) if t.size > 1 else 0.0
     dt = float(np.median(np.diff(t))) if t.size > 1 else 0.0
-    settle, window, _ = grms_rule(duration)
+    settle, window, _ = grms_windows(duration)
     window = max(window, dt)
     return settle, window, min(max(window, 40 * dt), duration - settle)
 
@@ -79,7 +74,7 @@ def summarize(result: xr.Dataset) -> dict[str, Any]:
     Returns a dict with ``hook_load_kN``, ``surface_torque_kNm`` (time means),
     ``bit_rpm`` (mean), per probe ``whirl`` and ``whirl_share`` (the
     dominant mode of the whirl classifier over the windows of
-    :func:`analysis_windows` and its share; from v_t and R alone,
+    :func:`run_windows` and its share; from v_t and R alone,
     :func:`whirl_direction`, when the run is too short), ``contact_share``,
     ``max_R``, ``max_ar`` (m/s²) and ``max_sigma_b_MPa``, and the largest
     snapshot a_r and σ_b along the string with their distance above the bit (m).
@@ -93,7 +88,7 @@ def summarize(result: xr.Dataset) -> dict[str, Any]:
         "bit_rpm": float(result.bit_rpm.values[late].mean()) + 0.0,
         "probes": {},
     }
-    settle, _, whirl_window = analysis_windows(result)
+    settle, _, whirl_window = run_windows(result)
     classified = dominant_whirl(result, settle, whirl_window)
     for k, d in enumerate(result.probe.values):
         vt = result.probe_vt.values[late, k]
