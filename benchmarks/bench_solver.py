@@ -30,7 +30,7 @@ from dataclasses import replace
 import numpy as np
 
 import drillstring as ds
-from drillstring.results import ResultFile
+from drillstring.running.results import ResultFile
 
 
 def whirling(solver: ds.Solver) -> None:

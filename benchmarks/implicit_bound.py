@@ -53,9 +53,9 @@ from scipy.sparse import diags  # noqa: E402
 from scipy.sparse.linalg import eigs  # noqa: E402
 
 import drillstring as ds  # noqa: E402
-from drillstring.casefile import loads_case, with_settings  # noqa: E402
-from drillstring.results import ResultFile  # noqa: E402
-from drillstring.solver import STATE_FIELDS  # noqa: E402
+from drillstring.input.casefile import loads_case, with_settings  # noqa: E402
+from drillstring.running.results import ResultFile  # noqa: E402
+from drillstring.running.solver import STATE_FIELDS  # noqa: E402
 
 
 def layout(solver: ds.Solver) -> dict[str, np.ndarray]:

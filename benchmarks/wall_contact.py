@@ -46,7 +46,7 @@ import xarray as xr  # noqa: E402
 
 import drillstring as ds  # noqa: E402
 from drillstring import whirl  # noqa: E402
-from drillstring.casefile import dumps_case, with_settings  # noqa: E402
+from drillstring.input.casefile import dumps_case, with_settings  # noqa: E402
 
 
 def kicked_case(settings: list[str]) -> ds.Case:

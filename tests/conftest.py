@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import drillstring as ds
-from drillstring.case import Case, Material, Numerics, Physics, Section
+from drillstring.input.case import Case, Material, Numerics, Physics, Section
 
 COLLAR = dict(od=0.1778, id=0.0714)
 PIPE2 = dict(od=0.1270, id=0.109)

@@ -4,7 +4,7 @@ import numpy as np
 from conftest import COLLAR, string_case
 
 import drillstring as ds
-from drillstring.case import Section
+from drillstring.input.case import Section
 
 E, RHO = 2.10e11, 7850.0
 LENGTH = 30.0

@@ -26,7 +26,7 @@ from drillstring import (
     _core,
     presets,
 )
-from drillstring.solver import SOLVER_SETTINGS
+from drillstring.running.solver import SOLVER_SETTINGS
 
 BASE = presets.short_string()  # sections: [0] pipe 300 m, [1] collar 100 m, [2] bit 0.25 m
 

@@ -14,8 +14,8 @@ from conftest import PIPE2, string_case
 
 import drillstring as ds
 from drillstring import formulas
-from drillstring.case import Push, Section
-from drillstring.well import Well
+from drillstring.input.case import Push, Section
+from drillstring.input.well import Well
 
 BIT = dict(od=0.2413, id=0.0, eccentricity_ratio=0.0)
 
@@ -249,7 +249,7 @@ def test_backward_kick_in_a_deviated_hole():
     up-hole) at the next sample, to 2 % (1 ms of motion under the wall's
     friction and the weight, ≈ μ g·1 ms ≈ 2 mm/s, and the rest of the
     string)."""
-    from drillstring.case import Kick
+    from drillstring.input.case import Kick
 
     case = dataclasses.replace(_inclined_short(), disturbances=(
         Kick(t=0.3, from_bit=20.0, to_bit=80.0, direction="backward", speed=0.5, speed_unit="m/s", replace=True),))
@@ -268,7 +268,7 @@ def test_stabilizer_and_casing_in_a_deviated_hole():
     its contact force per length exceeds the collar's w sin θ (it holds the
     collar's weight over the span beside it, the collar hanging clear of the
     wall next to it) — more than five times here."""
-    from drillstring.case import Stabilizer
+    from drillstring.input.case import Stabilizer
 
     case = ds.presets.short_string(rpm=0.0, wob_kN=20.0, stabilizers=(Stabilizer(30.0, 1.0, 0.239),),
                                    well=Well(((0.0, 30.0, 90.0), (500.0, 30.0, 90.0)), hole=((0.0, 100.0, 0.25),)))

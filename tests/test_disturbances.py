@@ -13,8 +13,8 @@ import pytest
 
 import drillstring as ds
 from drillstring import formulas, metrics
-from drillstring.case import Contact, Kick, Material, Numerics, Physics, Push, Section
-from drillstring.casefile import CaseFileError, dumps_case, loads_case
+from drillstring.input.case import Contact, Kick, Material, Numerics, Physics, Push, Section
+from drillstring.input.casefile import CaseFileError, dumps_case, loads_case
 
 COLLAR = Section("drill collar", 30.0, 0.1778, 0.0714, 0.013, 0.5)
 HOLE = 0.2413

@@ -9,7 +9,7 @@ from dataclasses import replace
 import pytest
 
 import drillstring as ds
-from drillstring.case import Contact, Kick, Numerics, Section
+from drillstring.input.case import Contact, Kick, Numerics, Section
 
 COLLAR = Section("drill collar", 30.0, 0.1778, 0.0714, 0.013, 0.5)
 

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import drillstring as ds
 from drillstring import _core
-from drillstring.case import SOLVER_SETTINGS
+from drillstring.input.case import SOLVER_SETTINGS
 
 DOCS = Path(__file__).resolve().parents[1] / "docs"
 CORE_DOC = DOCS / "core-interface.md"

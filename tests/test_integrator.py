@@ -13,7 +13,7 @@ from conftest import COLLAR, PIPE2, flat, string_case, unflat
 from scipy.integrate import solve_ivp
 
 import drillstring as ds
-from drillstring.case import Section
+from drillstring.input.case import Section
 
 
 def small_whirling_string():

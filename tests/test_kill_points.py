@@ -20,10 +20,10 @@ import pytest
 import xarray as xr
 from test_results import small_case
 
-import drillstring.results as results
-from drillstring.simulate import _progress_attrs
-from drillstring.solver import Solver
-from drillstring.superblock import lookup3, settle_end_of_allocation
+import drillstring.running.results as results
+from drillstring.running.simulate import _progress_attrs
+from drillstring.running.solver import Solver
+from drillstring.running.superblock import lookup3, settle_end_of_allocation
 
 
 def test_lookup3_gives_the_reference_values_and_hdf5s_own_checksum(tmp_path):

@@ -15,7 +15,7 @@ import scipy.sparse.linalg
 
 import drillstring as ds
 from drillstring import modal
-from drillstring.case import Numerics, Physics, Section
+from drillstring.input.case import Numerics, Physics, Section
 
 COLLAR = Section("drill collar", 30.0, 0.1778, 0.0714, 0.013, 0.5)
 E, G, RHO = 2.1e11, 7.84e10, 7850.0

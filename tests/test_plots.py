@@ -245,7 +245,7 @@ def test_grms_table_annotates_values_and_forms(tmp_path):
 def test_plots_do_not_need_pyplot():
     """Importing drillstring.plots and drawing does not import
     matplotlib.pyplot (figures are built headless, on Figure directly)."""
-    code = ("import sys, drillstring.plots as p; "
+    code = ("import sys, drillstring.output.plots as p; "
             "p.grms_table([[1.0, 2.0]]); print('matplotlib.pyplot' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120,
                          check=False)

@@ -15,8 +15,8 @@ import xarray as xr
 
 import drillstring as ds
 from drillstring import metrics
-from drillstring.metrics import grms_windows
-from drillstring.report import make_report
+from drillstring.analysis.metrics import grms_windows
+from drillstring.output.report import make_report
 
 FIGURES = ("vt_map.png", "ar_map.png", "sigma_b_map.png", "r_map.png", "probes.png", "surface.png",
            "orbit_3m.png", "orbit_10m.png", "esd_3m.png", "esd_10m.png", "centerline_3d.png")

@@ -18,9 +18,9 @@ import pytest
 import xarray as xr
 
 import drillstring as ds
-from drillstring.casefile import loads_case, save_case
-from drillstring.results import ResultFile
-from drillstring.superblock import settle_end_of_allocation
+from drillstring.input.casefile import loads_case, save_case
+from drillstring.running.results import ResultFile
+from drillstring.running.superblock import settle_end_of_allocation
 
 
 def small_case(duration: float = 0.3) -> ds.Case:
@@ -351,7 +351,7 @@ def test_result_file_survives_many_flushes(tmp_path):
     second; with HDF5's attribute creation order tracked, every update
     advanced an index that overflows at 65 535 (a 300 s paper run died after
     1.5 h). 70 000 updates must go through and read back."""
-    from drillstring.results import ResultFile
+    from drillstring.running.results import ResultFile
 
     solver = ds.Solver(ds.presets.short_string())
     solver.configure_sampling([5.0], 100.0, 10.0)

@@ -18,8 +18,8 @@ import pytest
 
 import drillstring as ds
 from drillstring import _core
-from drillstring.case import _GROUPS, RENAMED, SCHEMA, SOLVER_SETTINGS
-from drillstring.casefile import CaseFileError, dumps_case, loads_case, with_settings
+from drillstring.input.case import _GROUPS, RENAMED, SCHEMA, SOLVER_SETTINGS
+from drillstring.input.casefile import CaseFileError, dumps_case, loads_case, with_settings
 
 BASE = ds.presets.short_string()
 CASE_KEYS = [path for path in SCHEMA if path not in SOLVER_SETTINGS]

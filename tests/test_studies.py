@@ -18,7 +18,7 @@ import xarray as xr
 
 import drillstring as ds
 from drillstring import studies
-from drillstring.study_summary import summarize_case
+from drillstring.output.study_summary import summarize_case
 
 
 def tiny_base(duration: float = 0.01) -> ds.Case:
@@ -151,8 +151,8 @@ def test_case_killed_before_its_first_checkpoint_runs_afresh(tmp_path, killed_at
     failing on a resume with nothing to resume; it ends as a clean run does."""
     import h5py
 
-    from drillstring.casefile import dumps_case
-    from drillstring.runner import run_case
+    from drillstring.input.casefile import dumps_case
+    from drillstring.studies.runner import run_case
 
     case = tiny_base()
     toml = dumps_case(case)
@@ -209,7 +209,7 @@ def test_study_report_tables_and_figures(tmp_path):
     """An S7-like study (two operating points × none / two stabilizer
     positions of one OD): the report holds the index, the GRMS matrix whose
     cells are the index's GRMS values, the regime map and the position curve."""
-    from drillstring.study_report import grms_matrix, study_report
+    from drillstring.studies.study_report import grms_matrix, study_report
 
     variants = tuple({"rpm": r, "wob_kN": w, "stabilizer": s}
                      for r, w in ((60.0, 30.0), (100.0, 50.0))
@@ -286,7 +286,7 @@ def test_study_from_several_starts_marks_points_with_more_than_one_attractor(tmp
     rows naming the start; the GRMS matrix shows the worst start and marks
     the point, whose starts settle in different modes (rolling whirl against
     an off-the-wall collar)."""
-    from drillstring.study_report import grms_matrix, study_report
+    from drillstring.studies.study_report import grms_matrix, study_report
 
     collar = ds.Section("drill collar", 30.0, 0.1778, 0.0714, 0.013, 0.5)
     base = ds.Case(sections=(collar, ds.presets.BIT), numerics=ds.Numerics(t_ramp=0.5, threads=1),

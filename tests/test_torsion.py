@@ -6,7 +6,7 @@ import numpy as np
 from conftest import COLLAR, PIPE2, string_case
 
 import drillstring as ds
-from drillstring.case import Section
+from drillstring.input.case import Section
 
 G, E, RHO = 7.84e10, 2.10e11, 7850.0
 

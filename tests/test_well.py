@@ -13,8 +13,8 @@ import pytest
 
 import drillstring as ds
 from drillstring import formulas
-from drillstring.casefile import CaseFileError, dumps_case, load_case, loads_case
-from drillstring.well import Trajectory, Well, read_survey_csv, survey_problems
+from drillstring.input.casefile import CaseFileError, dumps_case, load_case, loads_case
+from drillstring.input.well import Trajectory, Well, read_survey_csv, survey_problems
 
 # A build-and-hold well with a turn: vertical to 1000 m, build to 60° while
 # turning from north to 120°, hold, then a drop.

@@ -13,9 +13,9 @@ import xarray as xr
 
 import drillstring as ds
 from drillstring import formulas
-from drillstring.case import Contact, Kick, Numerics, Section
-from drillstring.casefile import save_case
-from drillstring.whirl import default_kick_span, default_kick_time, default_probes, format_probe, start_cases
+from drillstring.input.case import Contact, Kick, Numerics, Section
+from drillstring.input.casefile import save_case
+from drillstring.studies.whirl import default_kick_span, default_kick_time, default_probes, format_probe, start_cases
 
 COLLAR = Section("drill collar", 30.0, 0.1778, 0.0714, 0.013, 0.5)
 

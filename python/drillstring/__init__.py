@@ -12,19 +12,36 @@ Quick start::
 
 SI units throughout, except ``rpm`` (rev/min) and ``wob_kN`` (kN) where a
 user sets the operating point.
+
+The package is layered along the data's way, each layer importing only the
+ones below it (docs/architecture.md):
+
+- ``input``: the case (schema groups, validation), case files, BHA tally
+  sheets, well paths, presets;
+- ``running``: the solver, simulate/resume, result files;
+- ``analysis``: metrics, modes and Campbell diagrams, field data;
+- ``output``: plots, reports, run summaries;
+- ``studies``: whirl probes, studies and their reports, the worker that runs
+  one case;
+- ``cli``: the command line, which parses and calls one function below.
+
+Under them ``formulas`` (closed-form checks, no imports) and ``_core`` (the
+Rust core). The modules users reach are attributes of the package too
+(``ds.metrics``, ``ds.plots``, ``ds.presets``, ...), imported on first use.
 """
 
 import importlib
 from typing import Any
 
-from . import formulas, presets, studies
+from . import formulas, studies
 from ._core import SimulationError
 from ._version import __version__
-from .case import Bit, Case, Contact, Fluid, Kick, Material, Numerics, Physics, Push, Run, Section, Stabilizer
-from .casefile import CaseFileError, dumps_case, load_case, loads_case, save_case
-from .results import open_result
-from .simulate import resume, simulate
-from .solver import Solver
+from .input import presets
+from .input.case import Bit, Case, Contact, Fluid, Kick, Material, Numerics, Physics, Push, Run, Section, Stabilizer
+from .input.casefile import CaseFileError, dumps_case, load_case, loads_case, save_case
+from .running.results import open_result
+from .running.simulate import resume, simulate
+from .running.solver import Solver
 
 __all__ = [
     "Case",
@@ -56,16 +73,24 @@ __all__ = [
     "__version__",
 ]
 
-# Submodules reached as attributes (ds.metrics.grms, ds.plots...), imported
-# on first use so that `import drillstring` stays fast (matplotlib, scipy).
-_LAZY = ("metrics", "plots", "report", "study_report", "whirl", "modal", "summary", "study_summary", "fielddata", "runner")
+# Modules reached as attributes (ds.metrics, ds.plots...), by where they
+# live, imported on first use so that `import drillstring` stays fast
+# (matplotlib, scipy).
+_LAZY = {
+    "case": "input.case", "casefile": "input.casefile", "bha": "input.bha", "well": "input.well",
+    "solver": "running.solver", "results": "running.results",
+    "metrics": "analysis.metrics", "modal": "analysis.modal", "fielddata": "analysis.fielddata",
+    "plots": "output.plots", "report": "output.report", "summary": "output.summary",
+    "study_summary": "output.study_summary",
+    "whirl": "studies.whirl", "study_report": "studies.study_report", "runner": "studies.runner",
+}
 
 
 def __getattr__(name: str) -> Any:
     if name in _LAZY:
-        return importlib.import_module(f".{name}", __name__)
+        return importlib.import_module(f".{_LAZY[name]}", __name__)
     if name == "whirl_probe":
-        return importlib.import_module(".whirl", __name__).whirl_probe
+        return importlib.import_module(".studies.whirl", __name__).whirl_probe
     raise AttributeError(f"module 'drillstring' has no attribute {name!r}")
 
 

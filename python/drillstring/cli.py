@@ -32,14 +32,15 @@ from pathlib import Path
 
 import numpy as np
 
-from . import formulas, presets
+from . import formulas
 from ._core import SimulationError
 from ._version import __version__
-from .case import Case
-from .casefile import dumps_case, load_case, with_settings
-from .simulate import Terminated, resume, simulate
-from .solver import Solver
-from .summary import format_summary, summarize
+from .input import presets
+from .input.case import Case
+from .input.casefile import dumps_case, load_case, with_settings
+from .output.summary import format_summary, summarize
+from .running.simulate import Terminated, resume, simulate
+from .running.solver import Solver
 
 DEFAULT_PRESET = "paper-bha"
 DEFAULT_DURATION = 60.0  # s: the BHA buckles, whirls and reaches the wall after ~10 s
@@ -70,7 +71,7 @@ def _case_of(args: argparse.Namespace) -> tuple[Case, str]:
         if getattr(args, "preset", None) is None:  # the built-in default run
             case = replace(case, run=replace(case.run, duration=DEFAULT_DURATION))
     if getattr(args, "bha", None):
-        from . import bha
+        from .input import bha
 
         case = bha.read_csv(args.bha, base=case)
         if args.case is None and getattr(args, "preset", None) is None:
@@ -98,7 +99,7 @@ def _case_of(args: argparse.Namespace) -> tuple[Case, str]:
 
 
 def _probe(args: argparse.Namespace) -> int:
-    from . import whirl
+    from .studies import whirl
 
     case, name = _case_of(args)
     starts = [s.strip() for s in args.starts.split(",") if s.strip()]
@@ -112,7 +113,7 @@ def _probe(args: argparse.Namespace) -> int:
     result.to_netcdf(Path(out) / "probe.nc", engine="h5netcdf")
     print(whirl.format_probe(result))
     if args.figure:
-        from .plots import probe_orbits
+        from .output.plots import probe_orbits
 
         probe_orbits(result, path=args.figure)
         _say(args, f"orbits in {args.figure}")
@@ -143,7 +144,7 @@ def _check_output(out: str, force: bool) -> None:
     if path.is_dir():
         raise ValueError(f"--out {out}: is a directory, not a result file")
     if not force:
-        from .results import ResultFile
+        from .running.results import ResultFile
 
         try:
             with ResultFile(out, None, (), {}, mode="r") as f:
@@ -168,7 +169,7 @@ def _report(args: argparse.Namespace, result, case: Case) -> None:
 
 
 def _modes(args: argparse.Namespace) -> int:
-    from . import modal
+    from .analysis import modal
 
     case, name = _case_of(args)
     around = [float(f) for f in args.around.split(",")] if args.around else None
@@ -182,7 +183,7 @@ def _modes(args: argparse.Namespace) -> int:
             what = f"{kind} whirl" if kind in ("forward", "backward") else kind
             print(f"{what} critical speed ≈ {speed:.1f} rpm")
         if args.figure:
-            from .plots import campbell
+            from .output.plots import campbell
 
             campbell(diagram, path=args.figure)
             _say(args, f"Campbell diagram in {args.figure}")
@@ -215,7 +216,7 @@ def _presets(args: argparse.Namespace) -> int:
         lines.append(f"{key:<14}{doc}")
         lines.append(f"{'':<14}{len(case.sections)} sections, {case.length:g} m, {case.rpm:g} rpm, "
                      f"{case.wob_kN:g} kN, run {case.run.duration:g} s with a {case.numerics.t_ramp:g} s ramp")
-    from . import studies
+    from . import studies  # the package
 
     lines += ["", "Studies (drillstring study ID):", ""]
     for key, study in studies.PRESETS.items():
@@ -241,14 +242,14 @@ def _resume(args: argparse.Namespace) -> int:
         raise ValueError(f"FILE = {args.file!r}: no such result file")
     _say(args, f"drillstring {__version__}: resuming {args.file}")
     result = resume(args.file, duration=args.duration, progress=not args.quiet, threads=args.threads)
-    from .casefile import loads_case
+    from .input.casefile import loads_case
 
     _report(args, result, loads_case(result.attrs["case_toml"]))
     return 0
 
 
 def _make_report(args: argparse.Namespace) -> int:
-    from .report import make_report
+    from .output.report import make_report
 
     result = Path(args.result)
     if not result.is_file():
@@ -278,7 +279,7 @@ def _info(args: argparse.Namespace) -> int:
     weight = weight_air * buoyancy
     hook = solver.hook_load()
     fz = solver.forces()["F"][:, 2]
-    from .plots import neutral_point
+    from .output.plots import neutral_point
 
     s_neutral = neutral_point(case)
     lines += [
@@ -409,7 +410,7 @@ def _cost_estimate(solver: Solver, case: Case) -> str:
 
 
 def _study(args: argparse.Namespace) -> int:
-    from . import studies
+    from . import studies  # the package
 
     source = Path(args.study)
     study = studies.load_study(source) if source.suffix == ".toml" else studies.preset(args.study)
@@ -434,7 +435,7 @@ def _study(args: argparse.Namespace) -> int:
 
 
 def _study_report(args: argparse.Namespace) -> int:
-    from .study_report import study_report
+    from .studies.study_report import study_report
 
     if not Path(args.dir).is_dir():
         raise ValueError(f"DIR = {args.dir!r}: no such study folder")

@@ -31,10 +31,10 @@ from typing import Any
 import xarray as xr
 from tqdm import tqdm
 
-from ._core import GIT_HASH, SimulationError
-from ._version import __version__
-from .case import Case
-from .casefile import dumps_case, loads_case
+from .._core import GIT_HASH, SimulationError
+from .._version import __version__
+from ..input.case import Case
+from ..input.casefile import dumps_case, loads_case
 from .results import MemoryResult, ResultFile, open_result
 from .solver import Solver, check_sampling
 from .superblock import settle_end_of_allocation

@@ -35,7 +35,7 @@ from matplotlib.colors import Normalize, TwoSlopeNorm
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle
 
-from .case import Case
+from ..input.case import Case
 
 __all__ = [
     "trajectory",
@@ -97,7 +97,7 @@ def _dataset(result: xr.Dataset | str | os.PathLike[str]) -> Iterator[xr.Dataset
     if isinstance(result, xr.Dataset):
         yield result
         return
-    from .results import open_result
+    from ..running.results import open_result
 
     path = Path(result)
     if not path.is_file():
@@ -111,7 +111,7 @@ def _dataset(result: xr.Dataset | str | os.PathLike[str]) -> Iterator[xr.Dataset
 
 @functools.lru_cache(maxsize=16)
 def _case_from_toml(text: str) -> Case:
-    from .casefile import loads_case
+    from ..input.casefile import loads_case
 
     return loads_case(text, source="case_toml")
 
@@ -132,7 +132,7 @@ def _static_axial(text: str) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.nda
     node contact radius, m) of a case, cached by its TOML text. In a deviated
     well the state laid along the hole, before the settle: its axial force is
     the frictionless one along the path, which the settle keeps."""
-    from .solver import Solver
+    from ..running.solver import Solver
 
     solver = Solver(_case_from_toml(text), threads=1, settle=False)
     props = solver.node_properties()
@@ -152,7 +152,7 @@ def _static_of(case_or_result: Case | xr.Dataset) -> tuple[np.ndarray, np.ndarra
 
 def _case_text(case_or_result: Case | xr.Dataset) -> str:
     if isinstance(case_or_result, Case):
-        from .casefile import dumps_case
+        from ..input.casefile import dumps_case
 
         return dumps_case(case_or_result)
     result_case(case_or_result)  # validates
@@ -250,7 +250,7 @@ def theoretical_frequencies(case: Case, probe: float | None = None) -> list[tupl
     named "collar", and of every stabilizer; sections that leave less than
     ``contact.min_clearance`` (the full-gauge bit) have none.
     """
-    from . import formulas
+    from ..formulas import backward_whirl_frequency
 
     out = [("f_rot", case.rpm / 60.0)]
     if case.rpm <= 0:
@@ -263,11 +263,11 @@ def theoretical_frequencies(case: Case, probe: float | None = None) -> list[tupl
     for section in sections:
         local = _section_hole(case, section)
         if (local - section.od) / 2 > case.contact.min_clearance:
-            out.append((f"f_bw {section.name}", formulas.backward_whirl_frequency(case.rpm, section.od, local)))
+            out.append((f"f_bw {section.name}", backward_whirl_frequency(case.rpm, section.od, local)))
     for k, st in enumerate(case.stabilizers):
         label = f"f_bw stabilizer {k + 1} ({st.od * 1e3:.0f} mm)" if len(case.stabilizers) > 1 \
             else f"f_bw stabilizer ({st.od * 1e3:.0f} mm)"
-        out.append((label, formulas.backward_whirl_frequency(case.rpm, st.od, _hole_at(case, st.distance_from_bit))))
+        out.append((label, backward_whirl_frequency(case.rpm, st.od, _hole_at(case, st.distance_from_bit))))
     return out
 
 
@@ -635,7 +635,7 @@ def esd_plot(result: Any, probe: float, variable: str = "probe_y", *, settle: fl
         log: logarithmic ESD axis.
         path: save the figure here.
     """
-    from . import metrics
+    from ..analysis import metrics
 
     with _dataset(result) as ds:
         k = _probe_index(ds, probe)
@@ -882,7 +882,7 @@ def probe_orbits(probe: xr.Dataset, at: float | None = None, *,
         k = int(np.nanargmax(np.nanmax(probe.grms.values, axis=0)))
     else:
         k = _probe_index(probe, at)
-    from .casefile import loads_case
+    from ..input.casefile import loads_case
 
     case = loads_case(str(probe.attrs["case_toml"]))
     section = _section_at(case, float(probe.probe.values[k]))
@@ -923,7 +923,7 @@ def campbell(diagram: xr.Dataset, *, fmax: float | None = None,
         fmax: top of the frequency axis, Hz (default: the largest found).
         path: save the figure here.
     """
-    from .modal import critical_speeds
+    from ..analysis.modal import critical_speeds
 
     rpm = diagram.rpm.values
     fig = _figure((7.5, 5.0))
@@ -1010,11 +1010,11 @@ def trajectory(case: Case, *, result: xr.Dataset | None = None, friction: float 
     """
     from matplotlib.collections import LineCollection
 
-    from . import formulas
+    from ..formulas import soft_string_torque_drag_of_case
 
     traj = case.well.trajectory(case.length)
     mu = case.contact.mu_d if friction is None else friction
-    td = formulas.soft_string_torque_drag_of_case(case, friction=mu)
+    td = soft_string_torque_drag_of_case(case, friction=mu)
     md = td["md"]
     pos, _, _ = traj.at(np.minimum(md, traj.total_depth))
     end = pos[-1]
@@ -1024,7 +1024,7 @@ def trajectory(case: Case, *, result: xr.Dataset | None = None, friction: float 
     force = td["normal_force"]
     label = f"soft-string contact force (N/m), μ = {mu:g}"
     if result is not None:
-        from . import metrics
+        from ..analysis import metrics
 
         contact = metrics.wall_contact_along(result)
         mid = 0.5 * (md[1:] + md[:-1])
@@ -1077,7 +1077,8 @@ def contact_along_path(result: xr.Dataset, *, start: float | None = None,
         start: first snapshot time, s.
         path: save the figure here.
     """
-    from . import formulas, metrics
+    from ..analysis import metrics
+    from ..formulas import soft_string_torque_drag_of_case
 
     along = metrics.wall_contact_along(result, start)
     case = result_case(result)
@@ -1086,7 +1087,7 @@ def contact_along_path(result: xr.Dataset, *, start: float | None = None,
     ax = fig.subplots()
     ax.plot(s, along["mean_force"].values, color="C0", lw=1.0,
             label=f"model, mean from t = {float(along.attrs['start']):.3g} s")
-    td = formulas.soft_string_torque_drag_of_case(case)
+    td = soft_string_torque_drag_of_case(case)
     mid = 0.5 * (td["md"][1:] + td["md"][:-1])  # the soft string's forces are per element
     ax.plot(mid, td["normal_force"], color="k", ls="--", lw=1.0, label="soft string, rotating on bottom")
     ax.set_xlabel("MD along the string (m)")

@@ -10,7 +10,7 @@ import multiprocessing
 import os
 from typing import Any
 
-from .casefile import loads_case
+from ..input.casefile import loads_case
 
 __all__ = ["run_case", "file_status", "executor_for"]
 
@@ -24,8 +24,8 @@ def run_case(case_toml: str, path: str, threads: int) -> dict[str, Any]:
         path: its result file.
         threads: solver threads.
     """
-    from .simulate import resume, simulate
-    from .study_summary import summarize_case
+    from ..output.study_summary import summarize_case
+    from ..running.simulate import resume, simulate
 
     case = loads_case(case_toml)
     status = file_status(path, case_toml)
@@ -44,7 +44,7 @@ def file_status(path: str, case_toml: str) -> str | None:
     """Status of an existing result file of this very case, else None."""
     if not os.path.exists(path):
         return None
-    from .results import ResultFile
+    from ..running.results import ResultFile
 
     try:
         f = ResultFile(path, None, (), {}, mode="r")

@@ -38,9 +38,9 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from . import presets
-from .case import Case, Stabilizer
-from .casefile import dumps_case, load_case
+from ..input import presets
+from ..input.case import Case, Stabilizer
+from ..input.casefile import dumps_case, load_case
 from .runner import executor_for, file_status, run_case
 
 __all__ = ["Study", "apply_changes", "run_study", "run_case", "read_index", "load_study", "PRESETS", "preset"]
@@ -107,7 +107,7 @@ def apply_changes(case: Case, changes: dict[str, Any]) -> Case:
     Raises:
         ValueError: naming the path that does not exist or the rule a value breaks.
     """
-    from .casefile import _CASE_TO_FILE
+    from ..input.casefile import _CASE_TO_FILE
 
     from_file = {file_path: name for name, file_path in _CASE_TO_FILE.items()}
     parsed: list[tuple[list[str | int], Any]] = []

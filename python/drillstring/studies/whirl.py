@@ -28,9 +28,9 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
-from . import metrics
-from .case import Case, Kick, Push
-from .casefile import dumps_case
+from ..analysis import metrics
+from ..input.case import Case, Kick, Push
+from ..input.casefile import dumps_case
 
 __all__ = ["START_KINDS", "default_kick_time", "default_kick_span", "default_probes", "start_cases", "whirl_probe",
            "analyse_start", "format_probe"]
@@ -320,7 +320,7 @@ def whirl_probe(
 def _collect(case: Case, runs: list[tuple[str, Case]], folder: Path, settle: float, window: float,
              t_kick: float, span: tuple[float, float], duration: float) -> xr.Dataset:
     """Reads every start's result file into the probe's Dataset."""
-    from .results import open_result
+    from ..running.results import open_result
 
     rows, orbits, probe_coord = [], [], None
     for name, _ in runs:

@@ -18,8 +18,8 @@ from typing import Any
 
 import numpy as np
 
-from . import _core
-from .case import SOLVER_SETTINGS, Case
+from .._core import Solver as CoreSolver
+from ..input.case import SOLVER_SETTINGS, Case
 
 __all__ = ["Solver", "STATE_FIELDS", "SOLVER_SETTINGS"]
 
@@ -106,7 +106,7 @@ class Solver:
         if not settle:
             params["numerics.settle"] = False
         self._case: Case = case
-        self._core: Any = _core.Solver(grid, params, threads=int(threads))
+        self._core: Any = CoreSolver(grid, params, threads=int(threads))
 
     def __repr__(self) -> str:
         return (

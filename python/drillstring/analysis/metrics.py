@@ -39,7 +39,7 @@ import numpy as np
 import scipy.signal
 import xarray as xr
 
-from .formulas import G
+from ..formulas import G
 
 __all__ = [
     "G",
@@ -296,7 +296,7 @@ def _dataset(result: ResultLike) -> xr.Dataset:
     if isinstance(result, xr.Dataset):
         return result
     if isinstance(result, (str, os.PathLike)):
-        from .results import open_result
+        from ..running.results import open_result
 
         with open_result(result) as opened:
             snapshots = [v for v in opened.data_vars if "s" in opened[v].dims]
@@ -713,8 +713,8 @@ def probe_geometry(result: ResultLike, hole_diameter: float | None = None) -> di
     if hole_diameter is None:
         if "case_toml" not in ds.attrs:
             raise ValueError("the result stores no case (attrs['case_toml']); pass hole_diameter in m")
-        from .casefile import loads_case
-        from .solver import Solver
+        from ..input.casefile import loads_case
+        from ..running.solver import Solver
 
         props = Solver(loads_case(str(ds.attrs["case_toml"]), source="result attrs['case_toml']"),
                        threads=1, settle=False).node_properties()  # grid properties: no settle needed
@@ -841,7 +841,7 @@ def wall_contact_along(result: xr.Dataset, start: float | None = None) -> xr.Dat
         force per length over all those snapshots, N/m) and ``max_force`` (N/m).
     """
     if isinstance(result, (str, os.PathLike)):
-        from .results import open_result
+        from ..running.results import open_result
 
         with open_result(result) as opened:
             return wall_contact_along(opened[["contact_force"]].load(), start)

@@ -38,7 +38,13 @@ from typing import Any
 
 import numpy as np
 
-from . import _core, formulas
+from .._core import check_parameters, parameters
+from ..formulas import (
+    bending_stiffness,
+    buoyed_weight_per_length,
+    critical_buckling_load,
+    critical_buckling_load_inclined,
+)
 from .well import Trajectory, Well, survey_problems
 
 __all__ = [
@@ -58,7 +64,7 @@ __all__ = [
 ]
 
 
-SCHEMA: dict[str, dict[str, Any]] = {p["path"]: p for p in _core.parameters()}
+SCHEMA: dict[str, dict[str, Any]] = {p["path"]: p for p in parameters()}
 """The schema: every scalar setting of a case by its case-file key
 (``contact.mu_d``), each a dict with ``unit``, ``kind``, ``default``,
 ``lower``/``upper`` (and whether inclusive), ``rule``, ``choices`` and
@@ -472,16 +478,16 @@ class Case:
         if long_enough and g > 0:
             index = long_enough[-1]
             bha, m = self.sections[index], self.material
-            ei = formulas.bending_stiffness(bha.od, bha.id, m.youngs_modulus)
-            w = formulas.buoyed_weight_per_length(bha.od, bha.id, self.fluid.density, m.rho, g)
-            critical, source = formulas.critical_buckling_load(ei, w, method="lubinski"), "Lubinski 1950"
+            ei = bending_stiffness(bha.od, bha.id, m.youngs_modulus)
+            w = buoyed_weight_per_length(bha.od, bha.id, self.fluid.density, m.rho, g)
+            critical, source = critical_buckling_load(ei, w, method="lubinski"), "Lubinski 1950"
             if not self.well.is_vertical:
                 # In an inclined stretch the low side holds the string (Dawson–Paslay).
                 top = sum(sec.length for sec in self.sections[:index])
                 theta = math.radians(float(self.well.trajectory(self.length).inclination_at(top + 0.5 * bha.length)[0]))
                 clearance = (self.section_hole_diameter(index) - bha.od) / 2
                 if theta > 1e-6 and clearance > 0:
-                    inclined = formulas.critical_buckling_load_inclined(ei, w, clearance, theta)
+                    inclined = critical_buckling_load_inclined(ei, w, clearance, theta)
                     if inclined > critical:
                         critical = inclined
                         source = f"Dawson–Paslay 1984 at {math.degrees(theta):.1f}° inclination"
@@ -637,7 +643,7 @@ def _validate_case(case: Case) -> list[str]:
     for name in wrong:
         problems.append(f"{name} = {getattr(case, name)!r} must be a {_GROUPS[name].__name__}")
     if not wrong:  # the core checks every setting: kinds, bounds, rules between them
-        problems += _core.check_parameters(case.settings())
+        problems += check_parameters(case.settings())
     hole = case.hole_diameter if _is_real(case.hole_diameter) and case.hole_diameter > 0 else None
 
     sections = _validate_sections(case.sections, hole, problems)

@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
-from .metrics import CONTACT_R, MIN_CONTACT_SHARE, grms_windows
+from ..analysis.metrics import CONTACT_R, MIN_CONTACT_SHARE, grms_windows
 
 
 def whirl_direction(vt: np.ndarray, r: np.ndarray) -> str:
@@ -51,7 +51,7 @@ def dominant_whirl(result: xr.Dataset, settle: float, window: float) -> list[tup
     """Per probe, the most frequent whirl mode over consecutive windows after
     `settle` s (:func:`drillstring.metrics.whirl_modes`) and its share of the
     windows; None when the run is too short for that or stores no case."""
-    from . import metrics
+    from ..analysis import metrics
 
     dt = float(np.median(np.diff(result.time_probe.values)))
     if window < 8 * dt:

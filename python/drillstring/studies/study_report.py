@@ -17,8 +17,8 @@ from typing import Any
 import numpy as np
 from matplotlib.figure import Figure
 
-from .plots import grms_table
-from .studies import read_index
+from ..output.plots import grms_table
+from .study import read_index
 
 __all__ = ["grms_matrix", "study_report"]
 
@@ -179,7 +179,7 @@ def study_report(folder: str | os.PathLike[str], out: str | os.PathLike[str] | N
             _curve(done, key, f"{label} ({unit})").savefig(out / f"{key.split('.')[-1]}_curve.png", dpi=110)
             lines += [f"## GRMS vs {label}", "", f"![curve]({key.split('.')[-1]}_curve.png)", ""]
     if case_reports and done:
-        from .report import make_report
+        from ..output.report import make_report
 
         lines += ["## Case reports", ""]
         for r in done:

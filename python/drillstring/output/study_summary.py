@@ -8,7 +8,7 @@ from typing import Any
 
 import numpy as np
 
-from .results import open_result
+from ..running.results import open_result
 from .summary import run_windows, summarize
 
 
@@ -20,7 +20,7 @@ def summarize_case(path: str | os.PathLike[str]) -> dict[str, Any]:
     settling time and window used (:func:`drillstring.summary.run_windows`),
     and at each probe the dominant whirl mode with its share of the windows
     and the share of time in contact."""
-    from . import metrics
+    from ..analysis import metrics
 
     with open_result(path) as r:
         s = summarize(r)

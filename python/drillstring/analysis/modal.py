@@ -48,8 +48,8 @@ import scipy.sparse
 import scipy.sparse.linalg
 import xarray as xr
 
-from .case import Case
-from .solver import Solver
+from ..input.case import Case
+from ..running.solver import Solver
 
 __all__ = ["reference_state", "reduced_jacobian", "modes", "rightmost", "campbell", "stability_map", "format_modes",
            "critical_speeds", "buckling_load"]

@@ -35,8 +35,9 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
-from . import metrics, plots
-from ._version import __version__
+from .._version import __version__
+from ..analysis import metrics
+from . import plots
 
 __all__ = ["make_report"]
 
@@ -184,7 +185,7 @@ def _html(doc: _Doc, title: str) -> str:
 
 
 def _open(path: Path) -> xr.Dataset:
-    from .results import open_result
+    from ..running.results import open_result
 
     if not path.is_file():
         raise ValueError(f"RESULT = {os.fspath(path)!r}: no such result file")
@@ -289,7 +290,7 @@ def _probe_name(d: float) -> str:
 
 def _write(doc: _Doc, ds: xr.Dataset, path: Path, out: Path, settle_arg: float | None,
            window_arg: float | None, title: str) -> None:
-    from .solver import Solver
+    from ..running.solver import Solver
 
     case = plots.result_case(ds)
     attrs = ds.attrs
@@ -341,18 +342,18 @@ def _write(doc: _Doc, ds: xr.Dataset, path: Path, out: Path, settle_arg: float |
         ["probes", ", ".join(f"{d:g}" for d in probes) + " m above the bit"],
     ]
     doc.table(["quantity", "value"], rows)
-    from . import formulas
+    from ..formulas import backward_whirl_frequency
 
     section_rows = []
     for sec in case.sections:
         clearance = (case.hole_diameter - sec.od) / 2
-        fbw = (formulas.backward_whirl_frequency(case.rpm, sec.od, case.hole_diameter)
+        fbw = (backward_whirl_frequency(case.rpm, sec.od, case.hole_diameter)
                if clearance > case.contact.min_clearance and case.rpm > 0 else float("nan"))
         section_rows.append([sec.name, f"{sec.length:g}", f"{sec.od * 1e3:.1f}", f"{sec.id * 1e3:.1f}",
                              f"{clearance * 1e3:.2f}", _fmt(fbw)])
     for k, st in enumerate(case.stabilizers):
         clearance = (case.hole_diameter - st.od) / 2
-        fbw = formulas.backward_whirl_frequency(case.rpm, st.od, case.hole_diameter) if case.rpm > 0 else float("nan")
+        fbw = backward_whirl_frequency(case.rpm, st.od, case.hole_diameter) if case.rpm > 0 else float("nan")
         section_rows.append([f"stabilizer {k + 1} (centre {st.distance_from_bit:g} m above the bit)",
                              f"{st.length:g}", f"{st.od * 1e3:.1f}", "–", f"{clearance * 1e3:.2f}", _fmt(fbw)])
     doc.table(["section (top to bottom)", "length m", "OD mm", "ID mm", "clearance mm", "f_bw Hz"], section_rows)
