@@ -242,9 +242,7 @@ def _resume(args: argparse.Namespace) -> int:
         raise ValueError(f"FILE = {args.file!r}: no such result file")
     _say(args, f"drillstring {__version__}: resuming {args.file}")
     result = resume(args.file, duration=args.duration, progress=not args.quiet, threads=args.threads)
-    from .input.casefile import loads_case
-
-    _report(args, result, loads_case(result.attrs["case_toml"]))
+    _report(args, result, result.drillstring.case)
     return 0
 
 

@@ -696,8 +696,8 @@ def probe_geometry(result: ResultLike, hole_diameter: float | None = None) -> di
 
     Without ``hole_diameter``: the node geometry the result file stores
     (``node_clearance``, ``node_contact_radius`` at ``probe_node``), or for
-    older files from the stored case (``attrs['case_toml']``) via
-    ``Solver(case).node_properties()`` — exact, stabilizers included. With ``hole_diameter``
+    older files from the stored case (``result.drillstring.grid``) — exact,
+    stabilizers included. With ``hole_diameter``
     (m): the clearance from the stored series, r_c = d/R (median over the
     samples with R > 0; NaN if none, e.g. the full-gauge bit), and the
     contact radius hole_diameter/2 − r_c; for results without a stored case.
@@ -713,14 +713,9 @@ def probe_geometry(result: ResultLike, hole_diameter: float | None = None) -> di
     if hole_diameter is None:
         if "case_toml" not in ds.attrs:
             raise ValueError("the result stores no case (attrs['case_toml']); pass hole_diameter in m")
-        from ..input.casefile import loads_case
-        from ..running.solver import Solver
-
-        props = Solver(loads_case(str(ds.attrs["case_toml"]), source="result attrs['case_toml']"),
-                       threads=1, settle=False).node_properties()  # grid properties: no settle needed
+        grid = ds.drillstring.grid  # the case's grid, computed once for a file that does not store it
         nodes = np.asarray(ds["probe_node"].values, dtype=np.int64)
-        return {"contact_radius": np.asarray(props["contact_radius"])[nodes].astype(np.float64),
-                "clearance": np.asarray(props["clearance"])[nodes].astype(np.float64)}
+        return {"contact_radius": grid.contact_radius[nodes], "clearance": grid.clearance[nodes]}
     hole_radius = 0.5 * _positive("hole_diameter", hole_diameter, "m")
     d = np.hypot(ds["probe_x"].values, ds["probe_y"].values)
     r = np.asarray(ds["probe_R"].values, dtype=np.float64)

@@ -20,7 +20,6 @@ along the string are in m, lateral displacements in mm, σ_b in MPa.
 from __future__ import annotations
 
 import contextlib
-import functools
 import math
 import os
 from collections.abc import Iterator, Mapping, Sequence
@@ -36,6 +35,7 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Circle
 
 from ..input.case import Case
+from ..running.carried import GridFacts, grid_facts_of_case
 
 __all__ = [
     "trajectory",
@@ -109,54 +109,17 @@ def _dataset(result: xr.Dataset | str | os.PathLike[str]) -> Iterator[xr.Dataset
         ds.close()
 
 
-@functools.lru_cache(maxsize=16)
-def _case_from_toml(text: str) -> Case:
-    from ..input.casefile import loads_case
-
-    return loads_case(text, source="case_toml")
-
-
 def result_case(result: xr.Dataset) -> Case:
-    """The :class:`~drillstring.case.Case` a result was computed from (its
-    ``case_toml`` attribute)."""
-    try:
-        text = result.attrs["case_toml"]
-    except KeyError:
-        raise ValueError("the result has no case_toml attribute: not a drillstring result") from None
-    return _case_from_toml(str(text))
+    """The :class:`~drillstring.case.Case` a result was computed from
+    (``result.drillstring.case``)."""
+    return result.drillstring.case
 
 
-@functools.lru_cache(maxsize=16)
-def _static_axial(text: str) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """(s_elements, F_z on elements at the initial state, N; node clearance, m;
-    node contact radius, m) of a case, cached by its TOML text. In a deviated
-    well the state laid along the hole, before the settle: its axial force is
-    the frictionless one along the path, which the settle keeps."""
-    from ..running.solver import Solver
-
-    solver = Solver(_case_from_toml(text), threads=1, settle=False)
-    props = solver.node_properties()
-    return (solver.s_elements, np.asarray(solver.forces()["F"][:, 2]),
-            np.asarray(props["clearance"]), np.asarray(props["contact_radius"]))
-
-
-def _static_of(case_or_result: Case | xr.Dataset) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """As :func:`_static_axial`, read from a result file's coordinates where
-    it stores them (no solver rebuilt), else computed from the case."""
-    if isinstance(case_or_result, xr.Dataset) and "static_axial_force" in case_or_result.variables:
-        ds = case_or_result
-        return tuple(np.asarray(ds[k].values, dtype=float) for k in  # type: ignore[return-value]
-                     ("s_element", "static_axial_force", "node_clearance", "node_contact_radius"))
-    return _static_axial(_case_text(case_or_result))
-
-
-def _case_text(case_or_result: Case | xr.Dataset) -> str:
+def _grid_of(case_or_result: Case | xr.Dataset) -> GridFacts:
+    """The grid facts of a result (as it carries them) or of a case."""
     if isinstance(case_or_result, Case):
-        from ..input.casefile import dumps_case
-
-        return dumps_case(case_or_result)
-    result_case(case_or_result)  # validates
-    return str(case_or_result.attrs["case_toml"])
+        return grid_facts_of_case(case_or_result)
+    return case_or_result.drillstring.grid
 
 
 def neutral_point(case_or_result: Case | xr.Dataset) -> float | None:
@@ -168,7 +131,8 @@ def neutral_point(case_or_result: Case | xr.Dataset) -> float | None:
     positive in tension; the crossing nearest the bit is interpolated
     linearly between element centres.
     """
-    s, fz, _, _ = _static_of(case_or_result)
+    g = _grid_of(case_or_result)
+    s, fz = g.s_elements, g.static_axial_force
     crossings = np.nonzero((fz[:-1] >= 0) & (fz[1:] < 0))[0]
     if crossings.size == 0:
         return None
@@ -179,7 +143,7 @@ def neutral_point(case_or_result: Case | xr.Dataset) -> float | None:
 
 def _clearance(result: xr.Dataset) -> np.ndarray:
     """Radial clearance r_c of every node, m."""
-    return _static_of(result)[2]
+    return result.drillstring.grid.clearance
 
 
 def _finish(fig: Figure, path: str | os.PathLike[str] | None, tight: bool = False) -> Figure:
@@ -882,9 +846,7 @@ def probe_orbits(probe: xr.Dataset, at: float | None = None, *,
         k = int(np.nanargmax(np.nanmax(probe.grms.values, axis=0)))
     else:
         k = _probe_index(probe, at)
-    from ..input.casefile import loads_case
-
-    case = loads_case(str(probe.attrs["case_toml"]))
+    case = probe.drillstring.case
     section = _section_at(case, float(probe.probe.values[k]))
     clearance_mm = (_hole_at(case, float(probe.probe.values[k])) - section.od) / 2 * 1e3
     fig = _figure((3.2 * len(starts) + 0.6, 3.8))

@@ -290,9 +290,7 @@ def _probe_name(d: float) -> str:
 
 def _write(doc: _Doc, ds: xr.Dataset, path: Path, out: Path, settle_arg: float | None,
            window_arg: float | None, title: str) -> None:
-    from ..running.solver import Solver
-
-    case = plots.result_case(ds)
+    case = ds.drillstring.case
     attrs = ds.attrs
     t = np.asarray(ds["time_probe"].values, dtype=float)
     t0 = float(t[0])
@@ -324,8 +322,7 @@ def _write(doc: _Doc, ds: xr.Dataset, path: Path, out: Path, settle_arg: float |
 
     # -- operating point -------------------------------------------------
     doc.h(2, "Operating point")
-    hook_rest = (float(ds.attrs["static_hook_load"]) if "static_hook_load" in ds.attrs
-                 else Solver(case, threads=1).hook_load())  # files written before it was stored
+    hook_rest = ds.drillstring.grid.static_hook_load
     s_np = plots.neutral_point(ds)
     np_text = ("none (the static axial force does not change sign)" if s_np is None
                else f"{length - s_np:.1f} m above the bit (s = {s_np:.1f} m)")

@@ -72,6 +72,7 @@ import h5netcdf
 import numpy as np
 import xarray as xr
 
+from .carried import grid_facts
 from .superblock import settle_end_of_allocation
 
 __all__ = ["open_result", "ResultFile", "MemoryResult", "PROBE_VARS", "SURFACE_VARS", "SNAPSHOT_VARS"]
@@ -167,21 +168,19 @@ def _coords(solver: Any, probes: tuple[float, ...]) -> dict[str, tuple[str, np.n
     """Fixed coordinates: nodes, elements and probes, with the geometry and the
     static axial force that analysis needs (taken at the solver's current
     state, the static initial state when a run begins)."""
-    node = solver.node_properties()
-    element = solver.element_properties()
-    axial = np.asarray(solver.forces()["F"][:, 2], dtype=np.float64)
+    g = grid_facts(solver)  # the same facts the .drillstring accessor reads back
     return {
-        "s": ("s", solver.s_nodes, {"units": "m", "long_name": "arc length of the node from the surface"}),
-        "node_clearance": ("s", np.asarray(node["clearance"], dtype=np.float64),
+        "s": ("s", g.s_nodes, {"units": "m", "long_name": "arc length of the node from the surface"}),
+        "node_clearance": ("s", g.clearance,
                            {"units": "m", "long_name": "radial clearance r_c of the node (hole radius - contact radius)"}),
-        "node_contact_radius": ("s", np.asarray(node["contact_radius"], dtype=np.float64),
+        "node_contact_radius": ("s", g.contact_radius,
                                 {"units": "m", "long_name": "contact radius r_o of the node"}),
-        "node_control_length": ("s", np.asarray(node["control_length"], dtype=np.float64),
+        "node_control_length": ("s", g.control_length,
                                 {"units": "m", "long_name": "control length of the node (half of each adjacent element)"}),
-        "s_element": ("element", solver.s_elements, {"units": "m", "long_name": "arc length of the element centre"}),
-        "element_length": ("element", np.asarray(element["length"], dtype=np.float64),
+        "s_element": ("element", g.s_elements, {"units": "m", "long_name": "arc length of the element centre"}),
+        "element_length": ("element", g.element_length,
                            {"units": "m", "long_name": "element length"}),
-        "static_axial_force": ("element", axial,
+        "static_axial_force": ("element", g.static_axial_force,
                                {"units": "N", "long_name": "axial force F_z at the initial static state, tension positive"}),
         "probe": ("probe", np.asarray(probes, dtype=np.float64),
                   {"units": "m", "long_name": "requested probe distance above the bit"}),
@@ -547,6 +546,8 @@ def open_result(path: str | os.PathLike[str]) -> xr.Dataset:
     """Opens a result file as an :class:`xarray.Dataset` (lazily, from disk).
 
     The same file opens in plain xarray with ``xr.open_dataset(path)``; this
-    function only picks the engine.
+    function only picks the engine. Either way the Dataset carries its case
+    and grid: ``result.drillstring.case`` and ``result.drillstring.grid``
+    (:mod:`drillstring.running.carried`).
     """
     return xr.open_dataset(path, engine="h5netcdf")
