@@ -57,7 +57,7 @@ def test_older_file_without_stored_grid_computes_it_once_from_the_case(run):
 def test_a_dataset_without_a_case_says_so():
     """Not a drillstring result: a clear ValueError, not a KeyError."""
     with pytest.raises(ValueError, match=r"stores no case \(attrs\['case_toml'\]\)"):
-        xr.Dataset().drillstring.case
+        _ = xr.Dataset().drillstring.case
 
 
 def test_analysis_plots_and_report_of_a_result_build_no_solver(run, tmp_path, monkeypatch):

@@ -13,7 +13,6 @@ from __future__ import annotations
 import io
 import struct
 
-import h5netcdf
 import h5py
 import numpy as np
 import pytest
@@ -70,7 +69,7 @@ def _stream_run(monkeypatch, log: _WriteLog) -> tuple[int, list[float]]:
     case = small_case(0.025)
     solver = Solver(case)
     solver.configure_sampling(case.run.probes, case.run.probe_rate, case.run.snapshot_rate)
-    real_file = h5netcdf.File
+    real_file = results._File  # h5netcdf's File, as ResultFile opens it
 
     class Recorded(real_file):
         def __init__(self, path, mode="r", **kw):
@@ -81,7 +80,7 @@ def _stream_run(monkeypatch, log: _WriteLog) -> tuple[int, list[float]]:
     with monkeypatch.context() as m:
         m.setattr(results, "_SERIES_CHUNK", 16)
         m.setattr(results, "_snapshot_chunk", lambda n_nodes: 2)
-        m.setattr(results.h5netcdf, "File", Recorded)
+        m.setattr(results, "_File", Recorded)
         m.setattr(results.os, "replace", lambda src, dst: renamed.append(len(log.ops)))
         f = results.ResultFile("recorded.nc", solver, case.run.probes, _progress_attrs(solver, "running", 0.0))
         f.checkpoint(solver.checkpoint())

@@ -105,11 +105,12 @@ def _probe(args: argparse.Namespace) -> int:
     starts = [s.strip() for s in args.starts.split(",") if s.strip()]
     duration = case.run.duration
     out = args.out or f"{name}-probe"
+    _check_probe_table(Path(out) / "probe.nc", case, args.force)
     _say(args, f"drillstring {__version__}: whirl probe of {name}, {case.rpm:g} rpm, {case.wob_kN:g} kN, "
                f"starts {', '.join(starts)}, {duration:g} s each -> {out}/")
     result = whirl.whirl_probe(case, duration=duration, starts=starts, settle=args.settle,
                                kick_time=args.kick_time, workers=args.workers, threads=args.threads,
-                               out=out, progress=not args.quiet)
+                               out=out, progress=not args.quiet, force=args.force)
     result.to_netcdf(Path(out) / "probe.nc", engine="h5netcdf")
     print(whirl.format_probe(result))
     if args.figure:
@@ -134,6 +135,25 @@ def _run(args: argparse.Namespace) -> int:
                       threads=args.threads, checkpoint_every=case.run.checkpoint_every)
     _report(args, result, case)
     return 0
+
+
+def _check_probe_table(path: Path, case: Case, force: bool) -> None:
+    """Refuse to write a probe's table over another case's (unless ``force``)."""
+    if not path.exists():
+        return
+    import xarray as xr
+
+    try:
+        with xr.open_dataset(path, engine="h5netcdf") as table:
+            same = table.drillstring.case == case
+    except (OSError, ValueError, KeyError):
+        same = False
+    if same:
+        return
+    if not force:
+        raise ValueError(f"{path}: holds another probe's table; left untouched: choose another --out, "
+                         "or give --force to overwrite")
+    print(f"drillstring: --force: overwriting {path}", file=sys.stderr)
 
 
 def _check_output(out: str, force: bool) -> None:
@@ -424,7 +444,7 @@ def _study(args: argparse.Namespace) -> int:
     _say(args, f"drillstring {__version__}: study {study.name}, {n} cases -> {out}"
                + (f" on Dask ({dask})" if dask else f" on {args.workers or 'default'} local workers"))
     rows = studies.run_study(study, out, workers=args.workers, dask=dask, threads=args.threads,
-                             progress=not args.quiet)
+                             progress=not args.quiet, force=args.force)
     failed = [r for r in rows if r["status"] != "complete"]
     _say(args, f"{len(rows) - len(failed)} of {len(rows)} cases complete; index in {out / studies.INDEX}")
     for r in failed:
@@ -501,6 +521,8 @@ def _parser() -> argparse.ArgumentParser:
     pr.add_argument("--workers", type=int, help="starts at once (default: one per start, at most the cores)")
     pr.add_argument("--threads", type=int, help="solver threads per start")
     pr.add_argument("--out", help="folder for the result files (default: NAME-probe)")
+    pr.add_argument("--force", action="store_true", help="overwrite result files in --out that hold another "
+                    "case's results (refused without it)")
     pr.add_argument("--figure", help="write the orbits per start to this image (PNG, SVG, PDF)")
     pr.add_argument("--quiet", action="store_true", help="no progress bar")
     pr.set_defaults(func=_probe)
@@ -572,6 +594,8 @@ def _parser() -> argparse.ArgumentParser:
     st.add_argument("--dask", metavar="ADDRESS|local", help="run on a Dask scheduler, or 'local' for a LocalCluster "
                     "(needs pip install 'drillstring[cluster]')")
     st.add_argument("--out", help="study folder (default: the study's name)")
+    st.add_argument("--force", action="store_true", help="overwrite result files in --out that hold another "
+                    "case's results (refused without it)")
     st.add_argument("--quiet", action="store_true", help="no progress bar")
     st.set_defaults(func=_study)
 

@@ -190,8 +190,10 @@ def _open(path: Path) -> xr.Dataset:
     if not path.is_file():
         raise ValueError(f"RESULT = {os.fspath(path)!r}: no such result file")
     try:
-        ds = open_result(path)
-    except Exception as e:  # h5py raises OSError, xarray ValueError, ...
+        ds = open_result(path)  # a staging or damaged file: open_result's own message
+    except ValueError:
+        raise
+    except Exception as e:  # anything else xarray or h5py raise
         raise ValueError(f"{os.fspath(path)}: not a readable result file ({type(e).__name__}: {e})") from None
     missing = [name for name in _REQUIRED if name not in ds.variables]
     if missing or "case_toml" not in ds.attrs:

@@ -75,7 +75,8 @@ import xarray as xr
 from .carried import grid_facts
 from .superblock import settle_end_of_allocation
 
-__all__ = ["open_result", "ResultFile", "MemoryResult", "PROBE_VARS", "SURFACE_VARS", "SNAPSHOT_VARS"]
+__all__ = ["open_result", "check_readable", "refuse_staging", "STAGING_SUFFIX", "ResultFile", "MemoryResult",
+           "PROBE_VARS", "SURFACE_VARS", "SNAPSHOT_VARS"]
 
 # name: (unit, long name)
 PROBE_VARS = {
@@ -269,7 +270,9 @@ class ResultFile:
             kw = {"track_order": False, "fs_strategy": "none"} if mode == "w" else {}
             if mode == "a" and os.path.exists(self.path):
                 settle_end_of_allocation(self.path)  # a kill inside a flush
-            self._f = h5netcdf.File(self._staged or self.path, mode, **kw)
+            if mode != "w":
+                check_readable(self.path)
+            self._f = _File(self._staged or self.path, mode, **kw)
         except OSError as e:
             raise ValueError(f"{self.path}: cannot open as a result file ({e})") from None
         try:
@@ -542,6 +545,52 @@ def _scalar(value: Any) -> Any:
     return value
 
 
+STAGING_SUFFIX = ".partial"
+"""A new result file is written as ``<name>.partial`` until its first checkpoint is on disk."""
+
+
+def refuse_staging(path: str | os.PathLike[str]) -> None:
+    """A ``.partial`` staging file is refused with what it is and what to do.
+
+    Raises:
+        ValueError: for a path ending in :data:`STAGING_SUFFIX`.
+    """
+    p = os.fspath(path)
+    if p.endswith(STAGING_SUFFIX):
+        final = os.path.basename(p[: -len(STAGING_SUFFIX)])
+        raise ValueError(f"{p}: the staging file of a run stopped before its first checkpoint reached the disk "
+                         f"(a run writes here and renames the file to {final} once one is): it holds nothing to "
+                         "resume or report; run the case again")
+
+
+class _File(h5netcdf.File):
+    """h5netcdf's File, whose clean-up tolerates a file that failed to open
+    (h5netcdf's own then trips on attributes it never set and prints
+    "Exception ignored ... '_writable'" as the half-made object is collected)."""
+
+    def __del__(self) -> None:
+        if hasattr(self, "_writable"):
+            self.close()
+
+
+def check_readable(path: str | os.PathLike[str]) -> None:
+    """Refuses a staging file, and an HDF5 file that cannot be opened as a
+    result file (damaged on disk, or not HDF5), with one clean message
+    instead of HDF5's traceback: the file is opened once, as xarray and
+    ``resume`` would open it, and closed.
+
+    Raises:
+        ValueError: naming the file, what is wrong and what to do.
+    """
+    refuse_staging(path)
+    p = os.fspath(path)
+    try:
+        _File(p, "r").close()
+    except Exception as e:  # h5py and h5netcdf raise OSError, KeyError, RuntimeError, ... on a damaged file
+        raise ValueError(f"{p}: not a readable result file ({type(e).__name__}: {e}): the file is damaged, "
+                         "or was not written by drillstring") from None
+
+
 def open_result(path: str | os.PathLike[str]) -> xr.Dataset:
     """Opens a result file as an :class:`xarray.Dataset` (lazily, from disk).
 
@@ -549,5 +598,10 @@ def open_result(path: str | os.PathLike[str]) -> xr.Dataset:
     function only picks the engine. Either way the Dataset carries its case
     and grid: ``result.drillstring.case`` and ``result.drillstring.grid``
     (:mod:`drillstring.running.carried`).
+
+    Raises:
+        ValueError: for a staging (``.partial``) or damaged file, saying
+            what it is (:func:`check_readable`).
     """
+    check_readable(path)
     return xr.open_dataset(path, engine="h5netcdf")

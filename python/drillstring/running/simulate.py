@@ -35,7 +35,7 @@ from .._core import GIT_HASH, SimulationError
 from .._version import __version__
 from ..input.case import Case
 from ..input.casefile import dumps_case, loads_case
-from .results import MemoryResult, ResultFile, open_result
+from .results import MemoryResult, ResultFile, open_result, refuse_staging
 from .solver import Solver, check_sampling
 from .superblock import settle_end_of_allocation
 
@@ -226,6 +226,7 @@ def resume(
     Returns:
         The whole result, read lazily from the file.
     """
+    refuse_staging(path)
     settle_end_of_allocation(path)  # killed inside a flush: the blocks it wrote become readable
     stored_file = ResultFile(path, None, (), {}, mode="r")
     try:

@@ -8,11 +8,12 @@ from __future__ import annotations
 import concurrent.futures as cf
 import multiprocessing
 import os
+import sys
 from typing import Any
 
 from ..input.casefile import loads_case
 
-__all__ = ["run_case", "file_status", "executor_for"]
+__all__ = ["run_case", "file_status", "refuse_foreign", "executor_for"]
 
 
 def run_case(case_toml: str, path: str, threads: int) -> dict[str, Any]:
@@ -40,8 +41,10 @@ def run_case(case_toml: str, path: str, threads: int) -> dict[str, Any]:
     return summarize_case(path)
 
 
-def file_status(path: str, case_toml: str) -> str | None:
-    """Status of an existing result file of this very case, else None."""
+def _stored(path: str) -> tuple[dict[str, Any], bool] | None:
+    """(attributes, whether it holds a checkpoint to resume from) of a
+    readable result file at ``path``, None if there is none or it cannot be
+    read (killed mid-write)."""
     if not os.path.exists(path):
         return None
     from ..running.results import ResultFile
@@ -50,17 +53,53 @@ def file_status(path: str, case_toml: str) -> str | None:
         f = ResultFile(path, None, (), {}, mode="r")
         try:
             attrs = f.attrs()
+            resumable = True
             if attrs.get("status") in ("running", "interrupted"):
-                f.read_checkpoint()  # killed before its first checkpoint landed: nothing to resume
+                try:
+                    f.read_checkpoint()
+                except (KeyError, ValueError):
+                    resumable = False  # killed before its first checkpoint landed
         finally:
             f.close()
     except (OSError, KeyError, ValueError):
-        return None  # unreadable (killed mid-write): start afresh
+        return None
+    return attrs, resumable
+
+
+def _same_case(attrs: dict[str, Any], case_toml: str) -> bool:
     try:
-        same = loads_case(str(attrs.get("case_toml", ""))) == loads_case(case_toml)
+        return loads_case(str(attrs.get("case_toml", ""))) == loads_case(case_toml)
     except ValueError:
-        same = False
-    return str(attrs.get("status")) if same else None
+        return False
+
+
+def file_status(path: str, case_toml: str) -> str | None:
+    """Status of an existing result file of this very case, else None (no
+    file, an unreadable one, one killed before its first checkpoint, or one
+    of another case)."""
+    stored = _stored(path)
+    if stored is None or not stored[1] or not _same_case(stored[0], case_toml):
+        return None
+    return str(stored[0].get("status"))
+
+
+def refuse_foreign(jobs: list[tuple[str, str]], force: bool) -> None:
+    """Refuse to run ``(case_toml, path)`` jobs whose result file holds a
+    readable result of another case, unless ``force`` (then say so): a
+    folder of earlier results is never overwritten by accident.
+
+    Raises:
+        ValueError: naming the files, which are left untouched.
+    """
+    foreign = [path for toml, path in jobs
+               if (stored := _stored(path)) is not None and not _same_case(stored[0], toml)]
+    if not foreign:
+        return
+    if not force:
+        raise ValueError(f"{', '.join(foreign)}: hold{'s' if len(foreign) == 1 else ''} the results of another "
+                         "case; left untouched: choose another output folder, or give --force (force=True) "
+                         "to overwrite")
+    print(f"drillstring: --force: overwriting {', '.join(foreign)}", file=sys.stderr)
 
 
 def executor_for(workers: int, dask: Any) -> tuple[cf.Executor, Any]:

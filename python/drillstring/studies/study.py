@@ -41,7 +41,7 @@ from typing import Any
 from ..input import presets
 from ..input.case import Case, Stabilizer
 from ..input.casefile import dumps_case, load_case
-from .runner import executor_for, file_status, run_case
+from .runner import executor_for, file_status, refuse_foreign, run_case
 
 __all__ = ["Study", "apply_changes", "run_study", "run_case", "read_index", "load_study", "PRESETS", "preset"]
 
@@ -380,6 +380,7 @@ def run_study(
     threads: int | None = None,
     progress: bool = True,
     starts: Sequence[str] | None = None,
+    force: bool = False,
 ) -> list[dict[str, Any]]:
     """Runs every case of `study` not yet finished into `out_dir`.
 
@@ -394,6 +395,8 @@ def run_study(
         progress: one progress bar over the cases.
         starts: run every point from each of these starts
             (:meth:`Study.with_starts`; default the study's own).
+        force: overwrite result files in ``out_dir`` that hold another
+            case's results (without it they are refused, and left untouched).
 
     Returns:
         The index rows (also written to ``index.csv`` after every case).
@@ -408,6 +411,7 @@ def run_study(
         raise ValueError(f"workers = {workers} must be at least 1")
     threads = max(1, cores // workers) if threads is None else int(threads)
     cases = study.cases()
+    refuse_foreign([(dumps_case(case), str(out / f"{cid}.nc")) for cid, _, case in cases], force)
     _write_meta(out, study, cases)
     rows = {cid: _row(cid, changes, "pending") for cid, changes, _ in cases}
     for cid, row in _read_rows(out / INDEX).items():

@@ -31,6 +31,7 @@ import xarray as xr
 from ..analysis import metrics
 from ..input.case import Case, Kick, Push
 from ..input.casefile import dumps_case
+from .runner import executor_for, refuse_foreign, run_case
 
 __all__ = ["START_KINDS", "default_kick_time", "default_kick_span", "default_probes", "start_cases", "whirl_probe",
            "analyse_start", "format_probe"]
@@ -207,7 +208,6 @@ def analyse_start(result: xr.Dataset, settle: float, window: float = 10.0,
 
 def _run_start(case_toml: str, path: str, threads: int) -> str:
     """Runs one start into `path` (the unit of work sent to an executor)."""
-    from .runner import run_case
 
     run_case(case_toml, path, threads)
     return path
@@ -227,6 +227,7 @@ def whirl_probe(
     threads: int | None = None,
     out: str | os.PathLike[str] | None = None,
     progress: bool = True,
+    force: bool = False,
 ) -> xr.Dataset:
     """Runs an operating point from several starts and reports the settled
     motion of each: can this BHA whirl here?
@@ -252,6 +253,8 @@ def whirl_probe(
             finished file of the same case is reused, an interrupted one
             resumed); default a temporary folder, removed afterwards.
         progress: a progress bar over the starts.
+        force: overwrite result files in ``out`` that hold another case's
+            results (without it they are refused, and left untouched).
 
     Returns:
         A Dataset on dims ``start`` and ``probe`` with ``mode``, ``grms``
@@ -288,17 +291,16 @@ def whirl_probe(
     temporary = tempfile.TemporaryDirectory(prefix="drillstring-probe-") if out is None else None
     folder = Path(temporary.name if temporary else out)
     folder.mkdir(parents=True, exist_ok=True)
+    jobs = [(dumps_case(c), str(folder / f"{name}.nc"), threads) for name, c in runs]
+    refuse_foreign([(toml, path) for toml, path, _ in jobs], force)
     # One worker and no executor given: run in this process (no pool to start).
     own = executor is None and workers > 1
     if own:
-        from .runner import executor_for
-
         executor, _ = executor_for(workers, None)
     from tqdm import tqdm
 
     bar = tqdm(total=len(runs), desc="whirl probe", unit="start", disable=not progress)
     try:
-        jobs = [(dumps_case(c), str(folder / f"{name}.nc"), threads) for name, c in runs]
         if executor is None:
             for job in jobs:
                 _run_start(*job)

@@ -1,0 +1,120 @@
+"""Nothing lost: earlier results are not overwritten by accident, and a
+staging or damaged result file gets a message a user can act on, never a
+traceback (issue 30's data-loss and traceback items)."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from dataclasses import replace
+from pathlib import Path
+
+import pytest
+
+import drillstring as ds
+from drillstring.running.results import _File, check_readable
+from drillstring.studies.runner import refuse_foreign
+
+QUICK = replace(ds.presets.short_string(), numerics=ds.Numerics(t_ramp=0.0, threads=1))
+
+
+@pytest.fixture(scope="module")
+def result(tmp_path_factory):
+    """A finished short run of another case (60 rpm) to find in a folder."""
+    path = tmp_path_factory.mktemp("trust") / "quiet.nc"
+    ds.simulate(replace(QUICK, rpm=60.0), duration=0.02, path=path, progress=False, threads=1)
+    return path
+
+
+def _folder_with(result: Path, tmp_path: Path) -> Path:
+    folder = tmp_path / "probe"
+    folder.mkdir()
+    (folder / "quiet.nc").write_bytes(result.read_bytes())
+    return folder
+
+
+def test_probe_refuses_a_folder_holding_another_cases_results(result, tmp_path):
+    """whirl_probe into a folder whose quiet.nc holds another case: refused,
+    naming the file, which stays byte-identical; with force it is replaced
+    by this case's run."""
+    folder = _folder_with(result, tmp_path)
+    before = (folder / "quiet.nc").read_bytes()
+    with pytest.raises(ValueError, match=r"quiet\.nc: holds the results of another case; left untouched"):
+        ds.whirl_probe(QUICK, duration=0.04, kick_time=0.01, starts=("quiet",), out=folder, progress=False)
+    assert (folder / "quiet.nc").read_bytes() == before
+    ds.whirl_probe(QUICK, duration=0.04, kick_time=0.01, starts=("quiet",), out=folder, progress=False,
+                   force=True)
+    with ds.open_result(folder / "quiet.nc") as r:
+        assert r.drillstring.case.rpm == QUICK.rpm
+
+
+def test_same_case_results_are_reused_not_refused(result):
+    """A file of the very case is not foreign (the probe and studies reuse it)."""
+    with ds.open_result(result) as r:
+        same = ds.dumps_case(r.drillstring.case)
+    refuse_foreign([(same, str(result))], force=False)  # no error
+    with pytest.raises(ValueError, match="another case"):
+        refuse_foreign([(ds.dumps_case(QUICK), str(result))], force=False)
+
+
+def test_probe_command_refuses_without_force(result, tmp_path):
+    """`drillstring probe --out DIR` over another case's files exits 2 with
+    the message and leaves them as they were (the refusal comes before any run)."""
+    folder = _folder_with(result, tmp_path)
+    before = (folder / "quiet.nc").read_bytes()
+    out = subprocess.run([sys.executable, "-m", "drillstring", "probe", "--preset", "short-string",
+                          "--out", str(folder), "--quiet"], capture_output=True, text=True, timeout=300)
+    assert out.returncode == 2, out.stderr
+    assert "holds the results of another case" in out.stderr and "--force" in out.stderr
+    assert "Traceback" not in out.stderr
+    assert (folder / "quiet.nc").read_bytes() == before
+
+
+def _damaged_copies(result: Path, tmp_path: Path) -> list[Path]:
+    """Copies of the result with 64 zero bytes at every 512th offset that
+    h5netcdf cannot open: the damage a torn write or a bad disk leaves."""
+    data = result.read_bytes()
+    damaged = []
+    for off in range(512, len(data) - 64, 512):
+        path = tmp_path / f"d{off}.nc"
+        path.write_bytes(data[:off] + bytes(64) + data[off + 64:])
+        try:
+            _File(path, "r").close()  # h5netcdf's File, quiet when it fails to open
+            path.unlink()
+        except Exception:
+            damaged.append(path)
+    return damaged
+
+
+def test_every_damaged_file_gets_the_clean_message(result, tmp_path):
+    """Whatever HDF5 trips on (bad object headers, heaps, B-trees, links),
+    open_result and resume raise one ValueError naming the file and saying
+    it is damaged, and never let h5netcdf start on it."""
+    damaged = _damaged_copies(result, tmp_path)
+    assert len(damaged) >= 3  # the layout has several kinds of metadata to damage
+    for path in damaged:
+        with pytest.raises(ValueError, match=rf"{path.name}: not a readable result file .*damaged"):
+            check_readable(path)
+        with pytest.raises(ValueError, match=rf"{path.name}: "):
+            ds.resume(path, progress=False)
+
+
+def test_staging_and_damaged_files_on_the_command_line(result, tmp_path):
+    """`drillstring resume X.nc.partial` and `report` of it or of a damaged
+    file: exit 2, one line naming the file and what it is, no traceback, no
+    'Exception ignored'."""
+    staging = tmp_path / "run.nc.partial"
+    staging.write_bytes(result.read_bytes())
+    damaged = _damaged_copies(result, tmp_path)[0]
+    for args, expected in (
+        (["resume", str(staging)], "the staging file of a run stopped before its first checkpoint"),
+        (["report", str(staging)], "the staging file of a run stopped before its first checkpoint"),
+        (["resume", str(damaged)], "not a readable result file"),
+        (["report", str(damaged)], "not a readable result file"),
+    ):
+        out = subprocess.run([sys.executable, "-m", "drillstring", *args], capture_output=True, text=True,
+                             timeout=120, cwd=tmp_path)
+        assert out.returncode == 2, (args, out.stderr)
+        lines = [line for line in out.stderr.splitlines() if line.startswith("drillstring: error:")]
+        assert len(lines) == 1 and expected in lines[0], (args, out.stderr)
+        assert "Traceback" not in out.stderr and "Exception ignored" not in out.stderr, (args, out.stderr)
