@@ -85,10 +85,13 @@ pub fn eccentric_load(nc: &NodeConst, omega_z: f64) -> Vector3<f64> {
 }
 
 /// Drilling-fluid torque per length, m_m,z = −2π r_o² τ sgn(Ω_z),
-/// τ = τ_0 + μ_p |γ|, γ = Ω_z/(1 − r_o²/r_w²) (Eqs. 22–24, deviation 5). N.
+/// τ = τ_0 + μ_p |γ|, γ = Ω_z/(1 − r_o²/r_w²) (Eqs. 22–24, deviation 5), or
+/// with `fluid.couette_shear_rate` twice that: the Newtonian Couette shear
+/// rate at the inner of two coaxial cylinders, the outer at rest. N.
 #[inline(always)]
 pub fn fluid_torque(nc: &NodeConst, p: &Params, omega_z: f64) -> f64 {
-    let shear_rate = omega_z * nc.fluid_shear_factor;
+    let printed = omega_z * nc.fluid_shear_factor;
+    let shear_rate = if p.fluid.couette_shear_rate { 2.0 * printed } else { printed };
     let tau = p.fluid.yield_point + p.fluid.plastic_viscosity * shear_rate.abs();
     -nc.fluid_area_lever * tau * smooth_sign(omega_z, p.numerics.sign_eps)
 }
@@ -285,5 +288,29 @@ impl NodeConst {
     /// Fluid-torque constants for contact radius `r_o` in a hole of radius `r_w` (m).
     pub fn fluid_constants(r_o: f64, r_w: f64) -> (f64, f64) {
         (2.0 * PI * r_o * r_o, 1.0 / (1.0 - (r_o * r_o) / (r_w * r_w)))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Eq. 22's torque per length on a collar at 100 rpm in the 0.2413 m hole,
+    /// from τ = τ_0 + μ_p γ by hand: the print's shear rate γ = Ω_z/(1 − r_o²/r_w²),
+    /// and with `fluid.couette_shear_rate` twice it (the viscous part doubles,
+    /// the yield part stays).
+    #[test]
+    fn fluid_torque_with_the_printed_and_the_couette_shear_rate() {
+        let (r_o, r_w, omega) = (0.0889, 0.12065, 100.0 * std::f64::consts::PI / 30.0);
+        let (lever, shear) = NodeConst::fluid_constants(r_o, r_w);
+        let nc = NodeConst { fluid_area_lever: lever, fluid_shear_factor: shear, ..NodeConst::default() };
+        let mut p = Params::default();
+        p.numerics.sign_eps = 1e-9; // a plain sign at this spin
+        let gamma = omega / (1.0 - r_o * r_o / (r_w * r_w));
+        let (tau0, mu_p) = (p.fluid.yield_point, p.fluid.plastic_viscosity);
+        let by_hand = |g: f64| -2.0 * std::f64::consts::PI * r_o * r_o * (tau0 + mu_p * g);
+        assert!((fluid_torque(&nc, &p, omega) - by_hand(gamma)).abs() < 1e-12 * by_hand(gamma).abs());
+        p.fluid.couette_shear_rate = true;
+        assert!((fluid_torque(&nc, &p, omega) - by_hand(2.0 * gamma)).abs() < 1e-12 * by_hand(gamma).abs());
     }
 }

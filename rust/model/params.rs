@@ -106,6 +106,8 @@ settings! {
         yield_point: f64 = 10.0, "Pa", Bounds::AtLeast(0.0);
         /// Bingham plastic viscosity μ_p.
         plastic_viscosity: f64 = 0.038, "Pa·s", Bounds::AtLeast(0.0);
+        /// Shear rate at the turning pipe as the Newtonian Couette value 2Ω_z/(1 − r_o²/r_w²) instead of the print's Ω_z/(1 − r_o²/r_w²) (Eq. 24).
+        couette_shear_rate: bool = false, "bool";
     }
 }
 
