@@ -118,3 +118,46 @@ def test_staging_and_damaged_files_on_the_command_line(result, tmp_path):
         lines = [line for line in out.stderr.splitlines() if line.startswith("drillstring: error:")]
         assert len(lines) == 1 and expected in lines[0], (args, out.stderr)
         assert "Traceback" not in out.stderr and "Exception ignored" not in out.stderr, (args, out.stderr)
+
+
+def test_a_failed_run_stores_its_reason(tmp_path):
+    """A run that fails (here the step-count limit) leaves status 'failed'
+    and the message the user saw in its file; the report shows it."""
+    case = replace(QUICK, numerics=ds.Numerics(t_ramp=0.0, threads=1, max_steps=40))
+    path = tmp_path / "failed.nc"
+    with pytest.raises(ds.SimulationError) as failure:
+        ds.simulate(case, duration=1.0, path=path, progress=False, threads=1)
+    with ds.open_result(path) as r:
+        assert r.attrs["status"] == "failed"
+        assert r.attrs["failure"] == str(failure.value) and "step-count limit" in r.attrs["failure"]
+        assert r.sizes["time_probe"] >= 2  # what it ran before failing: enough for a report
+    report = ds.report.make_report(path, tmp_path / "report")
+    assert f"The run failed:** {failure.value}" in (report.parent / "report.md").read_text()
+
+
+def test_a_signal_after_completion_exits_0_with_the_summary(tmp_path, monkeypatch, capsys):
+    """SIGTERM (and Ctrl-C) arriving while the summary of a finished run is
+    printed: the summary is printed whole, the exit code is 0, a note says
+    nothing was lost — the run's file is complete."""
+    import os
+    import signal
+
+    from drillstring import cli
+
+    real = cli.format_summary
+
+    def summary_with_a_signal(*args, **kwargs):
+        os.kill(os.getpid(), signal.SIGTERM)  # delivered now, in the middle of the summary
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(cli, "format_summary", summary_with_a_signal)
+    out = tmp_path / "done.nc"
+    code = cli.main(["run", "--preset", "short-string", "--set", "run.duration=0.02", "--set",
+                     "numerics.t_ramp=0", "--out", str(out)])
+    captured = capsys.readouterr()
+    assert code == 0
+    assert "wall time" in captured.out + captured.err  # the summary's last line
+    assert "SIGTERM after the run was complete: nothing was lost" in captured.err
+    with ds.open_result(out) as r:
+        assert r.attrs["status"] == "complete"
+    assert signal.getsignal(signal.SIGTERM) is not None  # handlers restored

@@ -23,12 +23,15 @@ scheduler); after either the file holds a checkpoint to resume from.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import math
 import re
+import signal
 import sys
 import time
 from dataclasses import replace
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -182,10 +185,30 @@ def _check_output(out: str, force: bool) -> None:
     print(f"drillstring: --force: overwriting {out}", file=sys.stderr)
 
 
+@contextlib.contextmanager
+def _signals_noted() -> Any:
+    """Once a run is complete its file is whole: a Ctrl-C or SIGTERM while
+    its summary is printed is noted, not obeyed — the summary is printed
+    whole and the exit code stays 0 (the work asked for is done)."""
+    got: list[int] = []
+    held = (signal.SIGINT, signal.SIGTERM)
+    old = {s: signal.signal(s, lambda signum, frame: got.append(signum)) for s in held}
+    try:
+        yield
+    finally:
+        for s, handler in old.items():
+            signal.signal(s, handler)
+        if got:
+            print(f"drillstring: {signal.Signals(got[0]).name} after the run was complete: nothing was lost",
+                  file=sys.stderr)
+
+
 def _report(args: argparse.Namespace, result, case: Case) -> None:
-    _say(args, format_summary(summarize(result), torsional_travel_time=case.torsional_travel_time))
-    _say(args, f"wall time {result.attrs['wall_time']:.1f} s, {result.attrs['solver_accepted']} steps, "
-               f"{result.attrs['solver_rejected']} rejected; result in {result.encoding.get('source', '')}")
+    """The summary of a completed run (a signal meanwhile is noted, see :func:`_signals_noted`)."""
+    with _signals_noted():
+        _say(args, format_summary(summarize(result), torsional_travel_time=case.torsional_travel_time))
+        _say(args, f"wall time {result.attrs['wall_time']:.1f} s, {result.attrs['solver_accepted']} steps, "
+                   f"{result.attrs['solver_rejected']} rejected; result in {result.encoding.get('source', '')}")
 
 
 def _modes(args: argparse.Namespace) -> int:

@@ -310,6 +310,8 @@ def _write(doc: _Doc, ds: xr.Dataset, path: Path, out: Path, settle_arg: float |
           f"simulated of {_fmt(float(attrs.get('duration', float('nan'))))} s; written by drillstring "
           f"{attrs.get('drillstring_version', '?')} ({attrs.get('git_hash', '?')}), report by drillstring "
           f"{__version__}.")
+    if status == "failed" and attrs.get("failure"):
+        doc.p(f"**The run failed:** {attrs['failure']}")
     if status != "complete":
         doc.p(f"**The run is not complete (status {status}); the numbers below cover the "
               f"{_fmt(duration)} s it holds.**")

@@ -307,13 +307,14 @@ def _sigterm_as_interrupt() -> Iterator[None]:
         signal.signal(signal.SIGTERM, previous)
 
 
-def _progress_attrs(solver: Solver, status: str, wall_time: float) -> dict[str, Any]:
+def _progress_attrs(solver: Solver, status: str, wall_time: float, failure: str = "") -> dict[str, Any]:
     """The attributes a run updates as it goes: solver statistics, status,
-    simulated time (s) and wall time (s)."""
+    simulated time (s), wall time (s) and, for a failed run, why (the
+    message the user saw; empty otherwise)."""
     stats = solver.stats
     attrs: dict[str, Any] = {f"solver_{k}": stats[k] for k in _STATS}
     attrs.update(status=status, simulated_time=float(solver.t), solver_integrator=stats["integrator"],
-                 wall_time=wall_time)
+                 wall_time=wall_time, failure=failure)
     return attrs
 
 
@@ -330,14 +331,14 @@ def _drive(solver: Solver, sink: Any, t_final: float, progress: bool,
     # Batch jobs and CI logs: no bar, a line every _LOG_EVERY s of wall time.
     log = progress and bar.disable
 
-    def record(status: str, checkpoint: bool) -> None:
+    def record(status: str, checkpoint: bool, failure: str = "") -> None:
         # A signal must not land between resizing and filling the series, or
         # between a checkpoint and the sample counts it records: hold it.
         with _sigint_held():
             sink.append(solver.take_samples())
             if checkpoint:
                 sink.checkpoint(solver.checkpoint())
-            attrs = _progress_attrs(solver, status, wall_before + time.perf_counter() - started)
+            attrs = _progress_attrs(solver, status, wall_before + time.perf_counter() - started, failure)
             sink.attrs.update(attrs) if isinstance(sink, MemoryResult) else sink.set_attrs(**attrs)
 
     try:
@@ -365,8 +366,8 @@ def _drive(solver: Solver, sink: Any, t_final: float, progress: bool,
     except KeyboardInterrupt:  # Ctrl-C, or SIGTERM as Terminated
         record("interrupted", checkpoint=True)
         raise
-    except SimulationError:
-        record("failed", checkpoint=False)  # keep the last good checkpoint
+    except SimulationError as e:
+        record("failed", checkpoint=False, failure=str(e))  # keep the last good checkpoint
         raise
     finally:
         bar.close()
