@@ -418,7 +418,7 @@ def test_buckling_warning_at_70_kN_and_not_at_30_kN():
     critical buckling load (about 51 kN); at 30 kN there is nothing to say."""
     (warning,) = presets.paper_bha(wob_kN=70.0).warnings()
     assert warning.startswith(
-        "wob_kN = 70 kN exceeds the critical buckling load of sections[2] 'drill collar' (")
+        "operating.wob_kN = 70 kN exceeds the critical buckling load of sections[2] 'drill collar' (")
     assert "kN, Lubinski 1950): expect buckling–whirl competition" in warning
     critical = float(re.search(r"\((\d+\.\d) kN", warning)[1])
     assert 50.0 < critical < 52.0

@@ -35,7 +35,7 @@ def test_info_describes_the_paper_case():
     assert out.returncode == 0, out.stderr
     text = out.stdout
     for needle in ("grid: ", "buoyed", "hook load at rest: 2968.2 kN", "neutral point",
-                   "F_cr kN", "f_bw Hz", "drill collar", "cost estimate", "warning: wob_kN = 70 kN"):
+                   "F_cr kN", "f_bw Hz", "drill collar", "cost estimate", "warning: operating.wob_kN = 70 kN"):
         assert needle in text, needle
 
 

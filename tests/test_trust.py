@@ -161,3 +161,31 @@ def test_a_signal_after_completion_exits_0_with_the_summary(tmp_path, monkeypatc
     with ds.open_result(out) as r:
         assert r.attrs["status"] == "complete"
     assert signal.getsignal(signal.SIGTERM) is not None  # handlers restored
+
+
+def test_plausibility_warnings_fire_and_stay_quiet_on_the_presets():
+    """A rotary speed above 400 rpm and a WOB above the string's buoyed
+    weight (the bit would lift the string) are warned of, naming the key;
+    the presets at their own operating points get neither."""
+    for name, make in ds.presets.PRESETS.items():
+        messages = make().warnings()
+        assert not any("rotary drilling" in m or "buoyed weight of the whole" in m for m in messages), name
+    (fast,) = [m for m in replace(QUICK, rpm=1e6).warnings() if "rpm" in m]
+    assert fast.startswith("operating.rpm = 1e+06 rpm is above the range of rotary drilling (0–400 rpm)")
+    # The short string's buoyed weight by hand: Σ w_i L_i with w = ρ_s g A (1 − ρ_m/ρ_s).
+    weight = sum(ds.formulas.buoyed_weight_per_length(s.od, s.id, 1300.0, 7850.0, 9.81) * s.length
+                 for s in QUICK.sections)
+    heavy = [m for m in replace(QUICK, wob_kN=300.0).warnings() if "buoyed weight of the whole" in m]
+    assert heavy == [f"operating.wob_kN = 300 kN exceeds the buoyed weight of the whole string "
+                     f"({weight / 1e3:.1f} kN): the bit would lift the string (hook load at rest "
+                     f"{(weight - 300e3) / 1e3:.1f} kN)"]
+    assert not [m for m in replace(QUICK, wob_kN=0.9 * weight / 1e3).warnings() if "whole" in m]
+
+
+def test_threads_above_the_cores_are_capped_with_a_note(capsys):
+    """threads = 100000 runs on the machine's cores, and says so."""
+    import os
+
+    solver = ds.Solver(QUICK, threads=100_000)
+    assert solver._core.threads == (os.cpu_count() or 1)
+    assert f"threads = 100000 is more than this machine's {os.cpu_count()} cores" in capsys.readouterr().err

@@ -70,6 +70,9 @@ SCHEMA: dict[str, dict[str, Any]] = {p["path"]: p for p in parameters()}
 ``lower``/``upper`` (and whether inclusive), ``rule``, ``choices`` and
 ``doc`` — as the core declares them (docs/core-interface.md)."""
 
+MAX_ROTARY_RPM = 400.0
+"""Top of the range of rotary drilling, rpm: a faster case gets a warning."""
+
 SOLVER_SETTINGS = ("numerics.settle",)
 """Keys of the schema that belong to a Solver, not to a case (``Solver(settle=...)``)."""
 
@@ -328,6 +331,7 @@ def _validate_disturbance(item: Any, k: int, length: float | None, problems: lis
             f.fail("to_bit", f"must exceed from_bit = {_fmt(lower, 'm')}")
         elif length is not None and not lower < length:
             f.fail("from_bit", f"must lie inside the string of {_fmt(length, 'm')}")
+
     if isinstance(item, Kick):
         f.non_negative("speed")
     else:
@@ -459,8 +463,10 @@ class Case:
     def warnings(self) -> list[str]:
         """Things that are allowed but probably not intended, one message each.
 
-        Today one rule: a weight on bit above the critical buckling load of
-        the lowest BHA section, F = 1.94 (E I w²)^(1/3) (Lubinski 1950, onset
+        A rotary speed above the range of rotary drilling (400 rpm); a weight
+        on bit above the buoyed weight of the whole string (the bit would
+        lift the string: the hook would have to push it down); and a weight
+        on bit above the critical buckling load of the lowest BHA section, F = 1.94 (E I w²)^(1/3) (Lubinski 1950, onset
         of buckling of a vertical string under its own buoyed weight w per
         length), taken on the deepest section at least 10 m long (the collar,
         not the bit); in a deviated well the larger of that and the
@@ -473,8 +479,16 @@ class Case:
             when there is nothing to say.
         """
         messages = []
-        long_enough = [i for i, s in enumerate(self.sections) if s.length >= 10.0]
+        if self.rpm > MAX_ROTARY_RPM:
+            messages.append(f"operating.rpm = {self.rpm:g} rpm is above the range of rotary drilling "
+                            f"(0–{MAX_ROTARY_RPM:g} rpm)")
         g = self.physics.g if self.physics.gravity else 0.0
+        weight = self._buoyed_weight(g)
+        if g > 0 and self.wob > weight:
+            messages.append(f"operating.wob_kN = {self.wob_kN:g} kN exceeds the buoyed weight of the whole "
+                            f"string ({weight / 1e3:.1f} kN): the bit would lift the string (hook load at rest "
+                            f"{(weight - self.wob) / 1e3:.1f} kN)")
+        long_enough = [i for i, s in enumerate(self.sections) if s.length >= 10.0]
         if long_enough and g > 0:
             index = long_enough[-1]
             bha, m = self.sections[index], self.material
@@ -493,11 +507,28 @@ class Case:
                         source = f"Dawson–Paslay 1984 at {math.degrees(theta):.1f}° inclination"
             if self.wob > critical:
                 messages.append(
-                    f"wob_kN = {self.wob_kN:g} kN exceeds the critical buckling load of "
+                    f"operating.wob_kN = {self.wob_kN:g} kN exceeds the critical buckling load of "
                     f"sections[{index}] '{bha.name}' ({critical / 1e3:.1f} kN, {source}): "
                     f"expect buckling–whirl competition"
                 )
         return messages
+
+    def _buoyed_weight(self, g: float) -> float:
+        """The string's buoyed weight along the hole axis at rest, N: each
+        section's w·(its vertical extent) (its length in a vertical hole)."""
+        m, fluid = self.material, self.fluid
+        top, total = 0.0, 0.0
+        trajectory = None if self.well.is_vertical else self.well.trajectory(self.length)
+        for sec in self.sections:
+            w = buoyed_weight_per_length(sec.od, sec.id, fluid.density, m.rho, g)
+            if trajectory is None:
+                extent = sec.length
+            else:
+                z = trajectory.at([top, top + sec.length])[0][:, 2]
+                extent = abs(float(z[1] - z[0]))
+            total += w * extent
+            top += sec.length
+        return total
 
     # -- hand-over to the core -------------------------------------------
 

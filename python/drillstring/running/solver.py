@@ -13,6 +13,8 @@ from __future__ import annotations
 
 import math
 import numbers
+import os
+import sys
 from collections.abc import Sequence
 from typing import Any
 
@@ -75,6 +77,19 @@ def check_sampling(
 
 
 
+def capped_threads(threads: int) -> int:
+    """``threads`` (0: all cores), at most the machine's cores: more worker
+    threads than cores only contend (a thousand made a one-second run hang
+    with the machine's load in the hundreds). A capped count is said on
+    standard error; results do not depend on it."""
+    cores = os.cpu_count() or 1
+    if threads > cores:
+        print(f"drillstring: threads = {threads} is more than this machine's {cores} cores: using {cores}",
+              file=sys.stderr)
+        return cores
+    return threads
+
+
 class Solver:
     """The state of one case and its time integration (the case's
     ``numerics.integrator``: implicit–explicit ARK by default, or
@@ -102,6 +117,7 @@ class Solver:
             raise ValueError(f"threads = {threads!r} must be a non-negative integer")
         if not isinstance(settle, bool):
             raise ValueError(f"settle = {settle!r} must be True or False")
+        threads = capped_threads(int(threads))
         grid, params = case.to_core()
         if not settle:
             params["numerics.settle"] = False
