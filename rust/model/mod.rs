@@ -2,6 +2,7 @@
 //! distributed loads, boundary conditions and the right-hand side.
 
 pub mod boundary;
+pub mod contact;
 pub mod disturbance;
 pub mod grid;
 pub mod hole;

@@ -11,12 +11,13 @@
 //! No allocation happens per call: the element results live in a workspace.
 
 use super::boundary::{ramp, smooth_sign};
+use super::contact::{friction, wall_contact};
+pub use super::contact::{FrictionBranch, FrictionState, HeldFriction};
 use super::disturbance::{kick_velocity, kicked_body_velocity, Kick, Push};
 use super::grid::Grid;
 use super::hole::{HoleFrame, HolePath};
 use super::kinematics::{quaternion_of, quaternion_rate, rotation, Q_STRAIGHT};
-use super::loads::{buoyed_weight, eccentric_load, fluid_torque, friction, wall_contact, NodeConst};
-pub use super::loads::{FrictionBranch, FrictionState, HeldFriction};
+use super::loads::{buoyed_weight, eccentric_load, fluid_torque, NodeConst};
 use super::params::{BitTorqueLaw, Params};
 use super::state::*;
 use crate::error::{Error, Location};

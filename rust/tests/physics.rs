@@ -2,7 +2,8 @@
 //! and thread-count independence, checked on single right-hand-side evaluations.
 
 use crate::integrate::{DormandPrince, OdeSystem, StepLimits, Stepper, Tolerances};
-use crate::model::loads::{static_friction, wall_contact, NodeConst, WallContact};
+use crate::model::contact::{static_friction, wall_contact, WallContact};
+use crate::model::loads::NodeConst;
 use crate::model::state::*;
 use crate::model::{FrictionState, Grid, Model, Params};
 use crate::testing::{short_spec, table2_spec, whirling_state};
