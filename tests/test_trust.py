@@ -189,3 +189,33 @@ def test_threads_above_the_cores_are_capped_with_a_note(capsys):
     solver = ds.Solver(QUICK, threads=100_000)
     assert solver._core.threads == (os.cpu_count() or 1)
     assert f"threads = 100000 is more than this machine's {os.cpu_count()} cores" in capsys.readouterr().err
+
+
+def test_study_refuses_a_folder_holding_another_cases_results(result, tmp_path):
+    """run_study into a folder whose result file for a case holds another
+    case: refused before anything runs, the file left byte-identical."""
+    study = ds.studies.Study("guard", QUICK, variants=({"rpm": 80.0},))
+    (cid, _, _), = study.cases()
+    folder = tmp_path / "study"
+    folder.mkdir()
+    (folder / f"{cid}.nc").write_bytes(result.read_bytes())
+    before = (folder / f"{cid}.nc").read_bytes()
+    with pytest.raises(ValueError, match=rf"{cid}\.nc: holds the results of another case"):
+        ds.studies.run_study(study, folder, workers=1, progress=False)
+    assert (folder / f"{cid}.nc").read_bytes() == before
+
+
+def test_probe_command_refuses_another_probes_table(result, tmp_path):
+    """`drillstring probe --out DIR` where DIR/probe.nc is another case's
+    probe table: exit 2 naming it, the table left byte-identical."""
+    import xarray as xr
+
+    folder = tmp_path / "probe"
+    folder.mkdir()
+    with ds.open_result(result) as r:
+        xr.Dataset(attrs={"case_toml": r.attrs["case_toml"]}).to_netcdf(folder / "probe.nc", engine="h5netcdf")
+    before = (folder / "probe.nc").read_bytes()
+    out = subprocess.run([sys.executable, "-m", "drillstring", "probe", "--preset", "short-string",
+                          "--out", str(folder), "--quiet"], capture_output=True, text=True, timeout=300)
+    assert out.returncode == 2 and "probe.nc: holds another probe's table" in out.stderr, out.stderr
+    assert (folder / "probe.nc").read_bytes() == before

@@ -179,7 +179,8 @@ impl Model {
     /// Top-drive speed Ω_0(t) and its rate, rad/s and rad/s².
     pub fn rotary_speed(&self, t: f64) -> (f64, f64) {
         let (r, dr) = ramp(t, self.params.numerics.t_ramp);
-        (self.params.operating.rotary_speed() * r, self.params.operating.rotary_speed() * dr)
+        let omega = self.params.operating.rotary_speed();
+        (omega * r, omega * dr)
     }
 
     /// Axial strain Γ_z of each element in the initial state, from the
