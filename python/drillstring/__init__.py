@@ -70,6 +70,7 @@ __all__ = [
     "SimulationError",
     "presets",
     "whirl_probe",
+    "operating_map",
     "__version__",
 ]
 
@@ -83,6 +84,7 @@ _LAZY = {
     "plots": "output.plots", "report": "output.report", "summary": "output.summary",
     "study_summary": "output.study_summary",
     "whirl": "studies.whirl", "study_report": "studies.study_report", "runner": "studies.runner",
+    "maps": "studies.maps", "settling": "studies.settling", "engine": "studies.engine",
 }
 
 
@@ -91,8 +93,10 @@ def __getattr__(name: str) -> Any:
         return importlib.import_module(f".{_LAZY[name]}", __name__)
     if name == "whirl_probe":
         return importlib.import_module(".studies.whirl", __name__).whirl_probe
+    if name == "operating_map":
+        return importlib.import_module(".studies.maps", __name__).operating_map
     raise AttributeError(f"module 'drillstring' has no attribute {name!r}")
 
 
 def __dir__() -> list[str]:
-    return sorted([*globals(), *_LAZY, "whirl_probe"])
+    return sorted([*globals(), *_LAZY, "whirl_probe", "operating_map"])

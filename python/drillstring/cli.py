@@ -8,6 +8,8 @@
 - ``drillstring probe [CASE.toml | --preset NAME]`` runs an operating point
   from the quiet start and from kicked starts and says which whirl states it
   can settle in (docs/whirl.md).
+- ``drillstring map [CASE.toml | --preset NAME] --rpm ... --wob ...`` runs
+  the rpm–WOB operating map from quiet and kicked starts (docs/maps.md).
 - ``drillstring resume FILE`` continues an interrupted or finished run.
 - ``drillstring report RESULT [--out DIR]`` writes the standard figures,
   ``report.md`` and ``report.html`` of a result file.
@@ -113,7 +115,8 @@ def _probe(args: argparse.Namespace) -> int:
                f"starts {', '.join(starts)}, {duration:g} s each -> {out}/")
     result = whirl.whirl_probe(case, duration=duration, starts=starts, settle=args.settle,
                                kick_time=args.kick_time, workers=args.workers, threads=args.threads,
-                               out=out, progress=not args.quiet, force=args.force)
+                               out=out, progress=not args.quiet, force=args.force,
+                               until_settled=not args.no_settled_stop)
     result.to_netcdf(Path(out) / "probe.nc", engine="h5netcdf")
     print(whirl.format_probe(result))
     if args.figure:
@@ -121,6 +124,51 @@ def _probe(args: argparse.Namespace) -> int:
 
         probe_orbits(result, path=args.figure)
         _say(args, f"orbits in {args.figure}")
+    return 0
+
+
+def _numbers(option: str, text: str | None, unit: str) -> list[float] | None:
+    """A comma-separated list of numbers, or a message naming the option."""
+    if text is None:
+        return None
+    try:
+        return [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise ValueError(f"{option} {text!r} must be comma-separated numbers ({unit})") from None
+
+
+def _map(args: argparse.Namespace) -> int:
+    from .studies import maps
+
+    case, name = _case_of(args)
+    starts = [s.strip() for s in args.starts.split(",") if s.strip()]
+    rpm, wob = _numbers("--rpm", args.rpm_list, "rpm"), _numbers("--wob", args.wob_list, "kN")
+    points = None
+    if args.points is not None:
+        if rpm is not None or wob is not None:
+            raise ValueError("give --rpm and --wob (a grid) or --points, not both")
+        try:
+            points = [tuple(float(v) for v in p.split(":")) for p in args.points.split(",") if p.strip()]
+        except ValueError:
+            raise ValueError(f"--points {args.points!r} must be comma-separated RPM:WOB pairs (e.g. 60:110,100:70)") \
+                from None
+        if any(len(p) != 2 for p in points):
+            raise ValueError(f"--points {args.points!r} must be comma-separated RPM:WOB pairs (e.g. 60:110,100:70)")
+    elif rpm is None or wob is None:
+        raise ValueError("map needs --rpm and --wob (comma-separated lists), or --points")
+    out = args.out or f"{name}-map"
+    cells = len(points) if points is not None else len(rpm) * len(wob)
+    _say(args, f"drillstring {__version__}: operating map of {name}, {cells} cells, starts {', '.join(starts)}, "
+               f"at most {case.run.duration:g} s each -> {out}/")
+    result = maps.operating_map(case, rpm=rpm, wob_kN=wob, points=points, starts=starts, kick_time=args.kick_time,
+                                until_settled=not args.no_settled_stop, workers=args.workers, threads=args.threads,
+                                out=out, progress=not args.quiet, force=args.force)
+    print(maps.format_map(result))
+    if args.figure:
+        from .output.plots import operating_map
+
+        operating_map(result, path=args.figure)
+        _say(args, f"map in {args.figure}")
     return 0
 
 
@@ -485,8 +533,9 @@ def _study_report(args: argparse.Namespace) -> int:
     return 0
 
 
-def _case_options(parser: argparse.ArgumentParser) -> None:
-    """CASE.toml or --preset, and the overrides every case-taking command has."""
+def _case_options(parser: argparse.ArgumentParser, operating: bool = True) -> None:
+    """CASE.toml or --preset, and the overrides every case-taking command has
+    (without --rpm and --wob when ``operating`` is false: a map takes lists)."""
     parser.add_argument("case", nargs="?", help="case file (TOML); default: the built-in default run")
     parser.add_argument("--preset", choices=sorted(presets.PRESETS),
                         help="built-in case instead of a file (drillstring presets lists them)")
@@ -496,8 +545,9 @@ def _case_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--set", action="append", metavar="KEY=VALUE",
                         help="change one case-file key, e.g. --set contact.mu_d=0.3 --set sections[2].length=200 "
                         "(repeatable; keys and units as in case files, docs/case-files.md)")
-    parser.add_argument("--rpm", type=float, help="rotary speed, rev/min (operating.rpm)")
-    parser.add_argument("--wob", type=float, help="weight on bit, kN (operating.wob_kN)")
+    if operating:
+        parser.add_argument("--rpm", type=float, help="rotary speed, rev/min (operating.rpm)")
+        parser.add_argument("--wob", type=float, help="weight on bit, kN (operating.wob_kN)")
     parser.add_argument("--duration", type=float, help="simulated time, s (run.duration); a ramp longer than "
                         "half of it is shortened to half")
     parser.add_argument("--ramp", type=float, help="start-up ramp of speed and bit torque, s (numerics.t_ramp)")
@@ -541,6 +591,8 @@ def _parser() -> argparse.ArgumentParser:
                     "travel time to the bit)")
     pr.add_argument("--settle", type=float, help="start of the analysed interval, s (default: the kick time plus "
                     "a third of the rest)")
+    pr.add_argument("--no-settled-stop", action="store_true",
+                    help="run every start to --duration instead of stopping it once settled (docs/maps.md)")
     pr.add_argument("--workers", type=int, help="starts at once (default: one per start, at most the cores)")
     pr.add_argument("--threads", type=int, help="solver threads per start")
     pr.add_argument("--out", help="folder for the result files (default: NAME-probe)")
@@ -549,6 +601,31 @@ def _parser() -> argparse.ArgumentParser:
     pr.add_argument("--figure", help="write the orbits per start to this image (PNG, SVG, PDF)")
     pr.add_argument("--quiet", action="store_true", help="no progress bar")
     pr.set_defaults(func=_probe)
+
+    mp = sub.add_parser("map", help="the rpm–WOB operating map with every attractor",
+                        description="Run every cell of an rpm × WOB grid (or a list of points) from the quiet start "
+                        "and kicked starts that fork from the cell's one spin-up, stop each start once its motion "
+                        "has settled, and print per cell and start the settled class, GRMS, revolution rate, "
+                        "contact share and stick–slip severity (docs/maps.md). --out keeps the cells' result files "
+                        "and map.nc; run again, finished cells are reused.")
+    _case_options(mp, operating=False)
+    mp.add_argument("--rpm", dest="rpm_list", help="comma-separated rotary speeds of the grid, rev/min (e.g. 40,60,80,100)")
+    mp.add_argument("--wob", dest="wob_list", help="comma-separated weights on bit of the grid, kN (e.g. 50,70,110,150)")
+    mp.add_argument("--points", help="instead of a grid, comma-separated RPM:WOB points (e.g. 60:110,100:70)")
+    mp.add_argument("--starts", default="quiet,backward",
+                    help="comma-separated starts of every cell: quiet, backward, forward (default quiet,backward)")
+    mp.add_argument("--kick-time", type=float, help="time of the kicks, s (default: ramp + twice the torsional "
+                    "travel time to the bit)")
+    mp.add_argument("--no-settled-stop", action="store_true",
+                    help="run every start to --duration instead of stopping it once settled")
+    mp.add_argument("--workers", type=int, help="starts at once (default: the cores)")
+    mp.add_argument("--threads", type=int, help="solver threads per start")
+    mp.add_argument("--out", help="folder for the cells' result files and map.nc (default: NAME-map)")
+    mp.add_argument("--force", action="store_true", help="overwrite result files in --out that hold another "
+                    "case's results (refused without it)")
+    mp.add_argument("--figure", help="write the map to this image (PNG, SVG, PDF)")
+    mp.add_argument("--quiet", action="store_true", help="no progress bar")
+    mp.set_defaults(func=_map)
 
     mo = sub.add_parser("modes", help="modes, critical speeds and linear stability",
                         description="Eigenvalues of the linearised model about the spinning (or static) straight "
@@ -657,7 +734,7 @@ def main(argv: list[str] | None = None) -> int:
             if target is None:
                 target = f"{Path(args.case).stem if args.case else (args.preset or DEFAULT_PRESET)}.nc"
             hint = f", checkpoint written; continue with: drillstring resume {target}"
-        elif args.command in ("study", "probe"):
+        elif args.command in ("study", "probe", "map"):
             hint = (f"; running cases were checkpointed: run the same 'drillstring {args.command}' command "
                     "again to go on")
         else:

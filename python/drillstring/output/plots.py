@@ -1061,3 +1061,102 @@ def contact_along_path(result: xr.Dataset, *, start: float | None = None,
     twin.set_ylabel("share of the time on the wall", color="C1")
     ax.legend(loc="upper left", fontsize="small")
     return _finish(fig, path)
+
+
+# Markers of the settled classes on an operating map.
+_MODE_MARKERS = {
+    "backward whirl (rolling)": ("o", "backward rolling"),
+    "backward whirl (sliding)": ("s", "backward sliding"),
+    "forward whirl": ("^", "forward whirl"),
+    "helical buckling": ("D", "helical buckling"),
+    "buckling–whirl competition": ("P", "buckling–whirl"),
+    "irregular": ("X", "irregular"),
+    "no contact": (".", "no contact"),
+}
+GRMS_LIMIT = 1.0
+"""Default GRMS limit of the safe window of an operating map, g (a common
+tool-vibration alarm level for the worst of the BHA's lateral accelerations)."""
+STICK_SLIP_LIMIT = 0.5
+"""Default stick–slip limit of the safe window: (max − min)/(2·mean) of the
+bit speed, 0.5 = the bit swinging between half and one and a half times its
+mean speed."""
+
+
+def operating_map(result: xr.Dataset, *, grms_limit: float = GRMS_LIMIT, stick_slip_limit: float = STICK_SLIP_LIMIT,
+                  path: str | os.PathLike[str] | None = None) -> Figure:
+    """The rpm–WOB plane of a :func:`drillstring.operating_map` result:
+    each cell coloured by its worst GRMS (g, logarithmic), the settled class
+    of its worst start as the marker, a ring where the answer depends on the
+    start, hatching where the stick–slip severity of a start passes
+    ``stick_slip_limit``, and the safe window — the cells where every start
+    stays below ``grms_limit`` (g) and ``stick_slip_limit`` — outlined.
+
+    Args:
+        result: the map's Dataset (grid or points).
+        grms_limit: GRMS of the safe window, g.
+        stick_slip_limit: stick–slip severity of the safe window.
+        path: save the figure here.
+    """
+    from matplotlib.colors import LogNorm
+    from matplotlib.lines import Line2D
+
+    grid = "point" not in result.dims
+    worst = result.worst_grms.values
+    stick = np.nanmax(result.stick_slip.values, axis=-1)
+    safe = (np.nanmax(result.grms.values, axis=-1) < grms_limit) & ~(stick > stick_slip_limit)
+    finite = worst[np.isfinite(worst) & (worst > 0)]
+    # One scale for every map, 0.01–10 g (widened if a value lies outside): maps compare.
+    norm = LogNorm(vmin=min(0.01, float(finite.min()) if finite.size else 0.01),
+                   vmax=max(10.0, float(finite.max()) if finite.size else 10.0))
+    fig = _figure((6.4, 5.6))
+    ax = fig.subplots()
+    if grid:
+        rpm, wob = result.rpm.values, result.wob_kN.values
+        r, w = np.meshgrid(rpm, wob)
+
+        def edges(v: np.ndarray) -> np.ndarray:
+            if v.size == 1:
+                return np.array([v[0] - 5.0, v[0] + 5.0])
+            mid = (v[1:] + v[:-1]) / 2
+            return np.concatenate([[2 * v[0] - mid[0]], mid, [2 * v[-1] - mid[-1]]])
+
+        mesh = ax.pcolormesh(edges(rpm), edges(wob), worst, cmap="magma_r", norm=norm, shading="flat")
+        hatched = np.where(stick > stick_slip_limit, 1.0, np.nan)
+        if np.isfinite(hatched).any():
+            ax.pcolor(edges(rpm), edges(wob), np.ma.masked_invalid(hatched), hatch="//", alpha=0.0, shading="flat")
+        if safe.any() and not safe.all():
+            ax.contour(rpm, wob, safe.astype(float), levels=[0.5], colors="tab:green", linewidths=2.0)
+        elif safe.all():
+            ax.add_patch(matplotlib.patches.Rectangle((edges(rpm)[0], edges(wob)[0]), np.ptp(edges(rpm)),
+                                                      np.ptp(edges(wob)), fill=False, ec="tab:green", lw=2.0))
+        xs, ys = r.ravel(), w.ravel()
+    else:
+        xs, ys = result.rpm.values, result.wob_kN.values
+        mesh = ax.scatter(xs, ys, c=worst, cmap="magma_r", norm=norm, s=400, marker="s", edgecolors="none")
+        for x, y, ok, st in zip(xs, ys, safe, stick):
+            if ok:
+                ax.add_patch(matplotlib.patches.Rectangle((x - 3, y - 4), 6, 8, fill=False, ec="tab:green", lw=2))
+            if st > stick_slip_limit:
+                ax.scatter([x], [y], s=400, marker="s", facecolors="none", edgecolors="k", hatch="//", lw=0)
+    modes = result.worst_mode.values.ravel()
+    disagree = result.starts_disagree.values.ravel().astype(bool)
+    seen = {}
+    for x, y, mode, ring in zip(xs, ys, modes, disagree):
+        marker, label = _MODE_MARKERS.get(str(mode), ("x", str(mode)))
+        ax.scatter([x], [y], marker=marker, s=60, c="white", edgecolors="k", linewidths=1.0, zorder=3)
+        seen[label] = marker
+        if ring:
+            ax.scatter([x], [y], marker="o", s=260, facecolors="none", edgecolors="tab:blue", linewidths=1.8,
+                       zorder=4)
+    fig.colorbar(mesh, ax=ax, label="worst GRMS over the starts, g")
+    handles = [Line2D([], [], ls="", marker=m, mfc="white", mec="k", label=lab) for lab, m in seen.items()]
+    handles.append(Line2D([], [], ls="", marker="o", ms=12, mfc="none", mec="tab:blue", label="starts disagree"))
+    handles.append(Line2D([], [], color="tab:green", lw=2, label=f"safe: GRMS < {grms_limit:g} g, "
+                          f"stick–slip < {stick_slip_limit:g}"))
+    ax.legend(handles=handles, fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=3,
+              frameon=False)
+    ax.set_xlabel("rotary speed, rpm")
+    ax.set_ylabel("weight on bit, kN")
+    starts = ", ".join(str(s) for s in result.start.values)
+    ax.set_title(f"operating map (starts: {starts}; class of the worst start)", fontsize=9)
+    return _finish(fig, path, tight=True)

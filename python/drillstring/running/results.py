@@ -510,6 +510,21 @@ class ResultFile:
                 self._resize(dim, int(count))
         self.flush()
 
+    def recent_probe_samples(self, seconds: float) -> dict[str, np.ndarray]:
+        """The probe and surface samples of the last ``seconds`` s on file,
+        keyed as ``Solver.take_samples()`` (``probe_time``, ``probe_x``, ...);
+        empty dict for none."""
+        f = self._f
+        n = f.dimensions["time_probe"].size
+        if n == 0 or not seconds > 0:
+            return {}
+        t = np.asarray(f.variables["time_probe"][:], dtype=np.float64)
+        first = int(np.searchsorted(t, t[-1] - seconds, side="left"))
+        out = {"probe_time": t[first:]}
+        for name in self._names("time_probe")[1:]:
+            out[name] = np.asarray(f.variables[name][first:n])
+        return out
+
     def __enter__(self) -> ResultFile:
         return self
 

@@ -21,13 +21,15 @@ import contextlib
 import math
 import numbers
 import os
+import shutil
 import signal
 import sys
 import threading
 import time
 from collections.abc import Iterator, Sequence
-from typing import Any
+from typing import Any, Protocol
 
+import numpy as np
 import xarray as xr
 from tqdm import tqdm
 
@@ -39,13 +41,40 @@ from .results import MemoryResult, ResultFile, open_result, refuse_staging
 from .solver import Solver, check_sampling
 from .superblock import settle_end_of_allocation
 
-__all__ = ["simulate", "resume", "Terminated"]
+__all__ = ["simulate", "resume", "fork", "Monitor", "Terminated"]
 
 
 class Terminated(KeyboardInterrupt):
     """Raised in a run's main thread when the process receives SIGTERM (what
     ``kill`` and batch schedulers send): the run is checkpointed and marked
     'interrupted' exactly as on Ctrl-C, so :func:`resume` continues it."""
+
+class Monitor(Protocol):
+    """What a run asks, at fixed simulated instants, whether it may stop
+    early (a start that has settled: :class:`drillstring.studies.settling.SettledStop`).
+
+    The run lands an accepted step on every instant ``origin + k·every``
+    (k ≥ 0) inside it, hands the monitor every probe sample as it comes, and
+    at each instant asks for a verdict: a reason to stop, or None. The
+    instants are simulated times, never wall-clock ones, so a monitored run
+    is the same whatever the machine and however often it was interrupted.
+    """
+
+    origin: float  # s
+    every: float  # s
+    lookback: float  # s of probe samples before a resumed run's checkpoint it needs again
+
+    def begin(self, solver: Solver, history: dict[str, np.ndarray]) -> None:
+        """Called once before the run goes on: the solver (probe nodes and
+        geometry) and the probe samples of the last ``lookback`` s already on
+        file (keys as :meth:`Solver.take_samples`; empty for a new run)."""
+
+    def update(self, samples: dict[str, np.ndarray]) -> None:
+        """New samples (one :meth:`Solver.take_samples`)."""
+
+    def verdict(self, t: float) -> str | None:
+        """At instant ``t`` (s): why the run may stop now, or None."""
+
 
 # Wall time between returns from the core to Python (progress, file writes), s.
 _CHUNK_WALL = 1.0
@@ -110,6 +139,7 @@ def simulate(
     progress: bool = True,
     threads: int | None = None,
     checkpoint_every: float | None = None,
+    monitor: Monitor | None = None,
 ) -> xr.Dataset:
     """Simulate ``case`` for ``duration`` seconds from the static initial state.
 
@@ -133,6 +163,8 @@ def simulate(
             ``case.numerics.threads``.
         checkpoint_every: wall time between checkpoints of the file, s;
             default ``case.run.checkpoint_every`` (60 s).
+        monitor: may end the run before ``duration`` (see :class:`Monitor`);
+            the result then says when and why (``stop_reason``).
 
     Returns:
         A Dataset with
@@ -151,7 +183,9 @@ def simulate(
           ``probe_s`` (m from the surface) and ``probe_node`` on ``probe``;
         - attributes: package version and git hash, rpm, wob_kN, target
           ``duration`` and reached ``simulated_time`` (s), ``status``, solver
-          statistics, wall time (s) and the case as TOML (``case_toml``).
+          statistics, wall time (s), the case as TOML (``case_toml``) and
+          ``stop_reason`` (why the run ended: the duration reached, or the
+          monitor's reason; empty while it runs).
 
     Raises:
         ValueError: on a bad argument (all problems listed, one a line).
@@ -193,12 +227,15 @@ def simulate(
         # allocate file space that a kill could catch referenced, not written.
         **_progress_attrs(solver, "running", 0.0),
         "wall_time_units": "s",
+        "stop_reason": "",
     }
     fields = case.run.snapshot_fields
     sink = (MemoryResult(solver, probes, attrs, fields) if path is None
             else ResultFile(path, solver, probes, attrs, snapshot_fields=fields))
     sink.checkpoint(solver.checkpoint())  # so that even a run killed at once can resume
-    _drive(solver, sink, duration, progress, checkpoint_every, wall_before=0.0)
+    if monitor is not None:
+        monitor.begin(solver, {})
+    _drive(solver, sink, duration, progress, checkpoint_every, wall_before=0.0, monitor=monitor)
     if path is None:
         return sink.dataset()
     return open_result(path)
@@ -209,6 +246,7 @@ def resume(
     duration: float | None = None,
     progress: bool = True,
     threads: int | None = None,
+    monitor: Monitor | None = None,
 ) -> xr.Dataset:
     """Continue the run stored in ``path`` from its last checkpoint.
 
@@ -222,6 +260,8 @@ def resume(
             must exceed the checkpoint's time.
         progress: progress bar as in :func:`simulate`.
         threads: worker threads (default: as stored in the file).
+        monitor: may end the run early (see :class:`Monitor`); it is given
+            the probe samples of its ``lookback`` before the checkpoint.
 
     Returns:
         The whole result, read lazily from the file.
@@ -257,9 +297,74 @@ def resume(
     solver.restore(cp)
     sink = ResultFile(path, solver, probes, {"duration": target, "status": "running"}, mode="a")
     sink.truncate(cp)  # samples written after the checkpoint are made again
+    if monitor is not None:
+        monitor.begin(solver, sink.recent_probe_samples(monitor.lookback))
     _drive(solver, sink, target, progress, float(stored["checkpoint_every"]),
-           wall_before=float(stored["wall_time"]))
+           wall_before=float(stored["wall_time"]), monitor=monitor)
     return open_result(path)
+
+
+def fork(source: str | os.PathLike[str], path: str | os.PathLike[str], case: Case,
+         duration: float | None = None) -> None:
+    """Makes ``path`` a run of ``case`` that has already happened up to the
+    last checkpoint of ``source``: a copy of that file (its samples and
+    checkpoint) under the new case, to be continued with :func:`resume`.
+
+    This is how a kicked start continues from the quiet start's state at the
+    kick time instead of spinning the string up again: the two runs are the
+    same model until the kick, so the copy *is* the kicked run up to it, and
+    the continued file equals the kicked case run on its own, bit for bit
+    (its steps up to the kick land on the kick time in both).
+
+    Args:
+        source: a result file whose last checkpoint is the fork point (a
+            complete run of ``duration`` = the fork time).
+        path: the new result file (replaced atomically, never left half written).
+        case: the forked run's case: the source's case with disturbances
+            added that act at or after the fork time and nothing else changed.
+        duration: the new run's target simulated time, s (default ``case.run.duration``).
+
+    Raises:
+        ValueError: when the cases differ in more than such disturbances,
+            or a disturbance of ``case`` acts before the fork point.
+    """
+    refuse_staging(source)
+    with ResultFile(source, None, (), {}, mode="r") as f:
+        stored = f.attrs()
+        t_fork = float(f.read_checkpoint()["t"])
+    base = loads_case(stored["case_toml"], source=os.fspath(source))
+    problems = _fork_problems(base, case, t_fork)
+    if problems:
+        raise ValueError(f"fork {os.fspath(source)} at t = {t_fork:g} s:\n" + "\n".join(problems))
+    target = float(case.run.duration if duration is None else duration)
+    if not target > t_fork:
+        raise ValueError(f"fork: duration = {target!r} s must exceed the fork time {t_fork:g} s")
+    # Copied and relabelled under a name of its own, then renamed: a kill
+    # leaves no half-relabelled file under `path`.
+    staged = f"{os.fspath(path)}.fork.nc"
+    shutil.copyfile(source, staged)
+    with ResultFile(staged, None, (), {"case_toml": dumps_case(case), "duration": target, "status": "interrupted",
+                                      "stop_reason": "", "forked_from": os.path.basename(source),
+                                      "fork_time": t_fork}, mode="a"):
+        pass
+    os.replace(staged, path)
+
+
+def _fork_problems(base: Case, case: Case, t_fork: float) -> list[str]:
+    """Why ``case`` cannot continue ``base``'s run from ``t_fork`` (s)."""
+    from dataclasses import replace
+
+    own = tuple(base.disturbances)
+    if tuple(case.disturbances[:len(own)]) != own:
+        return ["the forked case must keep the source case's disturbances, in order, and add to them"]
+    same = dict(run=base.run, numerics=replace(case.numerics, threads=base.numerics.threads))
+    if replace(case, disturbances=own, **same) != replace(base, **same):
+        return ["the forked case differs from the source case in more than its added disturbances"]
+    problems = []
+    for k, d in enumerate(case.disturbances[len(own):], start=len(own)):
+        if d.t < t_fork:
+            problems.append(f"disturbances[{k}] acts at t = {d.t:g} s, before the fork point")
+    return problems
 
 
 _HELD_SIGNALS = {signal.SIGINT} | ({signal.SIGTERM} if hasattr(signal, "SIGTERM") else set())
@@ -318,11 +423,25 @@ def _progress_attrs(solver: Solver, status: str, wall_time: float, failure: str 
     return attrs
 
 
+def _check_times(monitor: Monitor | None, t0: float, t_final: float) -> Iterator[float]:
+    """The instants the run stops at to ask ``monitor`` (s, after t0, before
+    t_final; see :class:`Monitor`), then t_final."""
+    if monitor is not None:
+        every = float(monitor.every)
+        k = max(0, math.floor((t0 - monitor.origin) / every))
+        while (t := monitor.origin + k * every) < t_final:
+            if t > t0:
+                yield t
+            k += 1
+    yield t_final
+
+
 def _drive(solver: Solver, sink: Any, t_final: float, progress: bool,
-           checkpoint_every: float, wall_before: float) -> None:
-    """Advance `solver` to `t_final`, handing samples to `sink` (a
-    ResultFile or MemoryResult) after each wall-clock chunk, with checkpoints,
-    progress, and clean handling of Ctrl-C, SIGTERM and failures."""
+           checkpoint_every: float, wall_before: float, monitor: Monitor | None = None) -> None:
+    """Advance `solver` to `t_final` (or until `monitor` says stop), handing
+    samples to `sink` (a ResultFile or MemoryResult) after each wall-clock
+    chunk, with checkpoints, progress, and clean handling of Ctrl-C, SIGTERM
+    and failures."""
     started = time.perf_counter()
     last_checkpoint = last_log = started
     t0 = solver.t
@@ -330,24 +449,40 @@ def _drive(solver: Solver, sink: Any, t_final: float, progress: bool,
     bar = _progress_bar(t_final - t0, progress)
     # Batch jobs and CI logs: no bar, a line every _LOG_EVERY s of wall time.
     log = progress and bar.disable
+    checks = _check_times(monitor, t0, t_final)
+    target = next(checks)
 
-    def record(status: str, checkpoint: bool, failure: str = "") -> None:
+    def record(status: str, checkpoint: bool, failure: str = "", reason: str | None = None) -> None:
         # A signal must not land between resizing and filling the series, or
         # between a checkpoint and the sample counts it records: hold it.
         with _sigint_held():
-            sink.append(solver.take_samples())
+            samples = solver.take_samples()
+            sink.append(samples)
+            if monitor is not None:
+                monitor.update(samples)
             if checkpoint:
                 sink.checkpoint(solver.checkpoint())
             attrs = _progress_attrs(solver, status, wall_before + time.perf_counter() - started, failure)
+            if reason is not None:
+                attrs["stop_reason"] = reason
             sink.attrs.update(attrs) if isinstance(sink, MemoryResult) else sink.set_attrs(**attrs)
 
     try:
         with _sigterm_as_interrupt():
             while True:
-                done = solver.advance(t_final, wall_seconds=_CHUNK_WALL)
+                reached = solver.advance(target, wall_seconds=_CHUNK_WALL)
+                reason = None
+                if reached and target < t_final:
+                    # The monitor reads the samples up to the instant: take them first.
+                    record("running", checkpoint=False)
+                    reason = monitor.verdict(target) if monitor is not None else None
+                    target = next(checks)
+                done = reached and (reason is not None or solver.t >= t_final)
+                if done and reason is None:
+                    reason = f"reached the duration, {t_final:g} s"
                 now = time.perf_counter()
                 due = now - last_checkpoint >= checkpoint_every
-                record("complete" if done else "running", checkpoint=done or due)
+                record("complete" if done else "running", checkpoint=done or due, reason=reason)
                 if due:
                     last_checkpoint = now
                 stats = solver.stats

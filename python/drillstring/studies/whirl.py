@@ -20,6 +20,7 @@ from __future__ import annotations
 import concurrent.futures as cf
 import os
 import tempfile
+import time
 from collections.abc import Iterable, Sequence
 from dataclasses import replace
 from pathlib import Path
@@ -31,10 +32,11 @@ import xarray as xr
 from ..analysis import metrics
 from ..input.case import Case, Kick, Push
 from ..input.casefile import dumps_case
-from .runner import executor_for, refuse_foreign, run_case
+from .engine import PointPlan, execute, fork_time
+from .settling import SettledStop, default_window
 
 __all__ = ["START_KINDS", "default_kick_time", "default_kick_span", "default_probes", "start_cases", "whirl_probe",
-           "analyse_start", "format_probe"]
+           "analyse_start", "collect_point", "stick_slip_severity", "format_probe"]
 
 START_KINDS = ("quiet", "backward", "forward")
 """Built-in starts: no disturbance, the BHA kicked into backward rolling, and
@@ -206,11 +208,30 @@ def analyse_start(result: xr.Dataset, settle: float, window: float = 10.0,
     return out
 
 
-def _run_start(case_toml: str, path: str, threads: int) -> str:
-    """Runs one start into `path` (the unit of work sent to an executor)."""
-
-    run_case(case_toml, path, threads)
-    return path
+def _plan(case: Case, folder: Path, duration: float | None, starts: Iterable[Any], kick_time: float | None,
+          kick_span: tuple[float, float] | None, probes: Sequence[float] | None, forked: bool,
+          until_settled: bool | SettledStop) -> tuple[PointPlan, float, tuple[float, float], float]:
+    """The plan of one operating point's starts, with its kick time, span and duration."""
+    duration = float(case.run.duration if duration is None else duration)
+    t_kick = default_kick_time(case) if kick_time is None else float(kick_time)
+    span = default_kick_span(case) if kick_span is None else (float(kick_span[0]), float(kick_span[1]))
+    if not duration > t_kick:
+        raise ValueError(f"duration = {duration!r} s must be longer than the kick time {t_kick:g} s")
+    probes = default_probes(case, span) if probes is None else tuple(float(d) for d in probes)
+    run = dict(duration=duration, probes=probes)
+    runs = tuple((name, replace(c, run=replace(c.run, **run))) for name, c in start_cases(case, starts, t_kick, span))
+    t_fork = fork_time(case, list(runs))
+    if isinstance(until_settled, SettledStop):
+        monitor: SettledStop | None = until_settled
+    elif until_settled:
+        # The BHA probes decide: those inside the kicked span (all, if none is).
+        watched = tuple(k for k, d in enumerate(probes) if d <= span[1]) or None
+        monitor = SettledStop(origin=t_kick if t_fork is None else t_fork, window=default_window(case),
+                              probes=watched)
+    else:
+        monitor = None
+    plan = PointPlan(folder=folder, base=case, starts=runs, fork_time=t_fork if forked else None, monitor=monitor)
+    return plan, t_kick, span, duration
 
 
 def whirl_probe(
@@ -228,17 +249,22 @@ def whirl_probe(
     out: str | os.PathLike[str] | None = None,
     progress: bool = True,
     force: bool = False,
+    forked: bool = True,
+    until_settled: bool | SettledStop = True,
 ) -> xr.Dataset:
     """Runs an operating point from several starts and reports the settled
     motion of each: can this BHA whirl here?
 
     Args:
         case: the operating point (its own disturbances, if any, stay in every start).
-        duration: simulated time of each start, s (default ``case.run.duration``).
+        duration: the longest simulated time of each start, s (default
+            ``case.run.duration``): a start that settles earlier stops there.
         starts: names from :data:`START_KINDS` and/or ``(name, disturbances)``
             pairs (see :func:`start_cases`).
-        settle: start of the analysed interval, s (default: the kick time
-            plus a third of the time left after it).
+        settle: start of the analysed interval of the starts that ran to
+            ``duration``, s (default: the kick time plus a third of the time
+            left after it); a start stopped when settled is analysed over the
+            windows that found it settled.
         kick_time: time of the built-in kicks, s (default :func:`default_kick_time`).
         kick_span: (lower, upper) m above the bit of the built-in kicks.
         probes: distances above the bit, m (default :func:`default_probes`:
@@ -249,12 +275,21 @@ def whirl_probe(
         workers: starts at once for the default pool (default: one per
             start, at most the number of cores).
         threads: solver threads per start (default: cores / workers, ≥ 1).
-        out: folder for the result files, one ``<start>.nc`` each (a
-            finished file of the same case is reused, an interrupted one
-            resumed); default a temporary folder, removed afterwards.
+        out: folder for the result files: ``trunk.nc`` (the spin-up all
+            starts share) and one ``<start>.nc`` each (a finished file of the
+            same case is reused, an interrupted one resumed); default a
+            temporary folder, removed afterwards.
         progress: a progress bar over the starts.
         force: overwrite result files in ``out`` that hold another case's
             results (without it they are refused, and left untouched).
+        forked: the starts continue from one spin-up to the first kick
+            (bit for bit the same samples as each start run on its own);
+            False runs each start from the static state.
+        until_settled: stop each start once its motion has settled (the
+            BHA probes', :mod:`drillstring.studies.settling`, window
+            :func:`~drillstring.studies.settling.default_window`), or a
+            :class:`~drillstring.studies.settling.SettledStop` of your own;
+            False runs every start to ``duration``.
 
     Returns:
         A Dataset on dims ``start`` and ``probe`` with ``mode``, ``grms``
@@ -262,77 +297,73 @@ def whirl_probe(
         ``rolling_frequency``, ``whirl_frequency_min``/``max`` (Hz),
         ``contact_share``, ``slip_ratio``, ``rpm_min``/``rpm_max`` (rpm) as in
         :func:`analyse_start`; per start ``bha_mode`` (the ``final_mode`` at
-        the probe of largest GRMS: what the start ends in) and ``grms_max`` (g); ``orbit_x``, ``orbit_y`` (m)
+        the probe of largest GRMS: what the start ends in), ``grms_max`` (g),
+        ``simulated_time`` (s, where it stopped), ``analysed_from`` (s),
+        ``stop_reason`` and ``stick_slip`` (the bit speed's (max − min)/(2·mean)
+        over the analysed interval); ``orbit_x``, ``orbit_y`` (m)
         of the last samples for :func:`drillstring.plots.probe_orbits`;
         attributes ``attractors`` (the distinct ``bha_mode`` values),
         ``multiple_attractors`` (0/1), ``worst_grms`` (g), ``worst_start``,
-        ``kick_time``, ``kick_span``, ``settle``, ``duration`` (s, m) and the
-        case as TOML.
+        ``kick_time``, ``kick_span``, ``settle``, ``duration`` (s, m),
+        ``fork_time`` (s, NaN when not forked), ``simulated_time`` (s, the
+        starts' sum, the trunk counted once), ``wall_time`` (s) and the case as TOML.
     """
-    duration = float(case.run.duration if duration is None else duration)
-    t_kick = default_kick_time(case) if kick_time is None else float(kick_time)
-    span = default_kick_span(case) if kick_span is None else (float(kick_span[0]), float(kick_span[1]))
-    if not duration > t_kick:
-        raise ValueError(f"duration = {duration!r} s must be longer than the kick time {t_kick:g} s")
-    if settle is None:
-        settle = t_kick + (duration - t_kick) / 3
-    settle = float(settle)
-    if not 0 <= settle < duration:
-        raise ValueError(f"settle = {settle!r} s must lie in [0, duration = {duration:g} s)")
-    probes = default_probes(case, span) if probes is None else tuple(float(d) for d in probes)
-    run = dict(duration=duration, probes=probes)
-    runs = [(name, replace(c, run=replace(c.run, **run))) for name, c in start_cases(case, starts, t_kick, span)]
-
-    cores = os.cpu_count() or 1
-    workers = min(len(runs), cores) if workers is None else int(workers)
-    if workers < 1:
-        raise ValueError(f"workers = {workers} must be at least 1")
-    threads = max(1, cores // workers) if threads is None else int(threads)
+    started = time.perf_counter()
     temporary = tempfile.TemporaryDirectory(prefix="drillstring-probe-") if out is None else None
-    folder = Path(temporary.name if temporary else out)
-    folder.mkdir(parents=True, exist_ok=True)
-    jobs = [(dumps_case(c), str(folder / f"{name}.nc"), threads) for name, c in runs]
-    refuse_foreign([(toml, path) for toml, path, _ in jobs], force)
-    # One worker and no executor given: run in this process (no pool to start).
-    own = executor is None and workers > 1
-    if own:
-        executor, _ = executor_for(workers, None)
-    from tqdm import tqdm
-
-    bar = tqdm(total=len(runs), desc="whirl probe", unit="start", disable=not progress)
     try:
-        if executor is None:
-            for job in jobs:
-                _run_start(*job)
-                bar.update(1)
-        else:
-            futures = [executor.submit(_run_start, *job) for job in jobs]
-            for future in cf.as_completed(futures):
-                future.result()
-                bar.update(1)
-        return _collect(case, runs, folder, settle, window, t_kick, span, duration)
+        folder = Path(temporary.name if temporary else out)
+        plan, t_kick, span, duration = _plan(case, folder, duration, starts, kick_time, kick_span, probes, forked,
+                                             until_settled)
+        if settle is None:
+            settle = t_kick + (duration - t_kick) / 3
+        settle = float(settle)
+        if not 0 <= settle < duration:
+            raise ValueError(f"settle = {settle!r} s must lie in [0, duration = {duration:g} s)")
+        execute([plan], executor, workers, threads, progress, force, desc="whirl probe")
+        result = collect_point(plan, settle, window, t_kick, span, duration)
+        result.attrs["wall_time"] = time.perf_counter() - started
+        return result
     finally:
-        bar.close()
-        if own:
-            executor.shutdown(wait=True)
         if temporary is not None:
             temporary.cleanup()
 
 
-def _collect(case: Case, runs: list[tuple[str, Case]], folder: Path, settle: float, window: float,
-             t_kick: float, span: tuple[float, float], duration: float) -> xr.Dataset:
-    """Reads every start's result file into the probe's Dataset."""
+def _analysed_from(result: xr.Dataset, settle: float, monitor: SettledStop | None) -> float:
+    """Where a start's analysis begins, s: the windows that found it settled,
+    or ``settle`` for a start that ran to its duration."""
+    if monitor is not None and str(result.attrs.get("stop_reason", "")).startswith("settled"):
+        return float(result.attrs["simulated_time"]) - monitor.windows * monitor.window
+    return settle
+
+
+def stick_slip_severity(bit_rpm: np.ndarray) -> float:
+    """(max − min)/(2·mean) of the bit speed: 0 for steady rotation, 1 when
+    the bit just stops once a cycle, above 1 when it sticks. NaN when the
+    mean is not positive."""
+    mean = float(np.mean(bit_rpm))
+    return (float(np.max(bit_rpm)) - float(np.min(bit_rpm))) / (2 * mean) if mean > 0 else float("nan")
+
+
+def collect_point(plan: PointPlan, settle: float, window: float, t_kick: float, span: tuple[float, float],
+                  duration: float) -> xr.Dataset:
+    """Reads every start's result file of one point into the probe's Dataset."""
     from ..running.results import open_result
 
-    rows, orbits, probe_coord = [], [], None
-    for name, _ in runs:
-        with open_result(folder / f"{name}.nc") as r:
-            rows.append(analyse_start(r, settle, window))
+    rows, orbits, probe_coord, per_start = [], [], None, []
+    simulated = float(plan.fork_time) if plan.fork_time is not None else 0.0
+    for name, _ in plan.starts:
+        with open_result(plan.path(name)) as r:
+            begin = _analysed_from(r, settle, plan.monitor)
+            rows.append(analyse_start(r, begin, window))
             probe_coord = r.probe.values
-            n = min(_ORBIT_SAMPLES, int((r.time_probe.values >= settle).sum()))
+            n = min(_ORBIT_SAMPLES, int((r.time_probe.values >= begin).sum()))
             orbits.append((r.probe_x.values[-n:], r.probe_y.values[-n:]))
+            reached = float(r.attrs["simulated_time"])
+            simulated += reached - (float(plan.fork_time) if plan.fork_time is not None else 0.0)
+            bit = r.bit_rpm.values[r.time_probe.values >= begin]
+            per_start.append((reached, begin, str(r.attrs.get("stop_reason", "")), stick_slip_severity(bit)))
     n = min(o[0].shape[0] for o in orbits)
-    names = [name for name, _ in runs]
+    names = [name for name, _ in plan.starts]
     data = {k: (("start", "probe"), np.array([row[k] for row in rows], dtype=float))
             for k in rows[0] if k not in ("mode", "final_mode")}
     for k in ("mode", "final_mode"):
@@ -344,6 +375,10 @@ def _collect(case: Case, runs: list[tuple[str, Case]], folder: Path, settle: flo
     # What each start ends in, at its most violent probe: the attractor it found.
     result["bha_mode"] = ("start", [str(result["final_mode"].values[s, k]) for s, k in enumerate(worst)])
     result["grms_max"] = ("start", np.nanmax(result.grms.values, axis=1))
+    result["simulated_time"] = ("start", [p[0] for p in per_start], {"units": "s"})
+    result["analysed_from"] = ("start", [p[1] for p in per_start], {"units": "s"})
+    result["stop_reason"] = ("start", [p[2] for p in per_start])
+    result["stick_slip"] = ("start", [p[3] for p in per_start], {"units": "1"})
     units = {"grms": "g", "dominant_frequency": "Hz", "revolution_frequency": "Hz", "rolling_frequency": "Hz",
              "whirl_frequency_min": "Hz", "whirl_frequency_max": "Hz", "rpm_min": "rpm", "rpm_max": "rpm",
              "contact_share": "1", "slip_ratio": "1", "orbit_x": "m", "orbit_y": "m", "grms_max": "g"}
@@ -356,7 +391,8 @@ def _collect(case: Case, runs: list[tuple[str, Case]], folder: Path, settle: flo
     result.attrs.update(attractors=", ".join(attractors), multiple_attractors=int(len(attractors) > 1),
                         worst_grms=float(result["grms_max"].values[w]), worst_start=names[w],
                         kick_time=t_kick, kick_span=list(span), settle=settle, duration=duration,
-                        case_toml=dumps_case(case))
+                        fork_time=float("nan") if plan.fork_time is None else float(plan.fork_time),
+                        simulated_time=simulated, case_toml=dumps_case(plan.base))
     return result
 
 

@@ -1,0 +1,175 @@
+"""The engine behind whirl probes and operating maps: operating points run
+from several starts, on a pool, with forked starts and the settled stop.
+
+An operating point's starts are the same run until the first kick: the
+engine runs that common part — the *trunk*: the spin-up from the static
+state to the fork time — once per point (``trunk.nc``), and every start
+continues from a copy of it (:func:`drillstring.running.simulate.fork`): the
+quiet start simply goes on, a kicked start gets its kick at the fork time.
+A forked start's samples equal those of the same start run on its own, bit
+for bit. Each start then runs until its motion has settled
+(:class:`~drillstring.studies.settling.SettledStop`) or to its duration.
+
+Files: per point a folder with ``trunk.nc`` and one ``<start>.nc`` per start.
+A finished file of the same case is reused, an interrupted one resumed; a
+file holding another case's results is refused unless ``force``.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import os
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+from ..input.case import Case
+from ..input.casefile import dumps_case, loads_case
+from .runner import executor_for, file_status, refuse_foreign
+from .settling import SettledStop
+
+__all__ = ["PointPlan", "execute", "TRUNK"]
+
+TRUNK = "trunk"
+"""File stem of a point's common spin-up (``trunk.nc``)."""
+
+
+@dataclass(frozen=True)
+class PointPlan:
+    """One operating point from several starts.
+
+    Args:
+        folder: where its files go.
+        base: the point's case without any start's disturbances (its own stay).
+        starts: (name, case) per start, each ``base`` with its start's
+            disturbances added and the run's duration and probes set.
+        fork_time: where the starts part, s (the first kick), or None for
+            starts that each run on their own from the static state.
+        monitor: the settled stop of every start (its origin the fork or
+            kick time), or None to run every start to its duration.
+    """
+
+    folder: Path
+    base: Case
+    starts: tuple[tuple[str, Case], ...]
+    fork_time: float | None
+    monitor: SettledStop | None
+
+    def path(self, name: str) -> str:
+        return str(self.folder / f"{name}.nc")
+
+    def trunk_case(self) -> Case:
+        """The trunk's case: the base run to the fork time."""
+        first = self.starts[0][1]
+        return replace(self.base, run=replace(first.run, duration=float(self.fork_time)))
+
+
+def fork_time(base: Case, starts: list[tuple[str, Case]]) -> float | None:
+    """The first time a start's own disturbances act, s (None if no start has
+    any): until then every start is the base case's run."""
+    own = len(base.disturbances)
+    times = [d.t for _, c in starts for d in c.disturbances[own:]]
+    return min(times) if times else None
+
+
+def _trunk_job(case_toml: str, path: str, threads: int) -> str:
+    """Runs (or resumes, or reuses) a point's trunk into `path`."""
+    from ..running.simulate import resume, simulate
+
+    case = loads_case(case_toml)
+    status = file_status(path, case_toml)
+    if status in ("running", "interrupted"):
+        resume(path, progress=False, threads=threads).close()
+    elif status != "complete":
+        simulate(case, case.run.duration, path=path, progress=False, threads=threads).close()
+    return path
+
+
+def _start_job(case_toml: str, path: str, threads: int, trunk: str | None, monitor: SettledStop | None) -> str:
+    """Runs one start into `path`: forked from `trunk` when given, else from
+    the static state; stopped by `monitor` when settled. A finished file of
+    the same case is kept, an interrupted one resumed."""
+    from ..running.simulate import fork, resume, simulate
+
+    case = loads_case(case_toml)
+    status = file_status(path, case_toml)
+    if status == "complete":
+        return path
+    if status in ("running", "interrupted"):
+        resume(path, progress=False, threads=threads, monitor=monitor).close()
+    elif trunk is not None:
+        fork(trunk, path, case)
+        resume(path, progress=False, threads=threads, monitor=monitor).close()
+    else:
+        simulate(case, case.run.duration, path=path, progress=False, threads=threads, monitor=monitor).close()
+    return path
+
+
+def execute(plans: list[PointPlan], executor: cf.Executor | None = None, workers: int | None = None,
+            threads: int | None = None, progress: bool = True, force: bool = False, desc: str = "starts") -> None:
+    """Runs every start of every plan: the trunks first (each as soon as a
+    worker is free), each point's starts as soon as its trunk is done.
+
+    Args:
+        plans: the points.
+        executor: any ``concurrent.futures.Executor`` (a Dask client's among
+            them); default a local process pool of ``workers``.
+        workers: jobs at once for the default pool (default: the cores, at
+            most the number of starts).
+        threads: solver threads per job (default: cores / workers, ≥ 1).
+        progress: a progress bar over the starts.
+        force: overwrite files that hold another case's results.
+        desc: the progress bar's label.
+    """
+    n_starts = sum(len(p.starts) for p in plans)
+    cores = os.cpu_count() or 1
+    workers = min(max(n_starts, 1), cores) if workers is None else int(workers)
+    if workers < 1:
+        raise ValueError(f"workers = {workers} must be at least 1")
+    threads = max(1, cores // workers) if threads is None else int(threads)
+    jobs = []
+    for plan in plans:
+        plan.folder.mkdir(parents=True, exist_ok=True)
+        if plan.fork_time is not None:
+            jobs.append((dumps_case(plan.trunk_case()), plan.path(TRUNK)))
+        jobs += [(dumps_case(c), plan.path(name)) for name, c in plan.starts]
+    refuse_foreign(jobs, force)
+
+    def starts_of(plan: PointPlan) -> list[tuple]:
+        trunk = plan.path(TRUNK) if plan.fork_time is not None else None
+        return [(dumps_case(c), plan.path(name), threads, trunk, plan.monitor) for name, c in plan.starts]
+
+    from tqdm import tqdm
+
+    bar = tqdm(total=n_starts, desc=desc, unit="start", disable=not progress)
+    own = executor is None and workers > 1
+    if own:
+        executor, _ = executor_for(workers, None)
+    try:
+        if executor is None:  # one worker: in this process, no pool to start
+            for plan in plans:
+                if plan.fork_time is not None:
+                    _trunk_job(dumps_case(plan.trunk_case()), plan.path(TRUNK), threads)
+                for job in starts_of(plan):
+                    _start_job(*job)
+                    bar.update(1)
+            return
+        pending: dict[cf.Future, tuple[str, PointPlan]] = {}
+        for plan in plans:
+            if plan.fork_time is None:
+                pending.update({executor.submit(_start_job, *job): ("start", plan) for job in starts_of(plan)})
+            else:
+                pending[executor.submit(_trunk_job, dumps_case(plan.trunk_case()), plan.path(TRUNK), threads)] = \
+                    ("trunk", plan)
+        while pending:
+            done, _ = cf.wait(pending, return_when=cf.FIRST_COMPLETED)
+            for future in done:
+                kind, plan = pending.pop(future)
+                future.result()
+                if kind == "trunk":
+                    pending.update({executor.submit(_start_job, *job): ("start", plan) for job in starts_of(plan)})
+                else:
+                    bar.update(1)
+    finally:
+        bar.close()
+        if own:
+            executor.shutdown(wait=True, cancel_futures=True)

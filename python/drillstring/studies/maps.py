@@ -1,0 +1,262 @@
+"""Operating maps: the rpm–WOB window with every attractor found.
+
+:func:`operating_map` runs each cell of an rpm × WOB grid (or a list of
+points, each with its own case changes) as a whirl probe: from the quiet
+start and from kicked starts that fork from the cell's one spin-up, each
+start stopped once its motion has settled (:mod:`drillstring.studies.engine`,
+:mod:`drillstring.studies.settling`), all cells' starts on one pool. It
+returns the settled class, GRMS, revolution rate, contact share and
+stick–slip severity of every start of every cell, and per cell the worst
+start and whether the starts disagree (docs/maps.md).
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import math
+import numbers
+import os
+import tempfile
+import time
+from collections.abc import Iterable, Sequence
+from dataclasses import replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import xarray as xr
+
+from ..input.case import Case
+from ..input.casefile import dumps_case
+from .engine import execute
+from .settling import SettledStop
+from .study import apply_changes
+from .whirl import _plan, collect_point
+
+__all__ = ["operating_map", "format_map", "MAP_VARIABLES"]
+
+MAP_VARIABLES = {
+    "mode": ("1", "settled whirl class at the BHA (the class at the probe of largest GRMS, last 5 s)"),
+    "grms": ("g", "largest windowed GRMS of a_r over the BHA probes, settled interval"),
+    "revolution_frequency": ("Hz", "mean revolution rate of the orbit at that probe, > 0 backward"),
+    "contact_share": ("1", "share of samples on the wall at that probe"),
+    "stick_slip": ("1", "stick-slip severity (max - min)/(2 mean) of the bit speed, settled interval"),
+    "simulated_time": ("s", "where the start stopped"),
+    "analysed_from": ("s", "start of the settled interval analysed"),
+    "stop_reason": ("1", "why the start stopped: settled (and how), or its duration reached"),
+}
+
+
+def _number_list(name: str, values: Any, unit: str) -> tuple[float, ...]:
+    try:
+        out = tuple(float(v) for v in values)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} = {values!r} must be a list of numbers ({unit})") from None
+    if not out:
+        raise ValueError(f"{name} = {values!r} must name at least one value ({unit})")
+    bad = [v for v in out if not math.isfinite(v) or v < 0]
+    if bad:
+        raise ValueError(f"{name} = {values!r}: {bad[0]!r} must be a finite number ≥ 0 ({unit})")
+    if len(set(out)) != len(out):
+        raise ValueError(f"{name} = {values!r} lists a value twice")
+    return out
+
+
+def _points(points: Sequence[Any]) -> list[tuple[float, float, dict[str, Any]]]:
+    out = []
+    for k, p in enumerate(points):
+        try:
+            rpm, wob, *rest = p
+            changes = dict(rest[0]) if rest else {}
+            if len(rest) > 1:
+                raise ValueError
+            rpm, wob = float(rpm), float(wob)
+        except (TypeError, ValueError):
+            raise ValueError(f"points[{k}] = {p!r} must be (rpm, wob_kN) or (rpm, wob_kN, {{changes}})") from None
+        if not (math.isfinite(rpm) and math.isfinite(wob) and rpm >= 0 and wob >= 0):
+            raise ValueError(f"points[{k}] = {p!r}: rpm and wob_kN must be finite numbers ≥ 0")
+        out.append((rpm, wob, changes))
+    if not out:
+        raise ValueError("points = [] must name at least one point")
+    return out
+
+
+def _cell_name(k: int | None, rpm: float, wob: float) -> str:
+    label = f"rpm{rpm:g}_wob{wob:g}"
+    return label if k is None else f"p{k:02d}_{label}"
+
+
+def operating_map(
+    case: Case,
+    rpm: Sequence[float] | None = None,
+    wob_kN: Sequence[float] | None = None,
+    points: Sequence[Any] | None = None,
+    starts: Iterable[Any] = ("quiet", "backward"),
+    duration: float | None = None,
+    kick_time: float | None = None,
+    kick_span: tuple[float, float] | None = None,
+    probes: Sequence[float] | None = None,
+    window: float = 10.0,
+    forked: bool = True,
+    until_settled: bool | SettledStop = True,
+    executor: cf.Executor | None = None,
+    workers: int | None = None,
+    threads: int | None = None,
+    out: str | os.PathLike[str] | None = None,
+    progress: bool = True,
+    force: bool = False,
+) -> xr.Dataset:
+    """The operating map of a case: every cell of an rpm × WOB grid, or every
+    point of a list, from the quiet start and kicked starts.
+
+    Args:
+        case: the base case (its other settings hold in every cell).
+        rpm: top-drive speeds of the grid, rev/min.
+        wob_kN: weights on bit of the grid, kN.
+        points: instead of a grid, a list of ``(rpm, wob_kN)`` or
+            ``(rpm, wob_kN, changes)`` with ``changes`` a dict of case
+            changes of that point (as in a study: ``{"stabilizer":
+            {"position": 15.0, "length": 1.0, "od": 0.239}}``,
+            ``{"contact.mu_d": 0.3}``).
+        starts: the starts of every cell (names from
+            :data:`drillstring.studies.whirl.START_KINDS`, or
+            ``(name, disturbances)`` pairs).
+        duration: the longest simulated time of a start, s (default the
+            case's ``run.duration``); a start that settles stops earlier.
+        kick_time, kick_span, probes, window: as in :func:`drillstring.whirl_probe`.
+        forked: each cell's kicked starts continue from the cell's one spin-up.
+        until_settled: stop each start once settled (see :func:`drillstring.whirl_probe`).
+        executor, workers, threads: where the starts run (a local process
+            pool by default, any ``concurrent.futures.Executor`` — Dask's
+            included); threads per start.
+        out: folder of the cells' result files (``cells/<cell>/``) and of
+            ``map.nc``; finished cells are reused when run again (restartable),
+            interrupted starts resumed. Default: a temporary folder, removed.
+        progress: a progress bar over all starts.
+        force: overwrite result files of another case in ``out``.
+
+    Returns:
+        A Dataset on dims ``wob_kN`` × ``rpm`` × ``start`` (or ``point`` ×
+        ``start``, with ``rpm`` and ``wob_kN`` coordinates on ``point``) with
+        the variables of :data:`MAP_VARIABLES` per start, and per cell
+        ``worst_start``, ``worst_grms`` (g), ``worst_mode`` and
+        ``starts_disagree`` (1 where the starts settle in different classes:
+        the answer depends on how the string is started); attributes
+        ``wall_time`` and ``simulated_time`` (s, all starts, each cell's
+        spin-up once), ``fidelity`` ("full": every value from the case's own
+        numerics), ``cells``, ``duration``, ``kick_time`` and the base case as TOML.
+
+    Raises:
+        ValueError: naming the argument that is wrong (a grid and points at
+            once, an empty or repeated list, a bad change).
+    """
+    started = time.perf_counter()
+    if points is not None and (rpm is not None or wob_kN is not None):
+        raise ValueError("operating_map: give either rpm and wob_kN (a grid) or points (a list), not both")
+    if points is None:
+        if rpm is None or wob_kN is None:
+            raise ValueError("operating_map: give rpm and wob_kN (lists, rpm and kN), or points")
+        rpms, wobs = _number_list("rpm", rpm, "rpm"), _number_list("wob_kN", wob_kN, "kN")
+        cells = [(None, r, w, {}) for w in wobs for r in rpms]
+    else:
+        cells = [(k, r, w, ch) for k, (r, w, ch) in enumerate(_points(points))]
+    if duration is not None and (isinstance(duration, bool) or not isinstance(duration, numbers.Real)
+                                 or not math.isfinite(duration) or duration <= 0):
+        raise ValueError(f"duration = {duration!r} s must be a positive finite number")
+    starts = list(starts)
+    temporary = tempfile.TemporaryDirectory(prefix="drillstring-map-") if out is None else None
+    try:
+        folder = Path(temporary.name if temporary else out)
+        plans, facts = [], []
+        for k, r, w, changes in cells:
+            cell_case = apply_changes(replace(case, rpm=r, wob_kN=w), changes) if changes else \
+                replace(case, rpm=r, wob_kN=w)
+            plan, t_kick, span, cap = _plan(cell_case, folder / "cells" / _cell_name(k, r, w), duration, starts,
+                                            kick_time, kick_span, probes, forked, until_settled)
+            plans.append(plan)
+            facts.append((t_kick, span, cap))
+        execute(plans, executor, workers, threads, progress, force, desc="operating map")
+        probes_ = [collect_point(plan, t_kick + (cap - t_kick) / 3, window, t_kick, span, cap)
+                   for plan, (t_kick, span, cap) in zip(plans, facts)]
+        result = _assemble(probes_, cells, points is None)
+        result.attrs.update(wall_time=time.perf_counter() - started,
+                            simulated_time=float(sum(p.attrs["simulated_time"] for p in probes_)),
+                            fidelity="full", cells=len(cells), duration=facts[0][2], kick_time=facts[0][0],
+                            case_toml=dumps_case(case))
+        if out is not None:
+            result.to_netcdf(folder / "map.nc", engine="h5netcdf")
+        return result
+    finally:
+        if temporary is not None:
+            temporary.cleanup()
+
+
+def _per_start(probe: xr.Dataset) -> dict[str, list[Any]]:
+    """The map's per-start values of one cell's probe."""
+    worst = np.nanargmax(probe.grms.values, axis=1)
+    rows: dict[str, list[Any]] = {k: [] for k in MAP_VARIABLES}
+    for s, k in enumerate(worst):
+        rows["mode"].append(str(probe.bha_mode.values[s]))
+        rows["grms"].append(float(probe.grms_max.values[s]))
+        rows["revolution_frequency"].append(float(probe.revolution_frequency.values[s, k]))
+        rows["contact_share"].append(float(probe.contact_share.values[s, k]))
+        for name in ("stick_slip", "simulated_time", "analysed_from"):
+            rows[name].append(float(probe[name].values[s]))
+        rows["stop_reason"].append(str(probe.stop_reason.values[s]))
+    return rows
+
+
+def _assemble(probes: list[xr.Dataset], cells: list[tuple], grid: bool) -> xr.Dataset:
+    names = [str(s) for s in probes[0].start.values]
+    rows = [_per_start(p) for p in probes]
+    if grid:
+        rpms = sorted({c[1] for c in cells})
+        wobs = sorted({c[2] for c in cells})
+        shape, dims = (len(wobs), len(rpms), len(names)), ("wob_kN", "rpm", "start")
+        where = {(c[2], c[1]): i for i, c in enumerate(cells)}
+        order = [where[(w, r)] for w in wobs for r in rpms]
+        coords: dict[str, Any] = {"wob_kN": wobs, "rpm": rpms, "start": names}
+    else:
+        shape, dims = (len(cells), len(names)), ("point", "start")
+        order = list(range(len(cells)))
+        coords = {"point": np.arange(len(cells)), "start": names,
+                  "rpm": ("point", [c[1] for c in cells]), "wob_kN": ("point", [c[2] for c in cells]),
+                  "changes": ("point", [repr(c[3]) if c[3] else "" for c in cells])}
+    data = {}
+    for name, (unit, long_name) in MAP_VARIABLES.items():
+        values = np.array([rows[i][name] for i in order]).reshape(shape)
+        data[name] = (dims, values, {"units": unit, "long_name": long_name})
+    result = xr.Dataset(data, coords=coords)
+    grms = result.grms.values
+    worst = np.nanargmax(grms, axis=-1)
+    modes = result["mode"].values
+    result["worst_start"] = (dims[:-1], np.array(names)[worst])
+    result["worst_grms"] = (dims[:-1], np.nanmax(grms, axis=-1), {"units": "g"})
+    result["worst_mode"] = (dims[:-1], np.take_along_axis(modes, worst[..., None], axis=-1)[..., 0])
+    disagree = np.array([len(set(m)) > 1 for m in modes.reshape(-1, len(names))]).reshape(shape[:-1])
+    result["starts_disagree"] = (dims[:-1], disagree.astype(np.int8))
+    result.rpm.attrs["units"] = "rpm"
+    result.wob_kN.attrs["units"] = "kN"
+    return result
+
+
+def format_map(result: xr.Dataset) -> str:
+    """A table of an :func:`operating_map`: one line per cell and start."""
+    lines = [f"operating map: {result.attrs['cells']} cells, {result.sizes['start']} starts each; "
+             f"{result.attrs['simulated_time']:.0f} s simulated in {result.attrs['wall_time']:.0f} s of wall time",
+             f"{'rpm':>6}{'WOB kN':>8}  {'start':<10}{'mode':<28}{'GRMS g':>8}{'f_rev Hz':>9}{'contact':>8}"
+             f"{'stick-slip':>11}{'stopped s':>10}  why"]
+    flat = result.stack(cell=[d for d in result.dims if d != "start"]) if "point" not in result.dims else \
+        result.rename({"point": "cell"})
+    for c in range(flat.sizes["cell"]):
+        cell = flat.isel(cell=c)
+        for s, start in enumerate(cell.start.values):
+            v = cell.isel(start=s)
+            why = str(v.stop_reason.values)
+            why = "settled" if why.startswith("settled") else ("cap" if why.startswith("reached") else why)
+            lines.append(f"{float(cell.rpm):>6g}{float(cell.wob_kN):>8g}  {start:<10}{str(v['mode'].values):<28}"
+                         f"{float(v.grms):>8.3f}{float(v.revolution_frequency):>9.2f}{float(v.contact_share):>8.2f}"
+                         f"{float(v.stick_slip):>11.2f}{float(v.simulated_time):>10.1f}  {why}")
+        if int(cell.starts_disagree):
+            lines.append(f"{'':>14}  -> the starts disagree: the answer depends on how the string is started")
+    return "\n".join(lines)

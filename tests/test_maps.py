@@ -1,0 +1,251 @@
+"""Operating maps and what makes them affordable: forked starts, the settled
+stop, the map over rpm × WOB (docs/maps.md).
+
+The string is the 30 m collar of tests/test_whirl_probe.py: left alone it
+turns on the axis without touching the wall ("no contact"); kicked
+backwards it locks into pure-rolling backward whirl at f_bw = f_rot r_o/r_c
+within a second — two attractors at every operating point, cheap to run.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from dataclasses import replace
+
+import numpy as np
+import pytest
+import xarray as xr
+
+import drillstring as ds
+from drillstring import formulas
+from drillstring.input.case import Contact, Kick, Numerics, Section
+from drillstring.input.casefile import save_case
+from drillstring.running.results import open_result
+from drillstring.running.simulate import fork, resume
+from drillstring.studies.maps import format_map, operating_map
+from drillstring.studies.settling import SettledStop
+
+COLLAR = Section("drill collar", 30.0, 0.1778, 0.0714, 0.013, 0.5)
+HOLE = 0.2413
+KICK = 1.0  # s
+
+
+def collar_case(duration: float = 2.0, rpm: float = 100.0) -> ds.Case:
+    return ds.Case(sections=(COLLAR, ds.presets.BIT), rpm=rpm, wob_kN=0.0, contact=Contact(mu_d=0.2),
+                   numerics=Numerics(t_ramp=0.5, threads=1),
+                   run=ds.Run(duration=duration, probes=(15.0, 7.5), probe_rate=1000.0, snapshot_rate=10.0))
+
+
+def kicked(case: ds.Case) -> ds.Case:
+    return replace(case, disturbances=(Kick(t=KICK, from_bit=0.5, to_bit=30.0, direction="backward", speed=1.0,
+                                            speed_unit="rolling"),))
+
+
+def quick_stop() -> SettledStop:
+    """Half-second windows for the collar (its whirl settles within a
+    second of the kick; the defaults are sized for a 10 km string)."""
+    return SettledStop(origin=KICK, window=0.5, windows=2, transient=0.5)
+
+
+def _series(result: xr.Dataset) -> dict[str, np.ndarray]:
+    return {v: result[v].values for v in result.data_vars if result[v].dims[:1] in (("time_probe",), ("time",))}
+
+
+@pytest.fixture(scope="module")
+def trunk(tmp_path_factory):
+    """The quiet collar run to the kick time: the fork point."""
+    folder = tmp_path_factory.mktemp("trunk")
+    ds.simulate(collar_case(), KICK, path=folder / "trunk.nc", progress=False, threads=1).close()
+    return folder / "trunk.nc"
+
+
+def test_forked_start_equals_the_start_run_on_its_own(trunk, tmp_path):
+    """A kicked start continued from a copy of the quiet run at the kick time
+    (fork + resume) has the samples of the kicked case run from t = 0, bit
+    for bit: both land a step on the kick time from the same steps, and a
+    checkpoint carries everything the stepper and sampler remember."""
+    case = kicked(collar_case(2.0))
+    ds.simulate(case, 2.0, path=tmp_path / "alone.nc", progress=False, threads=1).close()
+    fork(trunk, tmp_path / "forked.nc", case)
+    resume(tmp_path / "forked.nc", progress=False, threads=2).close()  # threads: results do not depend on them
+    with open_result(tmp_path / "alone.nc") as a, open_result(tmp_path / "forked.nc") as b:
+        alone, forked = _series(a), _series(b)
+        assert b.attrs["forked_from"] == "trunk.nc" and b.attrs["fork_time"] == KICK
+        assert b.attrs["status"] == "complete" and b.drillstring.case == case
+        assert a.sizes["time_probe"] == 2001
+    assert alone.keys() == forked.keys() and len(alone) > 20
+    for name in alone:
+        assert np.array_equal(alone[name], forked[name], equal_nan=True), name
+
+
+def test_fork_refuses_a_case_that_is_not_the_same_run_until_the_fork(trunk, tmp_path):
+    """Only added disturbances at or after the fork point: another rpm, or a
+    kick before it, would not be the run the copy holds."""
+    with pytest.raises(ValueError, match="differs from the source case"):
+        fork(trunk, tmp_path / "x.nc", kicked(collar_case(2.0, rpm=90.0)))
+    early = replace(collar_case(2.0), disturbances=(Kick(t=0.5),))
+    with pytest.raises(ValueError, match=r"disturbances\[0\] acts at t = 0.5 s, before the fork point"):
+        fork(trunk, tmp_path / "x.nc", early)
+    with pytest.raises(ValueError, match="must exceed the fork time"):
+        fork(trunk, tmp_path / "x.nc", kicked(collar_case(2.0)), duration=0.5)
+    assert not (tmp_path / "x.nc").exists()
+
+
+def test_settled_stop_ends_a_steady_rolling_whirl_early(tmp_path):
+    """The kicked collar rolls steadily from about a second after the kick:
+    with half-second windows the run stops at the first instant it can
+    (kick + transient + two windows = 2.5 s), well before its 4 s cap, and
+    says why; the GRMS of the windows that found it settled is that of the
+    same whirl 1.5 s later (within 5 %: a steady rolling whirl's GRMS
+    changes by a fraction of that, the transient is left out), and it
+    rolls at f_bw = f_rot r_o/r_c (3 %, as in test_whirl_probe)."""
+    stop = quick_stop()
+    assert stop.earliest == 2.5
+    case = kicked(collar_case(4.0))
+    path = tmp_path / "kicked.nc"
+    ds.simulate(case, 4.0, path=path, progress=False, threads=1, monitor=stop).close()
+    with open_result(path) as r:
+        assert r.attrs["status"] == "complete"
+        assert r.attrs["simulated_time"] == pytest.approx(2.5)
+        assert r.attrs["stop_reason"].startswith("settled at 2.5 s: backward whirl (rolling)")
+        early = float(np.sqrt(np.mean((r.probe_ar.values[r.time_probe.values > 1.5] / 9.81) ** 2)))
+    assert [s["modes"] for s in stop._summaries][-2:] == [["backward whirl (rolling)"] * 2] * 2
+    f_bw = formulas.backward_whirl_frequency(100.0, COLLAR.od, HOLE)
+    np.testing.assert_allclose(stop._summaries[-1]["rate"], f_bw, rtol=0.03)
+    # The same run continued to its cap without the stop: the same whirl.
+    resume(path, duration=4.0, progress=False).close()
+    with open_result(path) as r:
+        assert r.attrs["stop_reason"] == "reached the duration, 4 s"
+        late = float(np.sqrt(np.mean((r.probe_ar.values[r.time_probe.values > 3.0] / 9.81) ** 2)))
+    assert early == pytest.approx(late, rel=0.05)
+
+
+class _FakeSolver:
+    """What SettledStop.begin reads of a solver: two probes of the collar."""
+
+    probe_nodes = np.array([0, 1])
+    case = collar_case()
+
+    def node_properties(self):
+        return {"clearance": np.full(2, (HOLE - COLLAR.od) / 2), "contact_radius": np.full(2, COLLAR.od / 2)}
+
+
+def _rolling(t: np.ndarray, growth: float) -> dict[str, np.ndarray]:
+    """Samples of a collar rolling backwards on the wall at 4.6 Hz, its
+    acceleration growing by `growth` per second (0: steady)."""
+    rc, f = (HOLE - COLLAR.od) / 2, 4.6
+    phase = 2 * np.pi * f * t
+    x, y = rc * np.cos(phase), rc * np.sin(phase)
+    a = rc * (2 * np.pi * f) ** 2 * (1 + growth) ** t
+    two = lambda v: np.repeat(v[:, None], 2, axis=1)  # noqa: E731
+    return {"probe_time": t, "probe_x": two(x), "probe_y": two(y), "probe_vt": two(np.full(t.size, 0.3)),
+            "probe_slip": two(np.zeros(t.size)), "probe_rpm": two(np.full(t.size, 100.0)), "probe_ar": two(a)}
+
+
+@pytest.mark.parametrize("growth, settles", [(0.0, True), (0.2, False)])
+def test_settled_stop_waits_while_the_grms_grows(growth, settles):
+    """The criterion alone, on a synthetic rolling orbit: steady, it is
+    settled at the first instant it can be (origin + transient + two
+    windows); with the acceleration growing 20 % a second, consecutive 1 s
+    windows differ by 20 % > the 15 % tolerance, and the run is never
+    stopped."""
+    stop = SettledStop(origin=0.0, window=1.0, windows=2, transient=1.0)
+    stop.begin(_FakeSolver(), {})
+    verdicts = {}
+    for k in range(8):
+        t = np.arange(k * 1000 + 1, (k + 1) * 1000 + 1) * 1e-3
+        stop.update(_rolling(t, growth))
+        verdicts[k + 1] = stop.verdict(float(k + 1))
+    if settles:
+        assert [t for t, v in verdicts.items() if v] == [3, 4, 5, 6, 7, 8]
+        assert "backward whirl (rolling)" in verdicts[3]
+    else:
+        assert not any(verdicts.values())
+
+
+def test_settled_stop_rejects_bad_settings():
+    with pytest.raises(ValueError, match=r"windows = 1 must be an integer ≥ 2"):
+        SettledStop(origin=0.0, window=1.0, windows=1)
+    with pytest.raises(ValueError, match=r"window = 0.0 s must be positive"):
+        SettledStop(origin=0.0, window=0.0)
+
+
+def test_operating_map_finds_both_attractors_and_reuses_finished_cells(tmp_path):
+    """Two speeds, one WOB, quiet and backward starts: the quiet start stays
+    off the wall, the kicked one rolls at f_bw of its own speed (3 %); the
+    starts disagree in every cell; every start stopped once settled, well
+    before its 4 s cap; run again into the same folder, every file is
+    reused untouched and the map is the same."""
+    out = tmp_path / "map"
+    kw = dict(rpm=[60.0, 100.0], wob_kN=[0.0], starts=("quiet", "backward"), kick_time=KICK, duration=4.0,
+              until_settled=quick_stop(), out=out, progress=False, workers=2, threads=1)
+    m = operating_map(collar_case(4.0), **kw)
+    assert m.grms.dims == ("wob_kN", "rpm", "start") and m.sizes == {"wob_kN": 1, "rpm": 2, "start": 2}
+    back, quiet = m.sel(start="backward", wob_kN=0.0), m.sel(start="quiet", wob_kN=0.0)
+    assert set(back["mode"].values) == {"backward whirl (rolling)"}
+    assert set(quiet["mode"].values) == {"no contact"}
+    for rpm in (60.0, 100.0):
+        f_bw = formulas.backward_whirl_frequency(rpm, COLLAR.od, HOLE)
+        assert float(back.revolution_frequency.sel(rpm=rpm)) == pytest.approx(f_bw, rel=0.03)
+    assert (m.starts_disagree.values == 1).all() and (m.worst_start.values == "backward").all()
+    assert (m.simulated_time.values <= 3.0).all()
+    assert all(str(r).startswith("settled") for r in m.stop_reason.values.ravel())
+    assert m.attrs["simulated_time"] == pytest.approx(float(m.simulated_time.sum()) - 2 * KICK)
+    files = sorted(out.glob("cells/*/*.nc"))
+    assert [f.name for f in files] == ["backward.nc", "quiet.nc", "trunk.nc"] * 2
+    assert (out / "map.nc").is_file()
+    text = format_map(m)
+    assert "backward whirl (rolling)" in text and "the starts disagree" in text
+    ds.plots.operating_map(m, path=tmp_path / "map.png")
+    assert (tmp_path / "map.png").stat().st_size > 0
+    before = {f: os.stat(f).st_mtime_ns for f in files}
+    again = operating_map(collar_case(4.0), **kw)
+    assert {f: os.stat(f).st_mtime_ns for f in files} == before
+    xr.testing.assert_identical(again.drop_attrs(), m.drop_attrs())
+
+
+def test_operating_map_of_points_with_their_own_changes(tmp_path):
+    """A list of points, one with a case change of its own (a rougher
+    wall), quiet starts only: the map is on dims point × start and carries
+    each point's rpm, WOB and changes; bad arguments name themselves."""
+    m = operating_map(collar_case(2.0), points=[(100.0, 0.0), (100.0, 0.0, {"contact.mu_d": 0.3})],
+                      starts=("quiet",), kick_time=KICK, out=tmp_path / "pts", progress=False, workers=1)
+    assert m.grms.dims == ("point", "start")
+    assert list(m.rpm.values) == [100.0, 100.0] and list(m.changes.values) == ["", "{'contact.mu_d': 0.3}"]
+    assert set(m["mode"].values.ravel()) == {"no contact"}
+    with open_result(tmp_path / "pts" / "cells" / "p01_rpm100_wob0" / "quiet.nc") as r:
+        assert r.drillstring.case.contact.mu_d == 0.3
+    with pytest.raises(ValueError, match="not both"):
+        operating_map(collar_case(), rpm=[100.0], wob_kN=[0.0], points=[(100.0, 0.0)])
+    with pytest.raises(ValueError, match=r"rpm = \[\] must name at least one value"):
+        operating_map(collar_case(), rpm=[], wob_kN=[0.0])
+    with pytest.raises(ValueError, match=r"points\[0\] = 100.0 must be \(rpm, wob_kN\)"):
+        operating_map(collar_case(), points=[100.0])
+    with pytest.raises(ValueError, match="lists a value twice"):
+        operating_map(collar_case(), rpm=[60.0, 60.0], wob_kN=[0.0])
+
+
+def test_map_command_line(tmp_path):
+    """`drillstring map CASE --rpm ... --wob ... --figure` prints the table,
+    keeps the cells' files and map.nc, and draws the map (quiet starts only:
+    the kicked starts are the Python tests' above); a bad list is an error
+    naming the option."""
+    path = tmp_path / "collar.toml"
+    save_case(collar_case(1.5), path)
+    out = tmp_path / "m"
+    figure = tmp_path / "map.png"
+    p = subprocess.run([sys.executable, "-m", "drillstring", "map", str(path), "--rpm", "60,100", "--wob", "0",
+                        "--starts", "quiet", "--kick-time", "1.0", "--out", str(out), "--figure",
+                        str(figure), "--workers", "1", "--quiet"],
+                       capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stderr
+    assert "operating map: 2 cells, 1 starts each" in p.stdout and "no contact" in p.stdout
+    assert (out / "map.nc").is_file() and figure.is_file()
+    with xr.open_dataset(out / "map.nc") as m:
+        assert list(m.rpm.values) == [60.0, 100.0]
+    assert (out / "cells" / "rpm100_wob0" / "quiet.nc").is_file()
+    bad = subprocess.run([sys.executable, "-m", "drillstring", "map", str(path), "--rpm", "60,fast", "--wob", "0"],
+                         capture_output=True, text=True, timeout=120)
+    assert bad.returncode == 2 and "--rpm '60,fast' must be comma-separated numbers" in bad.stderr
