@@ -6,8 +6,8 @@ use crate::error::{Error, IntegrationError};
 use crate::integrate::{Stats, StepperCheckpoint};
 use crate::model::state::{elem_offset, node_offset, state_len, GAMMA, KAPPA, OMEGA, Q, V, X};
 use crate::model::{
-    Disturbances, GridSpec, HoleInterval, Kick, KickDirection, KickSpeed, Push, SectionSpec, StabilizerSpec,
-    SurveyStation,
+    Disturbances, GridSpec, HoleInterval, Kick, KickDirection, KickSpeed, Push, Schedule, SectionSpec, SetPoint,
+    StabilizerSpec, SurveyStation,
 };
 use crate::settings::{Bounds, Value};
 use crate::simulation::{CaseSettings, Checkpoint, Simulation, Stop};
@@ -110,7 +110,7 @@ fn grid_spec(grid: &Bound<'_, PyDict>, settings: &CaseSettings) -> PyResult<Grid
 }
 
 /// Keys of the `params` dict that are not settings of the schema.
-const NON_SETTING_KEYS: [&str; 2] = ["kicks", "pushes"];
+const NON_SETTING_KEYS: [&str; 3] = ["kicks", "pushes", "schedule"];
 
 /// The case's settings from the `params` dict, keyed by case-file path
 /// (`contact.mu_d`; the schema, `_core.parameters()`); a key left out keeps
@@ -153,7 +153,48 @@ fn message(e: &Error) -> String {
 /// find them), one message each naming the case-file key; empty when valid.
 #[pyfunction]
 fn check_parameters(params: &Bound<'_, PyDict>) -> PyResult<Vec<String>> {
-    Ok(settings_of(params)?.1)
+    let (settings, mut problems) = settings_of(params)?;
+    let schedule = schedule_of(params)?;
+    problems.extend(schedule.problems(settings.params.numerics.t_ramp).iter().map(|e| e.to_string()));
+    Ok(problems)
+}
+
+/// The operating point a case's top drive and bit follow, at the times `t`
+/// (s): `rpm` (the top-drive speed, start-up ramp and set points, rev/min)
+/// and `wob_kN` (kN), for plots and reports.
+#[pyfunction]
+fn operating_at<'py>(py: Python<'py>, params: &Bound<'py, PyDict>, t: Vec<f64>) -> PyResult<Bound<'py, PyDict>> {
+    let (settings, problems) = settings_of(params)?;
+    if !problems.is_empty() {
+        return Err(PyValueError::new_err(problems.join("\n")));
+    }
+    let schedule = schedule_of(params)?;
+    let (op, t_ramp) = (&settings.params.operating, settings.params.numerics.t_ramp);
+    let rpm: Vec<f64> =
+        t.iter().map(|&t| schedule.top_drive_speed(op, t_ramp, t).0 * 60.0 / (2.0 * std::f64::consts::PI)).collect();
+    let wob: Vec<f64> = t.iter().map(|&t| schedule.wob(op, t) * 1e-3).collect();
+    let d = PyDict::new(py);
+    d.set_item("rpm", PyArray1::from_vec(py, rpm))?;
+    d.set_item("wob_kN", PyArray1::from_vec(py, wob))?;
+    Ok(d)
+}
+
+/// The `schedule` list of docs/core-interface.md: set points with `time`
+/// (s), `rpm`, `wob_kN` and `ramp` (s), in the case file's units.
+fn schedule_of(p: &Bound<'_, PyDict>) -> PyResult<Schedule> {
+    let mut schedule = Schedule::default();
+    let Some(list) = p.get_item("schedule")? else { return Ok(schedule) };
+    let list = list.cast::<PyList>().map_err(|_| PyValueError::new_err("schedule must be a list of dicts"))?;
+    for item in list.iter() {
+        let d = item.cast_into::<PyDict>().map_err(|_| PyValueError::new_err("schedule must be a list of dicts"))?;
+        schedule.points.push(SetPoint {
+            time: f64_of(&d, "time")?,
+            rpm: f64_of(&d, "rpm")?,
+            wob_kN: f64_of(&d, "wob_kN")?,
+            ramp: f64_of(&d, "ramp")?,
+        });
+    }
+    Ok(schedule)
 }
 
 /// A handed-over Python value as a setting value (bool, int, float, str, or a list of numbers or of names).
@@ -366,9 +407,11 @@ impl PySolver {
         }
         let spec = grid_spec(grid, &settings)?;
         let dist = disturbances_of(params)?;
+        let schedule = schedule_of(params)?;
         let threads = threads.unwrap_or(settings.numerics.threads as usize);
         let (p, num) = (settings.params.clone(), settings.numerics.clone());
-        let sim = py.detach(|| Simulation::new(&spec, p, num, dist, threads)).map_err(|e| to_py_err(py, e))?;
+        let sim =
+            py.detach(|| Simulation::new(&spec, p, num, dist, schedule, threads)).map_err(|e| to_py_err(py, e))?;
         Ok(PySolver { sim, settings })
     }
 
@@ -752,6 +795,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PySolver>()?;
     m.add_function(wrap_pyfunction!(parameters, m)?)?;
     m.add_function(wrap_pyfunction!(check_parameters, m)?)?;
+    m.add_function(wrap_pyfunction!(operating_at, m)?)?;
     let error = m.py().get_type::<SimulationError>();
     // The macro names the module "_core"; the importable name lets the
     // exception pickle (it crosses process pools and Dask workers).

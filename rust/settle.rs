@@ -105,6 +105,7 @@ pub fn settle(
     let mut rest = model.clone();
     rest.params = at_rest(&model.params);
     rest.set_pushes(&[]);
+    rest.schedule = Default::default();
     rest.settle_damping = settings.damping;
     let (mut dy, mut still) = (vec![0.0; y.len()], vec![0.0; y.len()]);
     let (mut r, mut node) = residual(&mut rest, y, &mut still, &mut dy);

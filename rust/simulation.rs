@@ -5,7 +5,7 @@ use crate::error::{check, Error, IntegrationError};
 use crate::integrate::{
     self, ArkImex, DormandPrince, Integrator, OdeSystem, Stats, StepLimits, Stepper, StepperCheckpoint, Tolerances,
 };
-use crate::model::{Disturbances, Grid, GridRefinement, GridSpec, Hole, Model, Params};
+use crate::model::{Disturbances, Grid, GridRefinement, GridSpec, Hole, Model, Params, Schedule};
 use crate::sample::Sampler;
 use crate::settings::{breach, composite, info_of, settings, text_setting, Bounds, Info, Table, Value};
 use crate::settle::{settle, SettleReport, SettleSettings};
@@ -211,19 +211,29 @@ pub struct Simulation {
 
 impl Simulation {
     /// Builds grid, model, initial state (model.md §5) and stepper, with the
-    /// run's disturbances (none for the quiet start). `threads = 0` uses all cores.
+    /// run's disturbances (none for the quiet start) and set-point schedule
+    /// (empty: the case's operating point throughout). `threads = 0` uses all cores.
     pub fn new(
         spec: &GridSpec,
         params: Params,
         numerics: Numerics,
         disturbances: Disturbances,
+        schedule: Schedule,
         threads: usize,
     ) -> Result<Simulation, Error> {
         numerics.validate()?;
         let grid = Grid::build(spec)?;
         disturbances.validate(grid.length())?;
+        if let Some(e) = schedule.problems(params.numerics.t_ramp).into_iter().next() {
+            return Err(e);
+        }
+        let mut events = disturbances.event_times();
+        events.extend(schedule.event_times());
+        events.sort_by(f64::total_cmp);
+        events.dedup();
         let mut model = Model::new(grid, params)?;
         model.set_pushes(&disturbances.pushes);
+        model.schedule = schedule;
         model.hold_per_step = numerics.hold_friction;
         let mut y0 = model.initial_state();
         let tol = Tolerances { rtol: numerics.rtol, atol: model.atol_vector(numerics.atol()) };
@@ -266,7 +276,7 @@ impl Simulation {
             started: false,
             pending: y0,
             t_pending: 0.0,
-            events: disturbances.event_times(),
+            events,
             disturbances,
             events_done: 0,
             settle_report,

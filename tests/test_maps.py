@@ -83,7 +83,7 @@ def test_forked_start_equals_the_start_run_on_its_own(trunk, tmp_path):
 def test_fork_refuses_a_case_that_is_not_the_same_run_until_the_fork(trunk, tmp_path):
     """Only added disturbances at or after the fork point: another rpm, or a
     kick before it, would not be the run the copy holds."""
-    with pytest.raises(ValueError, match="differs from the source case"):
+    with pytest.raises(ValueError, match="differs from the source case in more than"):
         fork(trunk, tmp_path / "x.nc", kicked(collar_case(2.0, rpm=90.0)))
     early = replace(collar_case(2.0), disturbances=(Kick(t=0.5),))
     with pytest.raises(ValueError, match=r"disturbances\[0\] acts at t = 0.5 s, before the fork point"):
@@ -190,9 +190,11 @@ def test_operating_map_finds_both_attractors_and_reuses_finished_cells(tmp_path)
         f_bw = formulas.backward_whirl_frequency(rpm, COLLAR.od, HOLE)
         assert float(back.revolution_frequency.sel(rpm=rpm)) == pytest.approx(f_bw, rel=0.03)
     assert (m.starts_disagree.values == 1).all() and (m.worst_start.values == "backward").all()
-    assert (m.simulated_time.values <= 3.0).all()
+    assert (m.stopped_at.values <= 3.0).all()
     assert all(str(r).startswith("settled") for r in m.stop_reason.values.ravel())
-    assert m.attrs["simulated_time"] == pytest.approx(float(m.simulated_time.sum()) - 2 * KICK)
+    # Each cell's spin-up to the kick counted once, not once per start.
+    assert m.attrs["simulated_time"] == pytest.approx(float(m.simulated_time.sum()) + 2 * KICK)
+    np.testing.assert_allclose(m.simulated_time.values, m.stopped_at.values - KICK)
     files = sorted(out.glob("cells/*/*.nc"))
     assert [f.name for f in files] == ["backward.nc", "quiet.nc", "trunk.nc"] * 2
     assert (out / "map.nc").is_file()
@@ -249,3 +251,42 @@ def test_map_command_line(tmp_path):
     bad = subprocess.run([sys.executable, "-m", "drillstring", "map", str(path), "--rpm", "60,fast", "--wob", "0"],
                          capture_output=True, text=True, timeout=120)
     assert bad.returncode == 2 and "--rpm '60,fast' must be comma-separated numbers" in bad.stderr
+
+
+def test_sweeps_up_and_down_show_the_hysteresis_of_the_collar(tmp_path):
+    """Continuation sweeps over 10 and 60 rpm from the quiet and the kicked
+    start. Measured on this collar: kicked at 60 rpm it rolls backwards
+    (f_bw, 3 %); kicked at 10 rpm, or brought down to 10 rpm from that
+    whirl, it leaves the wall (f_bw(10 rpm) = 0.47 Hz is barely above the
+    first lateral frequency of the 30 m collar, ≈ 0.4 Hz pinned–pinned, and
+    the whirl cannot hold the collar on the wall). So at 60 rpm the kicked
+    branch that came up from 10 rpm is quiet while the one that started
+    there whirls: the two directions differ — the hysteresis loop
+    independent points cannot show. Each dwell reached from a state of one
+    kind classifies as the branch that started at that cell from the same
+    kind of state (an independent run of the cell)."""
+    out = tmp_path / "sweep"
+    kw = dict(rpm=[10.0, 60.0], wob_kN=[0.0], method="sweep", kick_time=KICK, duration=4.0,
+              until_settled=quick_stop(), out=out, progress=False, workers=2, threads=1)
+    m = operating_map(collar_case(4.0), **kw)
+    assert list(m.start.values) == ["quiet up", "backward up", "quiet down", "backward down"]
+    mode = {(float(r), str(s)): str(m["mode"].sel(wob_kN=0.0, rpm=r, start=s).values)
+            for r in m.rpm.values for s in m.start.values}
+    assert mode[(60.0, "backward down")] == "backward whirl (rolling)"
+    assert mode[(60.0, "backward up")] == "no contact"  # came up from 10 rpm: quiet
+    assert all(mode[(10.0, s)] == "no contact" for s in m.start.values)
+    assert mode[(60.0, "quiet up")] == mode[(60.0, "quiet down")] == "no contact"
+    f_bw = formulas.backward_whirl_frequency(60.0, COLLAR.od, HOLE)
+    assert float(m.revolution_frequency.sel(wob_kN=0.0, rpm=60.0, start="backward down")) == \
+        pytest.approx(f_bw, rel=0.03)
+    assert int(m.starts_disagree.sel(wob_kN=0.0, rpm=60.0)) == 1
+    assert m.attrs["method"] == "sweep"
+    # The second dwell of a branch began with a set point at its first dwell's end.
+    with open_result(out / "sweeps" / "wob0" / "down-backward.nc") as r:
+        (step,) = r.drillstring.case.schedule
+        assert step.rpm == 10.0 and step.time == float(m.stopped_at.sel(wob_kN=0.0, rpm=60.0, start="backward down"))
+    files = sorted(out.glob("sweeps/wob0/*"))
+    before = {f: os.stat(f).st_mtime_ns for f in files}
+    again = operating_map(collar_case(4.0), **kw)  # restart: every branch is finished, nothing runs
+    assert {f: os.stat(f).st_mtime_ns for f in files} == before
+    xr.testing.assert_identical(again.drop_attrs(), m.drop_attrs())

@@ -37,7 +37,21 @@ from . import formulas, studies
 from ._core import SimulationError
 from ._version import __version__
 from .input import presets
-from .input.case import Bit, Case, Contact, Fluid, Kick, Material, Numerics, Physics, Push, Run, Section, Stabilizer
+from .input.case import (
+    Bit,
+    Case,
+    Contact,
+    Fluid,
+    Kick,
+    Material,
+    Numerics,
+    Physics,
+    Push,
+    Run,
+    Section,
+    SetPoint,
+    Stabilizer,
+)
 from .input.casefile import CaseFileError, dumps_case, load_case, loads_case, save_case
 from .running.results import open_result
 from .running.simulate import resume, simulate
@@ -56,6 +70,7 @@ __all__ = [
     "Run",
     "Kick",
     "Push",
+    "SetPoint",
     "load_case",
     "loads_case",
     "save_case",

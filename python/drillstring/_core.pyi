@@ -17,6 +17,11 @@ def check_parameters(params: dict[str, Any]) -> list[str]:
     """Every problem of the settings in ``params`` (keyed by case-file path), one message each."""
     ...
 
+def operating_at(params: dict[str, Any], t: list[float]) -> dict[str, Any]:
+    """The top-drive speed (``rpm``, rev/min: start-up ramp and set points) and
+    the weight on bit (``wob_kN``, kN) a case follows at the times ``t`` (s)."""
+    ...
+
 class SimulationError(RuntimeError):
     """A time integration failed."""
 

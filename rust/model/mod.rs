@@ -12,6 +12,7 @@ pub mod linear;
 pub mod loads;
 pub mod params;
 pub mod rhs;
+pub mod schedule;
 pub mod state;
 
 pub use disturbance::{Disturbances, Kick, KickDirection, KickSpeed, Push};
@@ -19,3 +20,4 @@ pub use grid::{Grid, GridRefinement, GridSpec, Hole, HoleInterval, SectionSpec, 
 pub use hole::{HoleFrame, HolePath, SurveyStation};
 pub use params::{Bit, BitTorqueLaw, Contact, Fluid, FrictionLaw, Material, ModelNumerics, Operating, Params, Physics};
 pub use rhs::{FrictionBranch, FrictionState, HeldFriction, Model, NodeDiagnostics};
+pub use schedule::{Schedule, SetPoint};

@@ -19,6 +19,7 @@ use super::hole::{HoleFrame, HolePath};
 use super::kinematics::{quaternion_of, quaternion_rate, rotation, Q_STRAIGHT};
 use super::loads::{buoyed_weight, eccentric_load, fluid_torque, NodeConst};
 use super::params::{BitTorqueLaw, Params};
+use super::schedule::Schedule;
 use super::state::*;
 use crate::error::{Error, Location};
 use crate::integrate::OdeSystem;
@@ -80,6 +81,8 @@ pub struct Model {
     diag: Vec<NodeDiagnostics>,
     /// Top-drive reactions of the last evaluation: (torque N·m, hook load N).
     surface: (f64, f64),
+    /// Set points of the top-drive speed and the WOB (empty: the case's operating point throughout).
+    pub schedule: Schedule,
     /// Pushes with the node range [first, last] they act on.
     pushes: Vec<(Push, usize, usize)>,
     /// Workspace: the pushes active at the evaluated time, (first, last,
@@ -148,6 +151,7 @@ impl Model {
             work: vec![ElemWork::default(); n],
             diag: vec![NodeDiagnostics::default(); n + 1],
             surface: (0.0, 0.0),
+            schedule: Schedule::default(),
             pushes: Vec::new(),
             push_now: Vec::new(),
             settle_damping: 0.0,
@@ -176,11 +180,15 @@ impl Model {
         self.node.len()
     }
 
-    /// Top-drive speed Ω_0(t) and its rate, rad/s and rad/s².
+    /// Top-drive speed Ω_0(t) and its rate, rad/s and rad/s²: the start-up
+    /// ramp to `operating.rpm`, then the schedule's set points.
     pub fn rotary_speed(&self, t: f64) -> (f64, f64) {
-        let (r, dr) = ramp(t, self.params.numerics.t_ramp);
-        let omega = self.params.operating.rotary_speed();
-        (omega * r, omega * dr)
+        self.schedule.top_drive_speed(&self.params.operating, self.params.numerics.t_ramp, t)
+    }
+
+    /// Weight on bit W_b(t), N: `operating.wob_kN`, then the schedule's set points.
+    pub fn wob(&self, t: f64) -> f64 {
+        self.schedule.wob(&self.params.operating, t)
     }
 
     /// Axial strain Γ_z of each element in the initial state, from the
@@ -189,7 +197,7 @@ impl Model {
     fn initial_axial_strain(&self) -> Vec<f64> {
         let n = self.n_elements();
         let mut gamma = vec![0.0; n];
-        let mut fz_below = -self.params.operating.wob();
+        let mut fz_below = -self.wob(0.0);
         for i in (1..=n).rev() {
             let mut weight = self.node[i].buoyed_weight / self.node[i].inv_ctrl;
             if let Some(hole) = &self.grid.hole {
@@ -312,6 +320,8 @@ impl Model {
     /// the wall (the driven surface node and the bit held on the axis are left
     /// alone). Returns how many nodes it changed.
     pub fn apply_kick(&self, kick: &Kick, y: &mut [f64]) -> usize {
+        // Rolling fractions are of the set-point speed at the kick's time.
+        let set_speed = self.schedule.speed(&self.params.operating, kick.t).0;
         let Some((first, last)) = self.nodes_in_span(kick.from_bit) else {
             return 0;
         };
@@ -326,14 +336,13 @@ impl Model {
             let x = vec3(y, o + X);
             let v = match self.hole_frame(i, &x) {
                 None => {
-                    let dv = kick_velocity(kick, &x, nc.r_contact, nc.clearance, self.params.operating.rotary_speed());
+                    let dv = kick_velocity(kick, &x, nc.r_contact, nc.clearance, set_speed);
                     kicked_body_velocity(&vec3(y, o + V), &rot, &dv, kick.replace)
                 }
                 // The same kick in the hole's local axes (e1, e2, up-hole).
                 Some(f) => {
                     let local = f.to_local(&f.offset(&x));
-                    let dv =
-                        kick_velocity(kick, &local, nc.r_contact, nc.clearance, self.params.operating.rotary_speed());
+                    let dv = kick_velocity(kick, &local, nc.r_contact, nc.clearance, set_speed);
                     kicked_body_velocity(&vec3(y, o + V), &(f.local_axes() * rot), &dv, kick.replace)
                 }
             };
@@ -469,6 +478,7 @@ impl Model {
 
         // Pass 2: nodes (and copy κ̇, Γ̇ into dy).
         let (r, _) = ramp(t, p.numerics.t_ramp);
+        let wob = self.schedule.wob(&p.operating, t);
         self.push_now.clear();
         for (push, a, b) in &self.pushes {
             let f = push.force_at(t);
@@ -495,7 +505,7 @@ impl Model {
                         *d = NodeDiagnostics::default();
                     } else {
                         let left = &work[i - 1];
-                        let right = if i < n { work[i] } else { bit_end(y, left, p, r, n) };
+                        let right = if i < n { work[i] } else { bit_end(y, left, p, r, wob, n) };
                         *d = node_pass(&node[i], p, &env, y, i, left, &right, i == n, out_node);
                     }
                     if i < n {
@@ -559,7 +569,7 @@ fn element_pass(ec: &ElemConst, p: &Params, y: &[f64], j: usize, omega0: f64) ->
 /// end moment M(L) = (0, 0, −T_b sgn(Ω_z,N) r(t)), or (0, 0, −T_b) with the
 /// printed constant law; no couple terms.
 #[inline(always)]
-fn bit_end(y: &[f64], last: &ElemWork, p: &Params, ramp_value: f64, n: usize) -> ElemWork {
+fn bit_end(y: &[f64], last: &ElemWork, p: &Params, ramp_value: f64, wob: f64, n: usize) -> ElemWork {
     let spin = y[node_offset(n) + OMEGA + 2];
     let torque = if p.bit.torque_law == BitTorqueLaw::Constant {
         p.operating.bit_torque
@@ -567,7 +577,7 @@ fn bit_end(y: &[f64], last: &ElemWork, p: &Params, ramp_value: f64, n: usize) ->
         p.operating.bit_torque * smooth_sign(spin, p.numerics.sign_eps) * ramp_value
     };
     ElemWork {
-        force: Vector3::new(last.force.x, last.force.y, -p.operating.wob()),
+        force: Vector3::new(last.force.x, last.force.y, -wob),
         moment: Vector3::new(0.0, 0.0, -torque),
         ..ElemWork::default()
     }

@@ -19,7 +19,7 @@ fn inclined(spec: &GridSpec, inc_deg: f64, azi_deg: f64) -> GridSpec {
 /// 20 m of pipe over 200 m of collar in a hole inclined 30°, at rest, WOB 20 kN.
 fn settled(p: &Params) -> Simulation {
     let spec = inclined(&short_spec(20.0, 200.0), 30.0, 45.0);
-    Simulation::new(&spec, p.clone(), Numerics::default(), Disturbances::default(), 1).unwrap()
+    Simulation::new(&spec, p.clone(), Numerics::default(), Disturbances::default(), Default::default(), 1).unwrap()
 }
 
 /// Buoyed weight per length of the collar, N/m.

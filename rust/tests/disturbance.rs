@@ -78,7 +78,9 @@ fn a_kick_is_applied_once_and_thread_independently() {
     };
     let d = Disturbances { kicks: vec![kick(KickDirection::Azimuth(0.0), KickSpeed::Absolute(0.5))], pushes: vec![] };
     let run = |threads: usize, d: Disturbances, t_end: f64| {
-        let mut sim = Simulation::new(&short_spec(50.0, 30.0), p.clone(), Numerics::default(), d, threads).unwrap();
+        let mut sim =
+            Simulation::new(&short_spec(50.0, 30.0), p.clone(), Numerics::default(), d, Default::default(), threads)
+                .unwrap();
         sim.advance(t_end, None).unwrap();
         (sim.state().to_vec(), sim.checkpoint().events_done)
     };

@@ -38,7 +38,7 @@ from typing import Any
 
 import numpy as np
 
-from .._core import check_parameters, parameters
+from .._core import check_parameters, operating_at, parameters
 from ..formulas import (
     bending_stiffness,
     buoyed_weight_per_length,
@@ -60,6 +60,7 @@ __all__ = [
     "Run",
     "Kick",
     "Push",
+    "SetPoint",
     "Case",
 ]
 
@@ -318,6 +319,34 @@ class Push:
     kind = "push"
 
 
+@dataclass(frozen=True)
+class SetPoint:
+    """A change of the operating point during a run: from ``time`` on, the
+    top-drive speed and the weight on bit move to ``rpm`` and ``wob_kN``
+    along the start-up ramp's smooth curve, taking ``ramp`` seconds (0: a
+    step). A case's ``schedule`` is a list of them; before the first the
+    case's own ``rpm`` and ``wob_kN`` hold (docs/model.md §4).
+
+    Attributes:
+        time: when the change begins, s (the first at or after the start-up
+            ramp ends; increasing; each ramp over by the next set point).
+        rpm: new top-drive speed, rev/min (≥ 0).
+        wob_kN: new weight on bit, kN (≥ 0).
+        ramp: how long the change takes, s (≥ 0).
+    """
+
+    time: float = _num("s")
+    rpm: float = _num("rpm")
+    wob_kN: float = _num("kN")
+    ramp: float = _num("s", 2.0)
+
+
+def _schedule_to_core(items: tuple[SetPoint, ...]) -> list[dict[str, float]]:
+    """The ``schedule`` list of docs/core-interface.md (s, rpm, kN)."""
+    return [{"time": float(p.time), "rpm": float(p.rpm), "wob_kN": float(p.wob_kN), "ramp": float(p.ramp)}
+            for p in items]
+
+
 def _validate_disturbance(item: Any, k: int, length: float | None, problems: list[str]) -> None:
     """Rules of one Kick or Push, ``disturbances[k]``; ``length`` (m) None when invalid."""
     if not isinstance(item, (Kick, Push)):
@@ -383,6 +412,9 @@ class Case:
         run: duration and sampling of a simulation (:class:`Run`).
         disturbances: :class:`Kick` and :class:`Push` items applied during
             the run (none: the quiet start); see docs/whirl.md.
+        schedule: :class:`SetPoint` changes of the rotary speed and WOB
+            during the run (none: ``rpm`` and ``wob_kN`` throughout); in a
+            case file ``[[operating.schedule]]`` tables.
         well: the well path (:class:`drillstring.well.Well`; no survey: the
             vertical hole). A deviated well is passed to the core, which
             measures contact from its axis (docs/model.md, "Well paths"),
@@ -412,9 +444,10 @@ class Case:
     run: Run = field(default_factory=Run)
     disturbances: tuple[Kick | Push, ...] = ()
     well: Well = field(default_factory=Well)
+    schedule: tuple[SetPoint, ...] = ()
 
     def __post_init__(self) -> None:
-        for name in ("sections", "stabilizers", "disturbances"):
+        for name in ("sections", "stabilizers", "disturbances", "schedule"):
             value = getattr(self, name)
             if isinstance(value, (list, tuple)):
                 object.__setattr__(self, name, tuple(value))
@@ -542,6 +575,15 @@ class Case:
                     out[fd.metadata["path"]] = _plain(getattr(group, fd.name))
         return out
 
+    def operating_at(self, t: Any) -> tuple[np.ndarray, np.ndarray]:
+        """The top-drive speed (rev/min: the start-up ramp, then the set points
+        of ``schedule``) and the weight on bit (kN) at the times ``t`` (s), as
+        the core drives them."""
+        params = self.settings()
+        params["schedule"] = _schedule_to_core(self.schedule)
+        values = operating_at(params, [float(x) for x in np.ravel(t)])
+        return np.asarray(values["rpm"]), np.asarray(values["wob_kN"])
+
     def to_core(self) -> tuple[dict[str, Any], dict[str, Any]]:
         """The ``grid`` and ``params`` dicts of docs/core-interface.md.
 
@@ -579,6 +621,7 @@ class Case:
         # (the core converts rpm and kN to SI).
         params = self.settings()
         params.update(_disturbances_to_core(self.disturbances))
+        params["schedule"] = _schedule_to_core(self.schedule)
         return grid, params
 
 
@@ -673,8 +716,12 @@ def _validate_case(case: Case) -> list[str]:
     wrong = [name for name, cls in _GROUPS.items() if not isinstance(getattr(case, name), cls)]
     for name in wrong:
         problems.append(f"{name} = {getattr(case, name)!r} must be a {_GROUPS[name].__name__}")
+    schedule_ok = _validate_schedule_items(case.schedule, problems)
     if not wrong:  # the core checks every setting: kinds, bounds, rules between them
-        problems += check_parameters(case.settings())
+        params = case.settings()
+        if schedule_ok:
+            params["schedule"] = _schedule_to_core(case.schedule)
+        problems += check_parameters(params)
     hole = case.hole_diameter if _is_real(case.hole_diameter) and case.hole_diameter > 0 else None
 
     sections = _validate_sections(case.sections, hole, problems)
@@ -693,6 +740,26 @@ def _validate_case(case: Case) -> list[str]:
             _validate_disturbance(item, k, length, problems)
     _validate_well(case.well, sections, hole, problems)
     return problems
+
+
+def _validate_schedule_items(schedule: Any, problems: list[str]) -> bool:
+    """Each ``schedule`` item a SetPoint of numbers (its rules are the
+    core's: ``operating.schedule[k].time`` ...); whether they all are."""
+    if not isinstance(schedule, tuple):
+        problems.append(f"operating.schedule = {schedule!r} must be a list of SetPoint")
+        return False
+    ok = True
+    for k, item in enumerate(schedule):
+        if not isinstance(item, SetPoint):
+            problems.append(f"operating.schedule[{k}] = {item!r} must be a SetPoint")
+            ok = False
+            continue
+        for name in ("time", "rpm", "wob_kN", "ramp"):
+            value = getattr(item, name)
+            if isinstance(value, bool) or not isinstance(value, numbers.Real):
+                problems.append(f"operating.schedule[{k}].{name} = {value!r} must be a number")
+                ok = False
+    return ok
 
 
 def _validate_hole_intervals(well: Well, sections: list[Section] | None, hole: float | None,

@@ -58,6 +58,7 @@ from .case import (
     Push,
     Run,
     Section,
+    SetPoint,
     Stabilizer,
     _fmt,
 )
@@ -130,6 +131,10 @@ _ITEM_HELP: dict[str, str] = {
     "sections.id": "inner diameter (0 for a solid section)",
     "sections.eccentricity_ratio": "mass eccentricity e / r_o",
     "sections.element_length": "target element length of the grid here",
+    "operating.schedule.time": "when the change of the operating point begins (after the start-up ramp)",
+    "operating.schedule.rpm": "new top-drive speed",
+    "operating.schedule.wob_kN": "new weight on bit",
+    "operating.schedule.ramp": "how long the change takes (smooth like the start-up ramp; 0 = a step)",
     "stabilizers.distance_from_bit": "centre of the blades above the bit end",
     "stabilizers.length": "blade length",
     "stabilizers.od": "blade outer diameter (smaller than the hole)",
@@ -335,6 +340,9 @@ def _case_arguments(data: dict[str, Any], problems: list[tuple[str, str]]) -> di
         elif not isinstance(value, dict):
             problems.append((name, f"{name} = {_fmt(value)} must be a table, written [{name}]"))
         elif cls is Case:  # [hole] and [operating] hold Case fields
+            if name == "operating" and "schedule" in value:
+                value = dict(value)
+                arguments["schedule"] = _read_schedule(value.pop("schedule"), problems)
             arguments.update(_read_table(value, name, cls, keys, problems))
         else:
             arguments[name] = cls(**_read_table(value, name, cls, keys, problems))
@@ -343,6 +351,23 @@ def _case_arguments(data: dict[str, Any], problems: list[tuple[str, str]]) -> di
         message = "sections: none given; the string needs at least one [[sections]] table"
         problems.append(("sections", message))
     return arguments
+
+
+def _read_schedule(value: Any, problems: list[tuple[str, str]]) -> tuple[Any, ...]:
+    """The SetPoint items of ``[[operating.schedule]]``; problems are appended."""
+    if not isinstance(value, list):
+        problems.append(("operating.schedule", "operating.schedule must be an array of tables, written "
+                                               "[[operating.schedule]] (one per set point)"))
+        return ()
+    items = []
+    for i, item in enumerate(value):
+        path = f"operating.schedule[{i}]"
+        if not isinstance(item, dict):
+            problems.append((path, f"{path} = {_fmt(item)} must be a table"))
+            continue
+        items.append(SetPoint(**_read_table(item, path, SetPoint, _same_names(SetPoint), problems,
+                                            help_table="operating.schedule")))
+    return tuple(items)
 
 
 def _read_disturbances(value: Any, problems: list[tuple[str, str]]) -> tuple[Any, ...]:
@@ -513,6 +538,10 @@ def dumps_case(case: Case, header: str = "") -> str:
         else:
             obj = case if cls is Case else getattr(case, name)
             out += ["", f"[{name}]"] + _key_lines(name, obj, cls, keys)
+            if name == "operating":
+                for point in case.schedule:
+                    out += ["", "[[operating.schedule]]"] + _key_lines("operating.schedule", point, SetPoint,
+                                                                         _same_names(SetPoint))
     for item in case.disturbances:
         lines = _key_lines(item.kind, item, type(item), _same_names(type(item)))
         kind_line = f'kind = "{item.kind}"'

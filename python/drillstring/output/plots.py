@@ -480,6 +480,16 @@ def probe_series(result: Any, variables: Sequence[str] = DEFAULT_SERIES, *,
                             label=f"{distances[k]:g} m above bit")
             else:
                 ax.plot(t[keep], data.values[keep] * scale, lw=0.8, color="k", label="surface")
+            if name == "bit_rpm" and "case_toml" in ds.attrs and ds.drillstring.case.schedule:
+                # A step test: the top drive's set points beside what the bit does.
+                top, _ = ds.drillstring.case.operating_at(t[keep])
+                ax.plot(t[keep], top, lw=1.0, ls="--", color="tab:red", label="top-drive set point")
+                ax.legend(fontsize=8, loc="best")
+            elif name == "hook_load" and "case_toml" in ds.attrs and ds.drillstring.case.schedule:
+                ax2 = ax.twinx()
+                _, wob = ds.drillstring.case.operating_at(t[keep])
+                ax2.plot(t[keep], wob, lw=1.0, ls="--", color="tab:red")
+                ax2.set_ylabel("WOB set point (kN)", color="tab:red", fontsize=8)
             ax.set_ylabel(label)
             ax.ticklabel_format(axis="y", useOffset=False)
             _at_least_span(ax, data.values[keep] * scale)

@@ -321,12 +321,14 @@ def fork(source: str | os.PathLike[str], path: str | os.PathLike[str], case: Cas
             complete run of ``duration`` = the fork time).
         path: the new result file (replaced atomically, never left half written).
         case: the forked run's case: the source's case with disturbances
-            added that act at or after the fork time and nothing else changed.
+            and set points (``schedule``) added that act at or after the fork
+            time, and nothing else changed. ``path`` may be ``source``: a run
+            extended in place (a sweep's next dwell).
         duration: the new run's target simulated time, s (default ``case.run.duration``).
 
     Raises:
-        ValueError: when the cases differ in more than such disturbances,
-            or a disturbance of ``case`` acts before the fork point.
+        ValueError: when the cases differ in more than such additions, or
+            one of them acts before the fork point.
     """
     refuse_staging(source)
     with ResultFile(source, None, (), {}, mode="r") as f:
@@ -351,19 +353,25 @@ def fork(source: str | os.PathLike[str], path: str | os.PathLike[str], case: Cas
 
 
 def _fork_problems(base: Case, case: Case, t_fork: float) -> list[str]:
-    """Why ``case`` cannot continue ``base``'s run from ``t_fork`` (s)."""
+    """Why ``case`` cannot continue ``base``'s run from ``t_fork`` (s): it
+    may only add disturbances and set points that act at or after it."""
     from dataclasses import replace
 
-    own = tuple(base.disturbances)
+    own, points = tuple(base.disturbances), tuple(base.schedule)
     if tuple(case.disturbances[:len(own)]) != own:
         return ["the forked case must keep the source case's disturbances, in order, and add to them"]
+    if tuple(case.schedule[:len(points)]) != points:
+        return ["the forked case must keep the source case's set points, in order, and add to them"]
     same = dict(run=base.run, numerics=replace(case.numerics, threads=base.numerics.threads))
-    if replace(case, disturbances=own, **same) != replace(base, **same):
-        return ["the forked case differs from the source case in more than its added disturbances"]
+    if replace(case, disturbances=own, schedule=points, **same) != replace(base, **same):
+        return ["the forked case differs from the source case in more than its added disturbances and set points"]
     problems = []
     for k, d in enumerate(case.disturbances[len(own):], start=len(own)):
         if d.t < t_fork:
             problems.append(f"disturbances[{k}] acts at t = {d.t:g} s, before the fork point")
+    for k, p in enumerate(case.schedule[len(points):], start=len(points)):
+        if p.time < t_fork:
+            problems.append(f"operating.schedule[{k}] begins at t = {p.time:g} s, before the fork point")
     return problems
 
 

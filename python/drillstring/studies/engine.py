@@ -19,15 +19,17 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import os
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import Any
 
 from ..input.case import Case
 from ..input.casefile import dumps_case, loads_case
 from .runner import executor_for, file_status, refuse_foreign
 from .settling import SettledStop
 
-__all__ = ["PointPlan", "execute", "TRUNK"]
+__all__ = ["PointPlan", "execute", "fork_time", "TRUNK"]
 
 TRUNK = "trunk"
 """File stem of a point's common spin-up (``trunk.nc``)."""
@@ -57,10 +59,31 @@ class PointPlan:
     def path(self, name: str) -> str:
         return str(self.folder / f"{name}.nc")
 
+    unit = "start"
+
     def trunk_case(self) -> Case:
         """The trunk's case: the base run to the fork time."""
         first = self.starts[0][1]
         return replace(self.base, run=replace(first.run, duration=float(self.fork_time)))
+
+    @property
+    def n_jobs(self) -> int:
+        return len(self.starts)
+
+    def files(self) -> list[tuple[str, str]]:
+        """(case TOML, path) of every file the plan writes."""
+        out = [(dumps_case(self.trunk_case()), self.path(TRUNK))] if self.fork_time is not None else []
+        return out + [(dumps_case(c), self.path(name)) for name, c in self.starts]
+
+    def trunk_job(self, threads: int) -> tuple[Callable[..., Any], tuple[Any, ...]] | None:
+        if self.fork_time is None:
+            return None
+        return trunk_job, (dumps_case(self.trunk_case()), self.path(TRUNK), threads)
+
+    def jobs(self, threads: int) -> list[tuple[Callable[..., Any], tuple[Any, ...]]]:
+        trunk = self.path(TRUNK) if self.fork_time is not None else None
+        return [(start_job, (dumps_case(c), self.path(name), threads, trunk, self.monitor))
+                for name, c in self.starts]
 
 
 def fork_time(base: Case, starts: list[tuple[str, Case]]) -> float | None:
@@ -71,7 +94,7 @@ def fork_time(base: Case, starts: list[tuple[str, Case]]) -> float | None:
     return min(times) if times else None
 
 
-def _trunk_job(case_toml: str, path: str, threads: int) -> str:
+def trunk_job(case_toml: str, path: str, threads: int) -> str:
     """Runs (or resumes, or reuses) a point's trunk into `path`."""
     from ..running.simulate import resume, simulate
 
@@ -84,7 +107,7 @@ def _trunk_job(case_toml: str, path: str, threads: int) -> str:
     return path
 
 
-def _start_job(case_toml: str, path: str, threads: int, trunk: str | None, monitor: SettledStop | None) -> str:
+def start_job(case_toml: str, path: str, threads: int, trunk: str | None, monitor: SettledStop | None) -> str:
     """Runs one start into `path`: forked from `trunk` when given, else from
     the static state; stopped by `monitor` when settled. A finished file of
     the same case is kept, an interrupted one resumed."""
@@ -104,69 +127,68 @@ def _start_job(case_toml: str, path: str, threads: int, trunk: str | None, monit
     return path
 
 
-def execute(plans: list[PointPlan], executor: cf.Executor | None = None, workers: int | None = None,
+def execute(plans: Sequence[Any], executor: cf.Executor | None = None, workers: int | None = None,
             threads: int | None = None, progress: bool = True, force: bool = False, desc: str = "starts") -> None:
-    """Runs every start of every plan: the trunks first (each as soon as a
-    worker is free), each point's starts as soon as its trunk is done.
+    """Runs every plan: the trunks first (each as soon as a worker is free),
+    each plan's other jobs — a point's starts, a sweep's branches — as soon
+    as its trunk is done.
 
     Args:
-        plans: the points.
+        plans: :class:`PointPlan` and :class:`~drillstring.studies.sweeps.SweepPlan` items.
         executor: any ``concurrent.futures.Executor`` (a Dask client's among
             them); default a local process pool of ``workers``.
         workers: jobs at once for the default pool (default: the cores, at
-            most the number of starts).
+            most the number of jobs that can run side by side).
         threads: solver threads per job (default: cores / workers, ≥ 1).
-        progress: a progress bar over the starts.
+        progress: a progress bar over the jobs after the trunks.
         force: overwrite files that hold another case's results.
         desc: the progress bar's label.
     """
-    n_starts = sum(len(p.starts) for p in plans)
+    n_jobs = sum(plan.n_jobs for plan in plans)
     cores = os.cpu_count() or 1
-    workers = min(max(n_starts, 1), cores) if workers is None else int(workers)
+    workers = min(max(n_jobs, 1), cores) if workers is None else int(workers)
     if workers < 1:
         raise ValueError(f"workers = {workers} must be at least 1")
     threads = max(1, cores // workers) if threads is None else int(threads)
-    jobs = []
+    files = []
     for plan in plans:
         plan.folder.mkdir(parents=True, exist_ok=True)
-        if plan.fork_time is not None:
-            jobs.append((dumps_case(plan.trunk_case()), plan.path(TRUNK)))
-        jobs += [(dumps_case(c), plan.path(name)) for name, c in plan.starts]
-    refuse_foreign(jobs, force)
-
-    def starts_of(plan: PointPlan) -> list[tuple]:
-        trunk = plan.path(TRUNK) if plan.fork_time is not None else None
-        return [(dumps_case(c), plan.path(name), threads, trunk, plan.monitor) for name, c in plan.starts]
+        files += plan.files()
+    refuse_foreign(files, force)
 
     from tqdm import tqdm
 
-    bar = tqdm(total=n_starts, desc=desc, unit="start", disable=not progress)
+    bar = tqdm(total=n_jobs, desc=desc, unit=plans[0].unit if plans else "job", disable=not progress)
     own = executor is None and workers > 1
     if own:
         executor, _ = executor_for(workers, None)
     try:
         if executor is None:  # one worker: in this process, no pool to start
             for plan in plans:
-                if plan.fork_time is not None:
-                    _trunk_job(dumps_case(plan.trunk_case()), plan.path(TRUNK), threads)
-                for job in starts_of(plan):
-                    _start_job(*job)
+                if (trunk := plan.trunk_job(threads)) is not None:
+                    trunk[0](*trunk[1])
+                for fn, args in plan.jobs(threads):
+                    fn(*args)
                     bar.update(1)
             return
-        pending: dict[cf.Future, tuple[str, PointPlan]] = {}
+        pending: dict[cf.Future, tuple[str, Any]] = {}
+
+        def submit_followers(plan: Any) -> None:
+            pending.update({executor.submit(fn, *args): ("job", plan) for fn, args in plan.jobs(threads)})
+
         for plan in plans:
-            if plan.fork_time is None:
-                pending.update({executor.submit(_start_job, *job): ("start", plan) for job in starts_of(plan)})
+            trunk = plan.trunk_job(threads)
+            if trunk is None:
+                submit_followers(plan)
             else:
-                pending[executor.submit(_trunk_job, dumps_case(plan.trunk_case()), plan.path(TRUNK), threads)] = \
-                    ("trunk", plan)
+                pending[executor.submit(trunk[0], *trunk[1])] = ("trunk", plan)
         while pending:
             done, _ = cf.wait(pending, return_when=cf.FIRST_COMPLETED)
             for future in done:
                 kind, plan = pending.pop(future)
                 future.result()
                 if kind == "trunk":
-                    pending.update({executor.submit(_start_job, *job): ("start", plan) for job in starts_of(plan)})
+                    submit_followers(plan)
                 else:
                     bar.update(1)
     finally:

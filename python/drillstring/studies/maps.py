@@ -31,6 +31,7 @@ from ..input.casefile import dumps_case
 from .engine import execute
 from .settling import SettledStop
 from .study import apply_changes
+from .sweeps import DIRECTIONS, SweepPlan, branch_rows
 from .whirl import _plan, collect_point
 
 __all__ = ["operating_map", "format_map", "MAP_VARIABLES"]
@@ -41,7 +42,8 @@ MAP_VARIABLES = {
     "revolution_frequency": ("Hz", "mean revolution rate of the orbit at that probe, > 0 backward"),
     "contact_share": ("1", "share of samples on the wall at that probe"),
     "stick_slip": ("1", "stick-slip severity (max - min)/(2 mean) of the bit speed, settled interval"),
-    "simulated_time": ("s", "where the start stopped"),
+    "stopped_at": ("s", "time in its run where the start (or the sweep's dwell on this cell) ended"),
+    "simulated_time": ("s", "simulated time the start spent on this cell, its shared spin-up not counted"),
     "analysed_from": ("s", "start of the settled interval analysed"),
     "stop_reason": ("1", "why the start stopped: settled (and how), or its duration reached"),
 }
@@ -99,6 +101,9 @@ def operating_map(
     window: float = 10.0,
     forked: bool = True,
     until_settled: bool | SettledStop = True,
+    method: str = "points",
+    along: str = "rpm",
+    step_ramp: float | None = None,
     executor: cf.Executor | None = None,
     workers: int | None = None,
     threads: int | None = None,
@@ -126,6 +131,17 @@ def operating_map(
         kick_time, kick_span, probes, window: as in :func:`drillstring.whirl_probe`.
         forked: each cell's kicked starts continue from the cell's one spin-up.
         until_settled: stop each start once settled (see :func:`drillstring.whirl_probe`).
+        method: ``"points"`` — every cell a whirl probe of its own; or
+            ``"sweep"`` — continuation sweeps (grids only): along each row,
+            from the first cell's quiet and kicked starts, the set point is
+            stepped to the next cell once the motion has settled, upwards and
+            downwards (starts ``"<start> up"`` and ``"<start> down"``), so the
+            map shows both branches of a hysteresis loop
+            (:mod:`drillstring.studies.sweeps`).
+        along: the axis a sweep steps along, ``"rpm"`` (rows of constant
+            WOB) or ``"wob_kN"``.
+        step_ramp: how long each step of a sweep's set point takes, s
+            (default the case's start-up ramp ``numerics.t_ramp``).
         executor, workers, threads: where the starts run (a local process
             pool by default, any ``concurrent.futures.Executor`` — Dask's
             included); threads per start.
@@ -164,9 +180,20 @@ def operating_map(
                                  or not math.isfinite(duration) or duration <= 0):
         raise ValueError(f"duration = {duration!r} s must be a positive finite number")
     starts = list(starts)
+    if method not in ("points", "sweep"):
+        raise ValueError(f"method = {method!r} must be \"points\" or \"sweep\"")
     temporary = tempfile.TemporaryDirectory(prefix="drillstring-map-") if out is None else None
     try:
         folder = Path(temporary.name if temporary else out)
+        if method == "sweep":
+            if points is not None:
+                raise ValueError("method = \"sweep\" needs a grid (rpm and wob_kN), not points")
+            result = _sweep_map(case, rpms, wobs, starts, duration, kick_time, kick_span, probes, window,
+                                until_settled, along, step_ramp, folder, executor, workers, threads, progress, force)
+            result.attrs["wall_time"] = time.perf_counter() - started
+            if out is not None:
+                result.to_netcdf(folder / "map.nc", engine="h5netcdf")
+            return result
         plans, facts = [], []
         for k, r, w, changes in cells:
             cell_case = apply_changes(replace(case, rpm=r, wob_kN=w), changes) if changes else \
@@ -178,11 +205,14 @@ def operating_map(
         execute(plans, executor, workers, threads, progress, force, desc="operating map")
         probes_ = [collect_point(plan, t_kick + (cap - t_kick) / 3, window, t_kick, span, cap)
                    for plan, (t_kick, span, cap) in zip(plans, facts)]
-        result = _assemble(probes_, cells, points is None)
+        names = [str(s) for s in probes_[0].start.values]
+        rows = {(c[1], c[2], c[0] if points is not None else None): dict(zip(names, _rows_of_probe(p)))
+                for c, p in zip(cells, probes_)}
+        result = _assemble(rows, names, cells, points is None)
         result.attrs.update(wall_time=time.perf_counter() - started,
                             simulated_time=float(sum(p.attrs["simulated_time"] for p in probes_)),
-                            fidelity="full", cells=len(cells), duration=facts[0][2], kick_time=facts[0][0],
-                            case_toml=dumps_case(case))
+                            method="points", fidelity="full", cells=len(cells), duration=facts[0][2],
+                            kick_time=facts[0][0], case_toml=dumps_case(case))
         if out is not None:
             result.to_netcdf(folder / "map.nc", engine="h5netcdf")
         return result
@@ -191,40 +221,81 @@ def operating_map(
             temporary.cleanup()
 
 
-def _per_start(probe: xr.Dataset) -> dict[str, list[Any]]:
-    """The map's per-start values of one cell's probe."""
+def _sweep_map(case: Case, rpms: tuple[float, ...], wobs: tuple[float, ...], starts: list[Any],
+               duration: float | None, kick_time: float | None, kick_span: tuple[float, float] | None,
+               probes: Sequence[float] | None, window: float, until_settled: bool | SettledStop, along: str,
+               step_ramp: float | None, folder: Path, executor: cf.Executor | None, workers: int | None,
+               threads: int | None, progress: bool, force: bool) -> xr.Dataset:
+    """The map by continuation sweeps (see :func:`operating_map`)."""
+    if along not in ("rpm", "wob_kN"):
+        raise ValueError(f"along = {along!r} must be \"rpm\" or \"wob_kN\"")
+    steps, rows_of = (rpms, wobs) if along == "rpm" else (wobs, rpms)
+    if len(steps) < 2:
+        raise ValueError(f"a sweep along {along} needs at least two values of {along}, got {list(steps)}")
+    ramp = float(case.numerics.t_ramp if step_ramp is None else step_ramp)
+    if not (math.isfinite(ramp) and ramp >= 0):
+        raise ValueError(f"step_ramp = {step_ramp!r} s must be a finite number ≥ 0")
+    plans = []
+    for fixed in rows_of:
+        for direction in DIRECTIONS:
+            order = sorted(steps, reverse=direction == "down")
+            cells = tuple((v, fixed) if along == "rpm" else (fixed, v) for v in order)
+            first = replace(case, rpm=cells[0][0], wob_kN=cells[0][1])
+            row = folder / "sweeps" / (f"wob{fixed:g}" if along == "rpm" else f"rpm{fixed:g}")
+            point, t_kick, _, cap = _plan(first, row, duration, starts, kick_time, kick_span, probes, True,
+                                          until_settled)
+            t_fork = t_kick if point.fork_time is None else point.fork_time
+            plans.append(SweepPlan(folder=row, direction=direction, cells=cells, base=first, starts=point.starts,
+                                   fork_time=t_fork, monitor=point.monitor, ramp=ramp,
+                                   transient=ramp + 2.0 * case.torsional_travel_time, dwell=cap - t_fork))
+    execute(plans, executor, workers, threads, progress, force, desc="operating map (sweeps)")
+    names = [f"{name} {d}" for d in DIRECTIONS for name, _ in plans[0].starts]
+    rows: dict[tuple[float, float, None], dict[str, dict[str, Any]]] = {}
+    simulated = 0.0
+    for plan in plans:
+        simulated += plan.fork_time
+        for name, _ in plan.starts:
+            for row in branch_rows(plan.path(name), window):
+                rows.setdefault((row["rpm"], row["wob_kN"], None), {})[f"{name} {plan.direction}"] = row
+                simulated += row["simulated_time"]
+    cells = [(None, r, w, {}) for w in wobs for r in rpms]
+    result = _assemble(rows, names, cells, grid=True)
+    result.attrs.update(simulated_time=simulated, method="sweep", along=along, step_ramp=ramp, fidelity="full",
+                        cells=len(cells), duration=plans[0].fork_time + plans[0].dwell,
+                        kick_time=plans[0].fork_time, case_toml=dumps_case(case))
+    return result
+
+
+def _rows_of_probe(probe: xr.Dataset) -> list[dict[str, Any]]:
+    """The map's values of each start of one cell's probe."""
     worst = np.nanargmax(probe.grms.values, axis=1)
-    rows: dict[str, list[Any]] = {k: [] for k in MAP_VARIABLES}
-    for s, k in enumerate(worst):
-        rows["mode"].append(str(probe.bha_mode.values[s]))
-        rows["grms"].append(float(probe.grms_max.values[s]))
-        rows["revolution_frequency"].append(float(probe.revolution_frequency.values[s, k]))
-        rows["contact_share"].append(float(probe.contact_share.values[s, k]))
-        for name in ("stick_slip", "simulated_time", "analysed_from"):
-            rows[name].append(float(probe[name].values[s]))
-        rows["stop_reason"].append(str(probe.stop_reason.values[s]))
-    return rows
+    shared = 0.0 if np.isnan(probe.attrs["fork_time"]) else float(probe.attrs["fork_time"])
+    return [{"mode": str(probe.bha_mode.values[s]), "grms": float(probe.grms_max.values[s]),
+             "revolution_frequency": float(probe.revolution_frequency.values[s, k]),
+             "contact_share": float(probe.contact_share.values[s, k]),
+             **{name: float(probe[name].values[s]) for name in ("stick_slip", "analysed_from")},
+             "stopped_at": float(probe.simulated_time.values[s]),
+             "simulated_time": float(probe.simulated_time.values[s]) - shared,
+             "stop_reason": str(probe.stop_reason.values[s])} for s, k in enumerate(worst)]
 
 
-def _assemble(probes: list[xr.Dataset], cells: list[tuple], grid: bool) -> xr.Dataset:
-    names = [str(s) for s in probes[0].start.values]
-    rows = [_per_start(p) for p in probes]
+def _assemble(rows: dict[tuple[float, float, int | None], dict[str, dict[str, Any]]], names: list[str],
+              cells: list[tuple], grid: bool) -> xr.Dataset:
+    """The map's Dataset from ``rows[(rpm, wob_kN, point)][start] = values``."""
     if grid:
-        rpms = sorted({c[1] for c in cells})
-        wobs = sorted({c[2] for c in cells})
+        rpms, wobs = sorted({c[1] for c in cells}), sorted({c[2] for c in cells})
+        keys = [(r, w, None) for w in wobs for r in rpms]
         shape, dims = (len(wobs), len(rpms), len(names)), ("wob_kN", "rpm", "start")
-        where = {(c[2], c[1]): i for i, c in enumerate(cells)}
-        order = [where[(w, r)] for w in wobs for r in rpms]
         coords: dict[str, Any] = {"wob_kN": wobs, "rpm": rpms, "start": names}
     else:
+        keys = [(c[1], c[2], c[0]) for c in cells]
         shape, dims = (len(cells), len(names)), ("point", "start")
-        order = list(range(len(cells)))
         coords = {"point": np.arange(len(cells)), "start": names,
                   "rpm": ("point", [c[1] for c in cells]), "wob_kN": ("point", [c[2] for c in cells]),
                   "changes": ("point", [repr(c[3]) if c[3] else "" for c in cells])}
     data = {}
     for name, (unit, long_name) in MAP_VARIABLES.items():
-        values = np.array([rows[i][name] for i in order]).reshape(shape)
+        values = np.array([[rows[key][start][name] for start in names] for key in keys]).reshape(shape)
         data[name] = (dims, values, {"units": unit, "long_name": long_name})
     result = xr.Dataset(data, coords=coords)
     grms = result.grms.values
@@ -242,10 +313,11 @@ def _assemble(probes: list[xr.Dataset], cells: list[tuple], grid: bool) -> xr.Da
 
 def format_map(result: xr.Dataset) -> str:
     """A table of an :func:`operating_map`: one line per cell and start."""
+    width = max(len(str(s)) for s in result.start.values) + 2
     lines = [f"operating map: {result.attrs['cells']} cells, {result.sizes['start']} starts each; "
              f"{result.attrs['simulated_time']:.0f} s simulated in {result.attrs['wall_time']:.0f} s of wall time",
-             f"{'rpm':>6}{'WOB kN':>8}  {'start':<10}{'mode':<28}{'GRMS g':>8}{'f_rev Hz':>9}{'contact':>8}"
-             f"{'stick-slip':>11}{'stopped s':>10}  why"]
+             f"{'rpm':>6}{'WOB kN':>8}  {'start':<{width}}{'mode':<28}{'GRMS g':>8}{'f_rev Hz':>9}{'contact':>8}"
+             f"{'stick-slip':>11}{'ended s':>9}  why"]
     flat = result.stack(cell=[d for d in result.dims if d != "start"]) if "point" not in result.dims else \
         result.rename({"point": "cell"})
     for c in range(flat.sizes["cell"]):
@@ -254,9 +326,9 @@ def format_map(result: xr.Dataset) -> str:
             v = cell.isel(start=s)
             why = str(v.stop_reason.values)
             why = "settled" if why.startswith("settled") else ("cap" if why.startswith("reached") else why)
-            lines.append(f"{float(cell.rpm):>6g}{float(cell.wob_kN):>8g}  {start:<10}{str(v['mode'].values):<28}"
+            lines.append(f"{float(cell.rpm):>6g}{float(cell.wob_kN):>8g}  {start:<{width}}{str(v['mode'].values):<28}"
                          f"{float(v.grms):>8.3f}{float(v.revolution_frequency):>9.2f}{float(v.contact_share):>8.2f}"
-                         f"{float(v.stick_slip):>11.2f}{float(v.simulated_time):>10.1f}  {why}")
+                         f"{float(v.stick_slip):>11.2f}{float(v.stopped_at):>9.1f}  {why}")
         if int(cell.starts_disagree):
             lines.append(f"{'':>14}  -> the starts disagree: the answer depends on how the string is started")
     return "\n".join(lines)

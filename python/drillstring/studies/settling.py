@@ -81,8 +81,8 @@ class SettledStop:
     frequency_tolerance: float = 0.15
     probes: tuple[int, ...] | None = None
     # What the run has shown so far (filled while it runs).
-    _buffer: dict[str, list[np.ndarray]] = field(default_factory=dict, repr=False)
-    _summaries: list[dict[str, Any]] = field(default_factory=list, repr=False)
+    _buffer: dict[str, list[np.ndarray]] = field(default_factory=dict, init=False, repr=False, compare=False)
+    _summaries: list[dict[str, Any]] = field(default_factory=list, init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         problems = []

@@ -197,7 +197,8 @@ def analyse_start(result: xr.Dataset, settle: float, window: float = 10.0,
         out["rolling_frequency"][k] = state.rolling_hz
         out["contact_share"][k] = state.contact_share
         out["slip_ratio"][k] = state.slip_ratio
-        out["grms"][k] = metrics.max_grms(result.probe_ar.values[:, k], dt, window=window, settle=settle)
+        # Windows from `settle` on, counted from the first sample (a slice of a sweep starts later).
+        out["grms"][k] = metrics.max_grms(result.probe_ar.values[:, k], dt, window=window, settle=settle - t[0])
         out["dominant_frequency"][k] = metrics.dominant_frequency(x - x.mean(), dt)
         speed = _moving_mean(rpm, per_swing)
         out["rpm_min"][k], out["rpm_max"][k] = float(speed.min()), float(speed.max())
@@ -342,6 +343,22 @@ def stick_slip_severity(bit_rpm: np.ndarray) -> float:
     mean is not positive."""
     mean = float(np.mean(bit_rpm))
     return (float(np.max(bit_rpm)) - float(np.min(bit_rpm))) / (2 * mean) if mean > 0 else float("nan")
+
+
+def start_row(result: xr.Dataset, analysed_from: float, window: float) -> dict[str, Any]:
+    """What a map shows of one start (or one dwell of a sweep) from its
+    settled interval [analysed_from, end]: ``mode`` (the class over the last
+    5 s at the probe of largest GRMS), ``grms`` (g, that probe's),
+    ``revolution_frequency`` (Hz) and ``contact_share`` there,
+    ``stick_slip`` (:func:`stick_slip_severity` of the bit speed) and
+    ``analysed_from`` (s)."""
+    a = analyse_start(result, analysed_from, window)
+    k = int(np.nanargmax(a["grms"]))
+    bit = result.bit_rpm.values[result.time_probe.values >= analysed_from]
+    return {"mode": str(a["final_mode"][k]), "grms": float(a["grms"][k]),
+            "revolution_frequency": float(a["revolution_frequency"][k]),
+            "contact_share": float(a["contact_share"][k]), "stick_slip": stick_slip_severity(bit),
+            "analysed_from": float(analysed_from)}
 
 
 def collect_point(plan: PointPlan, settle: float, window: float, t_kick: float, span: tuple[float, float],
