@@ -290,3 +290,28 @@ def test_sweeps_up_and_down_show_the_hysteresis_of_the_collar(tmp_path):
     again = operating_map(collar_case(4.0), **kw)  # restart: every branch is finished, nothing runs
     assert {f: os.stat(f).st_mtime_ns for f in files} == before
     xr.testing.assert_identical(again.drop_attrs(), m.drop_attrs())
+
+
+def test_whirl_margin_tells_how_easily_a_cell_whirls(tmp_path):
+    """The smallest backward kick (a fraction of Ω r_o) that ends in
+    sustained backward whirl, by bisection on a log scale from forked
+    starts. Measured on the collar: at 100 rpm the full kick rolls, 0.01
+    and 0.1 of it decay, so the margin lies in (0.1, 1]; at 30 rpm even the
+    full kick decays (f_bw = 1.4 Hz is too close to the collar's lateral
+    frequencies for rolling to hold), so the margin is inf. The backward
+    start is the trial at 1 (reused, not run twice)."""
+    m = operating_map(collar_case(4.0), rpm=[30.0, 100.0], wob_kN=[0.0], kick_time=KICK, duration=4.0,
+                      until_settled=quick_stop(), margin=True, margin_steps=2, out=tmp_path / "mg", progress=False,
+                      workers=2, threads=1)
+    at100 = m.sel(wob_kN=0.0, rpm=100.0)
+    assert 0.1 <= float(at100.margin_low) < float(at100.margin_high) <= 1.0
+    assert float(at100.whirl_margin) == float(at100.margin_high)
+    assert np.isinf(float(m.whirl_margin.sel(wob_kN=0.0, rpm=30.0)))
+    trials = sorted(p.name for p in (tmp_path / "mg" / "cells" / "rpm100_wob0").glob("margin-*.nc"))
+    assert trials == ["margin-0.01.nc", "margin-0.1.nc", "margin-0.316228.nc"]
+    assert m.attrs["margin_simulated_time"] > 0
+    assert "whirl margin inf" in format_map(m)
+    fig = ds.plots.operating_map(m)
+    assert len(fig.axes) == 4  # the map and the margin, each with its colour bar
+    with pytest.raises(ValueError, match="margin = True needs method"):
+        operating_map(collar_case(), rpm=[30.0, 100.0], wob_kN=[0.0], method="sweep", margin=True)

@@ -161,8 +161,10 @@ def _map(args: argparse.Namespace) -> int:
     _say(args, f"drillstring {__version__}: operating map of {name}, {cells} cells, starts {', '.join(starts)}, "
                f"at most {case.run.duration:g} s each -> {out}/")
     result = maps.operating_map(case, rpm=rpm, wob_kN=wob, points=points, starts=starts, kick_time=args.kick_time,
-                                until_settled=not args.no_settled_stop, workers=args.workers, threads=args.threads,
-                                out=out, progress=not args.quiet, force=args.force)
+                                until_settled=not args.no_settled_stop, method=args.method,
+                                along="wob_kN" if args.along == "wob" else "rpm", margin=args.margin,
+                                workers=args.workers, threads=args.threads, out=out, progress=not args.quiet,
+                                force=args.force)
     print(maps.format_map(result))
     if args.figure:
         from .output.plots import operating_map
@@ -616,6 +618,13 @@ def _parser() -> argparse.ArgumentParser:
                     help="comma-separated starts of every cell: quiet, backward, forward (default quiet,backward)")
     mp.add_argument("--kick-time", type=float, help="time of the kicks, s (default: ramp + twice the torsional "
                     "travel time to the bit)")
+    mp.add_argument("--method", choices=("points", "sweep"), default="points",
+                    help="points: every cell a probe of its own (default); sweep: continuation sweeps along each "
+                    "row, up and down, from the quiet and kicked starts (shows hysteresis)")
+    mp.add_argument("--along", choices=("rpm", "wob"), default="rpm", help="the axis a sweep steps along")
+    mp.add_argument("--margin", action="store_true",
+                    help="also find each cell's whirl margin: the smallest backward kick (× the rolling speed) "
+                    "that ends in backward whirl (points only)")
     mp.add_argument("--no-settled-stop", action="store_true",
                     help="run every start to --duration instead of stopping it once settled")
     mp.add_argument("--workers", type=int, help="starts at once (default: the cores)")

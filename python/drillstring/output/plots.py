@@ -1118,8 +1118,9 @@ def operating_map(result: xr.Dataset, *, grms_limit: float = GRMS_LIMIT, stick_s
     # One scale for every map, 0.01–10 g (widened if a value lies outside): maps compare.
     norm = LogNorm(vmin=min(0.01, float(finite.min()) if finite.size else 0.01),
                    vmax=max(10.0, float(finite.max()) if finite.size else 10.0))
-    fig = _figure((6.4, 5.6))
-    ax = fig.subplots()
+    with_margin = "whirl_margin" in result
+    fig = _figure((11.5 if with_margin else 6.4, 5.6))
+    ax, *rest = fig.subplots(1, 2 if with_margin else 1, squeeze=False)[0]
     if grid:
         rpm, wob = result.rpm.values, result.wob_kN.values
         r, w = np.meshgrid(rpm, wob)
@@ -1134,11 +1135,7 @@ def operating_map(result: xr.Dataset, *, grms_limit: float = GRMS_LIMIT, stick_s
         hatched = np.where(stick > stick_slip_limit, 1.0, np.nan)
         if np.isfinite(hatched).any():
             ax.pcolor(edges(rpm), edges(wob), np.ma.masked_invalid(hatched), hatch="//", alpha=0.0, shading="flat")
-        if safe.any() and not safe.all():
-            ax.contour(rpm, wob, safe.astype(float), levels=[0.5], colors="tab:green", linewidths=2.0)
-        elif safe.all():
-            ax.add_patch(matplotlib.patches.Rectangle((edges(rpm)[0], edges(wob)[0]), np.ptp(edges(rpm)),
-                                                      np.ptp(edges(wob)), fill=False, ec="tab:green", lw=2.0))
+        _outline(ax, safe, edges(rpm), edges(wob))
         xs, ys = r.ravel(), w.ravel()
     else:
         xs, ys = result.rpm.values, result.wob_kN.values
@@ -1169,4 +1166,43 @@ def operating_map(result: xr.Dataset, *, grms_limit: float = GRMS_LIMIT, stick_s
     ax.set_ylabel("weight on bit, kN")
     starts = ", ".join(str(s) for s in result.start.values)
     ax.set_title(f"operating map (starts: {starts}; class of the worst start)", fontsize=9)
+    if with_margin:
+        _margin_panel(rest[0], result, xs, ys)
+        rest[0].set_xlim(ax.get_xlim())
+        rest[0].set_ylim(ax.get_ylim())
     return _finish(fig, path, tight=True)
+
+
+def _outline(ax: Any, inside: np.ndarray, x_edges: np.ndarray, y_edges: np.ndarray) -> None:
+    """Draws the border of the cells where ``inside`` (rows y, columns x): every cell edge between an
+    inside cell and an outside one or the grid's edge."""
+    ny, nx = inside.shape
+    for j in range(ny):
+        for i in range(nx):
+            if not inside[j, i]:
+                continue
+            x0, x1, y0, y1 = x_edges[i], x_edges[i + 1], y_edges[j], y_edges[j + 1]
+            for (dj, di), seg in (((0, -1), ([x0, x0], [y0, y1])), ((0, 1), ([x1, x1], [y0, y1])),
+                                  ((-1, 0), ([x0, x1], [y0, y0])), ((1, 0), ([x0, x1], [y1, y1]))):
+                jj, ii = j + dj, i + di
+                if not (0 <= jj < ny and 0 <= ii < nx and inside[jj, ii]):
+                    ax.plot(*seg, color="tab:green", lw=2.5, solid_capstyle="round", zorder=5)
+
+
+def _margin_panel(ax: Any, result: xr.Dataset, xs: np.ndarray, ys: np.ndarray) -> None:
+    """The whirl margin of each cell (log colour; ∞ where no kick tried whirled, 0 where the quiet start did)."""
+    from matplotlib.colors import LogNorm
+
+    margin = result.whirl_margin.values.ravel()
+    low, high = result.attrs.get("margin_range", [0.01, 1.0])
+    finite = np.isfinite(margin) & (margin > 0)
+    points = ax.scatter(xs[finite], ys[finite], c=margin[finite], cmap="viridis", norm=LogNorm(vmin=low, vmax=high),
+                        s=500, marker="s")
+    ax.scatter(xs[~finite], ys[~finite], c="0.85", s=500, marker="s")
+    for x, y, m, coloured in zip(xs, ys, margin, finite):
+        text = "∞" if np.isinf(m) else ("0" if m == 0 else f"{m:.2g}")
+        ax.annotate(text, (x, y), ha="center", va="center", fontsize=8, color="w" if coloured else "k")
+    ax.figure.colorbar(points, ax=ax, label="whirl margin: smallest backward kick that whirls, × Ω r_o")
+    ax.set_xlabel("rotary speed, rpm")
+    ax.set_ylabel("weight on bit, kN")
+    ax.set_title("how easily it whirls (∞: no kick tried whirled; 0: it whirls unkicked)", fontsize=9)

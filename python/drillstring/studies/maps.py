@@ -29,6 +29,7 @@ import xarray as xr
 from ..input.case import Case
 from ..input.casefile import dumps_case
 from .engine import execute
+from .margin import MARGIN_HIGH, MARGIN_LOW, MARGIN_STEPS, MarginPlan
 from .settling import SettledStop
 from .study import apply_changes
 from .sweeps import DIRECTIONS, SweepPlan, branch_rows
@@ -104,6 +105,9 @@ def operating_map(
     method: str = "points",
     along: str = "rpm",
     step_ramp: float | None = None,
+    margin: bool = False,
+    margin_range: tuple[float, float] = (MARGIN_LOW, MARGIN_HIGH),
+    margin_steps: int = MARGIN_STEPS,
     executor: cf.Executor | None = None,
     workers: int | None = None,
     threads: int | None = None,
@@ -142,6 +146,11 @@ def operating_map(
             WOB) or ``"wob_kN"``.
         step_ramp: how long each step of a sweep's set point takes, s
             (default the case's start-up ramp ``numerics.t_ramp``).
+        margin: also find each cell's whirl margin (method ``"points"``;
+            :mod:`drillstring.studies.margin`): the smallest backward kick,
+            a fraction of Ω r_o, that ends in sustained backward whirl.
+        margin_range: (weakest, strongest) kick of the bisection, fractions of Ω r_o.
+        margin_steps: bisection steps between them.
         executor, workers, threads: where the starts run (a local process
             pool by default, any ``concurrent.futures.Executor`` — Dask's
             included); threads per start.
@@ -155,9 +164,11 @@ def operating_map(
         A Dataset on dims ``wob_kN`` × ``rpm`` × ``start`` (or ``point`` ×
         ``start``, with ``rpm`` and ``wob_kN`` coordinates on ``point``) with
         the variables of :data:`MAP_VARIABLES` per start, and per cell
-        ``worst_start``, ``worst_grms`` (g), ``worst_mode`` and
+        ``worst_start``, ``worst_grms`` (g), ``worst_mode``,
         ``starts_disagree`` (1 where the starts settle in different classes:
-        the answer depends on how the string is started); attributes
+        the answer depends on how the string is started) and, with
+        ``margin``, ``whirl_margin`` with its bracket ``margin_low`` and
+        ``margin_high`` (fractions of Ω r_o); attributes
         ``wall_time`` and ``simulated_time`` (s, all starts, each cell's
         spin-up once), ``fidelity`` ("full": every value from the case's own
         numerics), ``cells``, ``duration``, ``kick_time`` and the base case as TOML.
@@ -182,6 +193,14 @@ def operating_map(
     starts = list(starts)
     if method not in ("points", "sweep"):
         raise ValueError(f"method = {method!r} must be \"points\" or \"sweep\"")
+    if margin:
+        if method != "points":
+            raise ValueError("margin = True needs method = \"points\" (the margin's trials fork from a cell's spin-up)")
+        low, high = (float(v) for v in margin_range)
+        if not (0 < low < high and math.isfinite(high)):
+            raise ValueError(f"margin_range = {margin_range!r} must be (low, high) with 0 < low < high")
+        if int(margin_steps) != margin_steps or margin_steps < 0:
+            raise ValueError(f"margin_steps = {margin_steps!r} must be an integer ≥ 0")
     temporary = tempfile.TemporaryDirectory(prefix="drillstring-map-") if out is None else None
     try:
         folder = Path(temporary.name if temporary else out)
@@ -209,6 +228,12 @@ def operating_map(
         rows = {(c[1], c[2], c[0] if points is not None else None): dict(zip(names, _rows_of_probe(p)))
                 for c, p in zip(cells, probes_)}
         result = _assemble(rows, names, cells, points is None)
+        if margin:
+            margins = [MarginPlan(point=plan, kick_time=t_kick, span=span, low=low, high=high,
+                                  steps=int(margin_steps), settle=t_kick + (cap - t_kick) / 3, window=window)
+                       for plan, (t_kick, span, cap) in zip(plans, facts)]
+            execute(margins, executor, workers, threads, progress, force, desc="whirl margins")
+            _add_margins(result, margins, cells, points is None)
         result.attrs.update(wall_time=time.perf_counter() - started,
                             simulated_time=float(sum(p.attrs["simulated_time"] for p in probes_)),
                             method="points", fidelity="full", cells=len(cells), duration=facts[0][2],
@@ -219,6 +244,36 @@ def operating_map(
     finally:
         if temporary is not None:
             temporary.cleanup()
+
+
+def _add_margins(result: xr.Dataset, margins: list[Any], cells: list[tuple], grid: bool) -> None:
+    """The margin bisections' records (``margin.json`` per cell) into the map."""
+    import json
+
+    found = [json.loads((m.folder / "margin.json").read_text()) for m in margins]
+    if grid:
+        dims = ("wob_kN", "rpm")
+        where = {(c[1], c[2]): i for i, c in enumerate(cells)}
+        order = [where[(r, w)] for w in result.wob_kN.values for r in result.rpm.values]
+    else:
+        dims, order = ("point",), list(range(len(cells)))
+    shape = tuple(result.sizes[d] for d in dims)
+    for name, key, long_name in (
+            ("margin", "whirl_margin", "whirl margin: smallest backward kick ending in sustained backward whirl"),
+            ("margin_low", "margin_low", "largest kick tried that did not whirl (the bracket's lower end)"),
+            ("margin_high", "margin_high", "smallest kick tried that whirled (the bracket's upper end)")):
+        values = np.array([float(found[i][name]) for i in order]).reshape(shape)
+        result[key] = (dims, values, {"units": "1", "long_name": long_name + ", a fraction of the rolling speed"})
+    result.attrs.update(margin_range=[margins[0].low, margins[0].high], margin_steps=margins[0].steps)
+    # The trials' own simulated time (each forked from its cell's spin-up), in the map's total.
+    from ..running.results import ResultFile
+
+    extra = 0.0
+    for m in margins:
+        for trial in m.folder.glob("margin-*.nc"):
+            with ResultFile(trial, None, (), {}, mode="r") as f:
+                extra += float(f.attrs()["simulated_time"]) - float(m.point.fork_time)
+    result.attrs["margin_simulated_time"] = extra
 
 
 def _sweep_map(case: Case, rpms: tuple[float, ...], wobs: tuple[float, ...], starts: list[Any],
@@ -329,6 +384,9 @@ def format_map(result: xr.Dataset) -> str:
             lines.append(f"{float(cell.rpm):>6g}{float(cell.wob_kN):>8g}  {start:<{width}}{str(v['mode'].values):<28}"
                          f"{float(v.grms):>8.3f}{float(v.revolution_frequency):>9.2f}{float(v.contact_share):>8.2f}"
                          f"{float(v.stick_slip):>11.2f}{float(v.stopped_at):>9.1f}  {why}")
+        if "whirl_margin" in cell:
+            lines.append(f"{'':>14}  whirl margin {float(cell.whirl_margin):.3g} x the rolling speed "
+                         f"(bracket {float(cell.margin_low):.3g}–{float(cell.margin_high):.3g})")
         if int(cell.starts_disagree):
             lines.append(f"{'':>14}  -> the starts disagree: the answer depends on how the string is started")
     return "\n".join(lines)

@@ -1,0 +1,146 @@
+"""Whirl margin: how easily a cell whirls, not only whether.
+
+Where a kick of the pure-rolling speed Ω r_o finds backward whirl at
+almost every operating point, "the worst attractor" stops telling cells
+apart. The whirl margin of a cell is the smallest backward kick, as a
+fraction of Ω r_o, that sends the BHA into sustained backward whirl: found
+by bisection on a logarithmic scale between ``low`` and ``high``, each
+trial a start forked from the cell's spin-up and run until settled. It is
+0 where the quiet start whirls by itself, and ``inf`` where even the
+strongest kick tried (``high``) decays. The bracket [``margin_low``,
+``margin_high``] says how far the bisection got: the margin is reported as
+its upper end (the smallest kick seen to whirl). docs/maps.md says how it
+depends on the kick's span and timing.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Any
+
+from ..input.case import Kick
+from ..input.casefile import dumps_case, loads_case
+from .engine import PointPlan, start_job
+from .settling import SettledStop
+
+__all__ = ["MarginPlan", "margin_job", "is_whirl", "MARGIN_LOW", "MARGIN_HIGH", "MARGIN_STEPS"]
+
+MARGIN_LOW = 0.01
+"""Weakest kick tried by default, a fraction of Ω r_o (about 1 cm/s on the paper's collar at 100 rpm)."""
+MARGIN_HIGH = 1.0
+"""Strongest kick tried by default: the pure-rolling speed itself (the probe's backward start)."""
+MARGIN_STEPS = 4
+"""Bisection steps after the two ends: the bracket then spans (high/low)^(1/2⁴), a factor 1.33 for the defaults."""
+
+
+def is_whirl(mode: str) -> bool:
+    """Sustained backward whirl: what a margin trial asks of the BHA's class."""
+    return mode.startswith("backward whirl")
+
+
+@dataclass(frozen=True)
+class MarginPlan:
+    """The margin bisection of one cell: its trials, one after another, all
+    forked from the cell's spin-up (``point``'s trunk)."""
+
+    point: PointPlan
+    kick_time: float
+    span: tuple[float, float]
+    low: float
+    high: float
+    steps: int
+    settle: float
+    window: float
+
+    unit = "cell"
+    n_jobs = 1
+
+    @property
+    def folder(self) -> Path:
+        return self.point.folder
+
+    def files(self) -> list[tuple[str, str]]:
+        return []  # trials are named by their kick; a foreign file is refused by start_job's reuse check
+
+    def trunk_job(self, threads: int) -> None:
+        return None
+
+    def jobs(self, threads: int) -> list[tuple[Any, tuple[Any, ...]]]:
+        p = self.point
+        starts = {dumps_case(c): p.path(name) for name, c in p.starts}
+        return [(margin_job, (dumps_case(p.base), str(p.folder), dumps_case(p.starts[0][1]), starts, self.kick_time,
+                              self.span, p.monitor, self.low, self.high, self.steps, self.settle, self.window,
+                              threads))]
+
+
+def _trial(base_toml: str, folder: str, run_toml: str, starts: dict[str, str], t_kick: float,
+           span: tuple[float, float], fraction: float, monitor: SettledStop | None, settle: float, window: float,
+           threads: int) -> str:
+    """Runs (or reuses) the trial with a backward kick of `fraction` Ω r_o
+    (a start of the point when it is one: the backward start is the
+    fraction 1); its class."""
+    from ..running.results import open_result
+    from .whirl import _analysed_from, start_row
+
+    base, run = loads_case(base_toml), loads_case(run_toml).run
+    kick = Kick(t=t_kick, from_bit=span[0], to_bit=span[1], direction="backward", speed=fraction,
+                speed_unit="rolling")
+    text = dumps_case(replace(base, run=run, disturbances=tuple(base.disturbances) + (kick,)))
+    path = starts.get(text, str(Path(folder) / f"margin-{fraction:.6g}.nc"))
+    start_job(text, path, threads, str(Path(folder) / "trunk.nc"), monitor)
+    with open_result(path) as r:
+        return start_row(r, _analysed_from(r, settle, monitor), window)["mode"]
+
+
+def margin_job(base_toml: str, folder: str, run_toml: str, starts: dict[str, str], t_kick: float,
+               span: tuple[float, float], monitor: SettledStop | None, low: float, high: float, steps: int,
+               settle: float, window: float, threads: int) -> dict[str, Any]:
+    """The whirl margin of one cell (the unit of work sent to a pool): the
+    quiet start's and the strongest kick's classes first, then bisection.
+    Writes ``margin.json`` in the cell's folder (and reuses one made with
+    the same settings).
+
+    Returns:
+        ``margin`` (fraction of Ω r_o; 0, a bracket's upper end, or inf),
+        ``margin_low``, ``margin_high`` (the bracket) and ``trials``
+        (fraction → class).
+    """
+    from ..running.results import open_result
+    from .whirl import _analysed_from, start_row
+
+    record = Path(folder) / "margin.json"
+    asked = {"low": low, "high": high, "steps": steps, "kick_time": t_kick, "span": list(span)}
+    if record.exists():
+        stored = json.loads(record.read_text())
+        if stored.get("asked") == asked:
+            return stored
+    trials: dict[str, str] = {}
+
+    def done(margin: float, lo: float, hi: float) -> dict[str, Any]:
+        out = {"asked": asked, "margin": margin, "margin_low": lo, "margin_high": hi, "trials": trials}
+        record.write_text(json.dumps(out, indent=1))
+        return out
+
+    quiet = Path(folder) / "quiet.nc"
+    if quiet.exists():
+        with open_result(quiet) as r:
+            if is_whirl(start_row(r, _analysed_from(r, settle, monitor), window)["mode"]):
+                return done(0.0, 0.0, 0.0)
+
+    def whirls(f: float) -> bool:
+        trials[f"{f:.6g}"] = _trial(base_toml, folder, run_toml, starts, t_kick, span, f, monitor, settle, window,
+                                    threads)
+        return is_whirl(trials[f"{f:.6g}"])
+
+    if not whirls(high):
+        return done(math.inf, high, math.inf)
+    if whirls(low):
+        return done(low, 0.0, low)
+    lo, hi = low, high
+    for _ in range(steps):
+        mid = math.sqrt(lo * hi)
+        lo, hi = (lo, mid) if whirls(mid) else (mid, hi)
+    return done(hi, lo, hi)
