@@ -285,7 +285,8 @@ def test_study_from_several_starts_marks_points_with_more_than_one_attractor(tmp
     at 100 rpm, as in test_whirl_probe): two cases per point, ids and index
     rows naming the start; the GRMS matrix shows the worst start and marks
     the point, whose starts settle in different modes (rolling whirl against
-    an off-the-wall collar)."""
+    an off-the-wall collar). The starts run on the probes' engine: the point
+    is spun up once (its trunk file) and both starts fork from it."""
     from drillstring.studies.study_report import grms_matrix, study_report
 
     collar = ds.Section("drill collar", 30.0, 0.1778, 0.0714, 0.013, 0.5)
@@ -300,6 +301,10 @@ def test_study_from_several_starts_marks_points_with_more_than_one_attractor(tmp
     rows = studies.run_study(study, tmp_path / "s", workers=2, threads=1, progress=False)
     assert [r["status"] for r in rows] == ["complete", "complete"]
     assert [r["start"] for r in rows] == ["quiet", "backward"]
+    trunk = "rpm100_wob_kN0_stabilizer20m-239mm-trunk.nc"
+    assert (tmp_path / "s" / trunk).is_file()
+    with ds.open_result(tmp_path / "s" / f"{cases[1][0]}.nc") as kicked:
+        assert kicked.attrs["forked_from"] == trunk and kicked.attrs["simulated_time"] == 2.5
     table = grms_matrix(rows)[0.239]
     assert table["values"][0, 1] == pytest.approx(max(r["grms_max"] for r in rows))
     assert table["multiple"][0, 1]

@@ -20,7 +20,7 @@ from __future__ import annotations
 import concurrent.futures as cf
 import os
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -55,9 +55,11 @@ class PointPlan:
     starts: tuple[tuple[str, Case], ...]
     fork_time: float | None
     monitor: SettledStop | None
+    # File stem per start (and for TRUNK) where it is not the start's name (a study's case ids).
+    stems: dict[str, str] = field(default_factory=dict, compare=False)
 
     def path(self, name: str) -> str:
-        return str(self.folder / f"{name}.nc")
+        return str(self.folder / f"{self.stems.get(name, name)}.nc")
 
     unit = "start"
 
@@ -128,7 +130,8 @@ def start_job(case_toml: str, path: str, threads: int, trunk: str | None, monito
 
 
 def execute(plans: Sequence[Any], executor: cf.Executor | None = None, workers: int | None = None,
-            threads: int | None = None, progress: bool = True, force: bool = False, desc: str = "starts") -> None:
+            threads: int | None = None, progress: bool = True, force: bool = False, desc: str = "starts",
+            on_done: Callable[[Any, int, BaseException | None], None] | None = None) -> None:
     """Runs every plan: the trunks first (each as soon as a worker is free),
     each plan's other jobs — a point's starts, a sweep's branches — as soon
     as its trunk is done.
@@ -143,6 +146,10 @@ def execute(plans: Sequence[Any], executor: cf.Executor | None = None, workers: 
         progress: a progress bar over the jobs after the trunks.
         force: overwrite files that hold another case's results.
         desc: the progress bar's label.
+        on_done: called as ``on_done(plan, k, error)`` when the plan's k-th
+            job has ended (``error`` None, or what it raised; a failed trunk
+            fails each of its plan's jobs); with it a failure is reported and
+            the other jobs go on, without it the first failure is raised.
     """
     n_jobs = sum(plan.n_jobs for plan in plans)
     cores = os.cpu_count() or 1
@@ -162,35 +169,62 @@ def execute(plans: Sequence[Any], executor: cf.Executor | None = None, workers: 
     own = executor is None and workers > 1
     if own:
         executor, _ = executor_for(workers, None)
+    pending: dict[cf.Future, tuple[str, Any, int]] = {}
+
+    def finished(plan: Any, k: int, error: BaseException | None) -> None:
+        bar.update(1)
+        if on_done is not None:
+            on_done(plan, k, error)
+        elif error is not None:
+            raise error
+
     try:
         if executor is None:  # one worker: in this process, no pool to start
             for plan in plans:
-                if (trunk := plan.trunk_job(threads)) is not None:
-                    trunk[0](*trunk[1])
-                for fn, args in plan.jobs(threads):
-                    fn(*args)
-                    bar.update(1)
+                trunk, jobs = plan.trunk_job(threads), plan.jobs(threads)
+                try:
+                    if trunk is not None:
+                        trunk[0](*trunk[1])
+                except Exception as e:
+                    for k in range(len(jobs)):
+                        finished(plan, k, e)
+                    continue
+                for k, (fn, args) in enumerate(jobs):
+                    try:
+                        fn(*args)
+                    except Exception as e:
+                        finished(plan, k, e)
+                    else:
+                        finished(plan, k, None)
             return
-        pending: dict[cf.Future, tuple[str, Any]] = {}
 
         def submit_followers(plan: Any) -> None:
-            pending.update({executor.submit(fn, *args): ("job", plan) for fn, args in plan.jobs(threads)})
+            pending.update({executor.submit(fn, *args): ("job", plan, k)
+                            for k, (fn, args) in enumerate(plan.jobs(threads))})
 
         for plan in plans:
             trunk = plan.trunk_job(threads)
             if trunk is None:
                 submit_followers(plan)
             else:
-                pending[executor.submit(trunk[0], *trunk[1])] = ("trunk", plan)
+                pending[executor.submit(trunk[0], *trunk[1])] = ("trunk", plan, -1)
         while pending:
             done, _ = cf.wait(pending, return_when=cf.FIRST_COMPLETED)
             for future in done:
-                kind, plan = pending.pop(future)
-                future.result()
+                kind, plan, k = pending.pop(future)
+                error = future.exception()
                 if kind == "trunk":
-                    submit_followers(plan)
+                    if error is None:
+                        submit_followers(plan)
+                    else:
+                        for j in range(len(plan.jobs(threads))):
+                            finished(plan, j, error)
                 else:
-                    bar.update(1)
+                    finished(plan, k, error)
+    except BaseException:
+        for future in pending:
+            future.cancel()  # queued jobs do not start; running ones checkpoint and stop
+        raise
     finally:
         bar.close()
         if own:

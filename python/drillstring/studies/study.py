@@ -425,6 +425,16 @@ def run_study(
         own = False
     from tqdm import tqdm
 
+    if study.starts:
+        try:
+            _run_points_with_starts(study, out, cases, rows, executor, workers, threads, progress)
+        finally:
+            if own:
+                executor.shutdown(wait=True, cancel_futures=True)
+            for thing in closer or ():
+                thing.close()
+        _write_rows(out / INDEX, [rows[c] for c, _, _ in cases])
+        return [rows[c] for c, _, _ in cases]
     todo = [(cid, case) for cid, _, case in cases
             if not (rows[cid].get("status") == "complete"
                     and file_status(str(out / f"{cid}.nc"), dumps_case(case)) == "complete")]
@@ -456,6 +466,44 @@ def run_study(
             thing.close()
     _write_rows(out / INDEX, [rows[c] for c, _, _ in cases])
     return [rows[c] for c, _, _ in cases]
+
+
+def _run_points_with_starts(study: Study, out: Path, cases: list[tuple[str, dict[str, Any], Case]],
+                            rows: dict[str, dict[str, Any]], executor: cf.Executor, workers: int, threads: int,
+                            progress: bool) -> None:
+    """A study's points from several starts on the whirl probes' engine: each
+    point's string spun up once to the kick time (``<point>-trunk.nc``) and
+    its starts forked from it, bit for bit the runs they replace
+    (docs/maps.md); every start runs its full duration, so that the GRMS
+    windows are the study's own rule. A failed start is recorded and the
+    others go on."""
+    from ..output.study_summary import summarize_case
+    from .engine import TRUNK, PointPlan, execute, fork_time
+
+    points: dict[str, tuple[dict[str, Any], list[tuple[str, Case, str]]]] = {}
+    for cid, changes, case in cases:
+        point = {k: v for k, v in changes.items() if k != "start"}
+        points.setdefault(_slug(point), (point, []))[1].append((str(changes["start"]), case, cid))
+    plans = []
+    for slug, (point, starts) in points.items():
+        base = apply_changes(study.base, point)
+        if study.duration is not None:
+            base = dataclasses.replace(base, run=dataclasses.replace(base.run, duration=study.duration))
+        named = tuple((name, case) for name, case, _ in starts)
+        stems = {name: cid for name, _, cid in starts} | {TRUNK: f"{slug}-trunk"}
+        plans.append(PointPlan(folder=out, base=base, starts=named, fork_time=fork_time(base, list(named)),
+                               monitor=None, stems=stems))
+
+    def done(plan: PointPlan, k: int, error: BaseException | None) -> None:
+        name = plan.starts[k][0]
+        cid = plan.stems[name]
+        if error is None:
+            rows[cid].update(summarize_case(plan.path(name)), status="complete", error="")
+        else:
+            rows[cid].update(status="failed", error=f"{type(error).__name__}: {error}".replace("\n", " "))
+        _write_rows(out / INDEX, [rows[c] for c, _, _ in cases])
+
+    execute(plans, executor, workers, threads, progress, force=True, desc=study.name, on_done=done)
 
 
 def _jsonable(value: Any) -> Any:
