@@ -216,9 +216,17 @@ def test_every_key_is_documented():
             assert casefile.HELP[f"{kind}.{f.name}"] and f"| `{f.name}` |" in docs, (kind, f.name)
             assert re.search(rf"^{f.name} = .*  # \[", with_disturbances, re.MULTILINE), (kind, f.name)
     homes.add("disturbances")
+    # [[operating.schedule]]: set points inside [operating].
+    assert "[[operating.schedule]]" in docs
+    schedule_keys = {f"operating.schedule.{f.name}" for f in fields(ds.SetPoint)}
+    with_schedule = dumps_case(replace(PRESET_CASES["paper-bha-stabilized"], schedule=(ds.SetPoint(10.0, 60.0, 50.0),)))
+    for f in fields(ds.SetPoint):
+        assert casefile.HELP[f"operating.schedule.{f.name}"] and f"`{f.name}`" in docs, f.name
+        assert re.search(rf"^{f.name} = .*  # \[", with_schedule, re.MULTILINE), f.name
+    homes.add("schedule")
     assert homes == {f.name for f in fields(Case)}
     assert set(casefile.HELP) == {f"{t}.{k}" for t, (_, keys) in casefile._TABLES.items() for k in keys} \
-        | disturbance_keys
+        | disturbance_keys | schedule_keys
 
 
 # --------------------------------------------------------------------------
@@ -234,7 +242,7 @@ def test_run_defaults_and_tuples():
         60.0, (3.0, 10.0), 1000.0, 20.0, 60.0)
     assert Run(probes=[1.0, 2.0]).probes == (1.0, 2.0)
     case = Case(presets.paper_bha().sections, (), 0.2413, 100.0, 70.0)
-    assert case.run == Run() and [f.name for f in fields(Case)][-3:] == ["run", "disturbances", "well"]
+    assert case.run == Run() and [f.name for f in fields(Case)][-4:] == ["run", "disturbances", "well", "schedule"]
 
 
 def test_run_rule_in_python():

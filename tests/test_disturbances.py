@@ -219,11 +219,11 @@ def test_kick_and_push_resume_bit_for_bit():
 
 def test_disturbances_round_trip_through_case_and_result_files(tmp_path):
     """Kicks and pushes, infinite windows included, survive a case file and a
-    result file exactly."""
-    items = (Kick(t=1.5, from_bit=0.5, to_bit=60.0, direction="forward", speed=0.3, speed_unit="m/s",
+    result file exactly (all inside the 0.02 s run: one after its end is refused)."""
+    items = (Kick(t=0.015, from_bit=0.5, to_bit=60.0, direction="forward", speed=0.3, speed_unit="m/s",
                   azimuth=45.0, replace=True),
-             Push(t=0.1, force=120.0, duration=math.inf, direction="backward", rate=1.5, azimuth=-30.0),
-             Push(t=0.2, force=50.0, duration=0.4, from_bit=2.0, to_bit=3.0))
+             Push(t=0.005, force=120.0, duration=math.inf, direction="backward", rate=1.5, azimuth=-30.0),
+             Push(t=0.01, force=50.0, duration=0.4, from_bit=2.0, to_bit=3.0))
     case = replace(ds.presets.short_string(), disturbances=items,
                    numerics=replace(ds.presets.short_string().numerics, t_ramp=0.01))
     text = dumps_case(case)

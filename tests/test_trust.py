@@ -219,3 +219,37 @@ def test_probe_command_refuses_another_probes_table(result, tmp_path):
                           "--out", str(folder), "--quiet"], capture_output=True, text=True, timeout=300)
     assert out.returncode == 2 and "probe.nc: holds another probe's table" in out.stderr, out.stderr
     assert (folder / "probe.nc").read_bytes() == before
+
+
+def test_every_entry_point_checks_its_arguments_the_same_way():
+    """One validator behind simulate, whirl_probe, operating_map, run_study
+    and modes: a non-case is a TypeError that says what to pass, a bad
+    duration the same message everywhere, counts are integers."""
+    from drillstring.analysis.modal import modes
+    from drillstring.studies import run_study
+
+    case = ds.presets.short_string()
+    for call in (lambda: ds.simulate("x", 1.0), lambda: ds.whirl_probe("x"),
+                 lambda: ds.operating_map("x", rpm=[60.0], wob_kN=[0.0]), lambda: modes("x")):
+        with pytest.raises(TypeError, match="case must be a drillstring.Case, not str"):
+            call()
+    message = "duration = '5' s must be a positive finite number"
+    for call in (lambda: ds.simulate(case, "5"), lambda: ds.whirl_probe(case, duration="5"),
+                 lambda: ds.operating_map(case, rpm=[60.0], wob_kN=[0.0], duration="5")):
+        with pytest.raises(ValueError, match=message):
+            call()
+    with pytest.raises(ValueError, match=r"workers = 0 must be None or an integer ≥ 1"):
+        ds.whirl_probe(case, workers=0)
+    with pytest.raises(ValueError, match=r"count = 0 must be None or an integer ≥ 1"):
+        modes(case, count=0)
+    with pytest.raises(TypeError, match="study must be a drillstring.studies.Study, not str"):
+        run_study("S7", "out")
+
+
+def test_a_disturbance_after_the_end_of_the_run_is_an_error():
+    """A kick at 100 s in a 2 s run would silently never act: refused,
+    naming the item and the run's end."""
+    case = replace(ds.presets.short_string(), disturbances=(ds.Kick(t=100.0, from_bit=1.0, to_bit=20.0),))
+    with pytest.raises(ValueError, match=r"disturbances\[0\] acts at t = 100 s, at or after the end of the run "
+                                         r"\(duration = 2 s\)"):
+        ds.simulate(case, 2.0)

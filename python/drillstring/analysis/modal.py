@@ -48,6 +48,7 @@ import scipy.sparse
 import scipy.sparse.linalg
 import xarray as xr
 
+from ..input.arguments import check_case, optional_count, raise_problems
 from ..input.case import Case
 from ..running.solver import Solver
 
@@ -311,8 +312,11 @@ def modes(case: Case, rpm: float | None = None, count: int = 20, around_hz: floa
         ``shape_lateral``, ``shape_axial``, ``shape_torsional`` (magnitudes of
         the velocity amplitudes, the largest of each mode's own family 1).
     """
-    if not (isinstance(count, int) and count >= 1):
-        raise ValueError(f"count = {count!r} must be a positive integer")
+    check_case("modes", case)
+    raise_problems("modes", [optional_count("count", count), optional_count("threads", threads, minimum=0),
+                             None if rpm is None or (isinstance(rpm, (int, float)) and not isinstance(rpm, bool)
+                                                     and math.isfinite(rpm) and rpm >= 0)
+                             else f"rpm = {rpm!r} must be None or a finite number ≥ 0 (rpm)"])
     solver = reference_state(case, rpm, state, threads)
     spin = float(solver.state()["omega"][-1, 2])
     a, index = _restrict(*reduced_jacobian(solver), motion)

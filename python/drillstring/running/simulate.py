@@ -35,6 +35,7 @@ from tqdm import tqdm
 
 from .._core import GIT_HASH, SimulationError
 from .._version import __version__
+from ..input.arguments import check_case, optional_count, positive_number, raise_problems
 from ..input.case import Case
 from ..input.casefile import dumps_case, loads_case
 from .results import MemoryResult, ResultFile, open_result, refuse_staging
@@ -95,23 +96,16 @@ def _check_arguments(
     threads: Any,
 ) -> None:
     """Raise ValueError (TypeError for a non-Case) listing every bad argument."""
-    if not isinstance(case, Case):
-        raise TypeError(f"case must be a drillstring.Case, not {type(case).__name__}")
-    problems = []
-    if (
-        isinstance(duration, bool)
-        or not isinstance(duration, numbers.Real)
-        or not math.isfinite(float(duration))
-        or not float(duration) > 0
-    ):
-        problems.append(f"duration = {duration!r} s must be a positive finite number")
-    problems += check_sampling(case, probes, probe_rate, snapshot_rate)
-    if threads is not None and (
-        isinstance(threads, bool) or not isinstance(threads, numbers.Integral) or int(threads) < 0
-    ):
-        problems.append(f"threads = {threads!r} must be None or a non-negative integer")
-    if problems:
-        raise ValueError("simulate:\n" + "\n".join(problems))
+    check_case("simulate", case)
+    problems = [positive_number("duration", duration, "s"), *check_sampling(case, probes, probe_rate, snapshot_rate),
+                optional_count("threads", threads, minimum=0)]
+    if problems[0] is None:
+        for k, d in enumerate(case.disturbances):
+            if d.t >= float(duration):
+                problems.append(f"disturbances[{k}] acts at t = {d.t:g} s, at or after the end of the run "
+                                f"(duration = {float(duration):g} s): it would never act; move it into the run "
+                                "or lengthen the run")
+    raise_problems("simulate", problems)
 
 
 def _progress_bar(duration: float, enabled: bool) -> tqdm:

@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import math
-import numbers
 import os
 import tempfile
 import time
@@ -26,6 +25,7 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
+from ..input.arguments import check_case, optional_count, optional_positive_number, positive_number, raise_problems
 from ..input.case import Case
 from ..input.casefile import dumps_case
 from .engine import execute
@@ -177,6 +177,11 @@ def operating_map(
         ValueError: naming the argument that is wrong (a grid and points at
             once, an empty or repeated list, a bad change).
     """
+    check_case("operating_map", case)
+    raise_problems("operating_map", [optional_positive_number("duration", duration, "s"),
+                                     optional_positive_number("kick_time", kick_time, "s"),
+                                     positive_number("window", window, "s"), optional_count("workers", workers),
+                                     optional_count("threads", threads, minimum=0)])
     started = time.perf_counter()
     if points is not None and (rpm is not None or wob_kN is not None):
         raise ValueError("operating_map: give either rpm and wob_kN (a grid) or points (a list), not both")
@@ -187,9 +192,6 @@ def operating_map(
         cells = [(None, r, w, {}) for w in wobs for r in rpms]
     else:
         cells = [(k, r, w, ch) for k, (r, w, ch) in enumerate(_points(points))]
-    if duration is not None and (isinstance(duration, bool) or not isinstance(duration, numbers.Real)
-                                 or not math.isfinite(duration) or duration <= 0):
-        raise ValueError(f"duration = {duration!r} s must be a positive finite number")
     starts = list(starts)
     if method not in ("points", "sweep"):
         raise ValueError(f"method = {method!r} must be \"points\" or \"sweep\"")
@@ -218,7 +220,7 @@ def operating_map(
             cell_case = apply_changes(replace(case, rpm=r, wob_kN=w), changes) if changes else \
                 replace(case, rpm=r, wob_kN=w)
             plan, t_kick, span, cap = _plan(cell_case, folder / "cells" / _cell_name(k, r, w), duration, starts,
-                                            kick_time, kick_span, probes, forked, until_settled)
+                                            kick_time, kick_span, probes, forked, until_settled, "operating_map")
             plans.append(plan)
             facts.append((t_kick, span, cap))
         execute(plans, executor, workers, threads, progress, force, desc="operating map")

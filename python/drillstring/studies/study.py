@@ -39,6 +39,7 @@ from pathlib import Path
 from typing import Any
 
 from ..input import presets
+from ..input.arguments import optional_count, raise_problems
 from ..input.case import Case, Stabilizer
 from ..input.casefile import dumps_case, load_case
 from .runner import executor_for, file_status, refuse_foreign, run_case
@@ -401,14 +402,16 @@ def run_study(
     Returns:
         The index rows (also written to ``index.csv`` after every case).
     """
+    if not isinstance(study, Study):
+        raise TypeError(f"run_study: study must be a drillstring.studies.Study, not {type(study).__name__} "
+                        "(a preset: drillstring.studies.preset(name); a study file: load_study(path))")
+    raise_problems("run_study", [optional_count("workers", workers), optional_count("threads", threads, minimum=0)])
     if starts is not None:
         study = study.with_starts(starts, study.kick_time)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     cores = os.cpu_count() or 1
     workers = max(1, cores // 2) if workers is None else int(workers)
-    if workers < 1:
-        raise ValueError(f"workers = {workers} must be at least 1")
     threads = max(1, cores // workers) if threads is None else int(threads)
     cases = study.cases()
     refuse_foreign([(dumps_case(case), str(out / f"{cid}.nc")) for cid, _, case in cases], force)

@@ -30,6 +30,7 @@ import numpy as np
 import xarray as xr
 
 from ..analysis import metrics
+from ..input.arguments import check_case, optional_count, optional_positive_number, positive_number, raise_problems
 from ..input.case import Case, Kick, Push
 from ..input.casefile import dumps_case
 from .engine import PointPlan, execute, fork_time
@@ -211,8 +212,11 @@ def analyse_start(result: xr.Dataset, settle: float, window: float = 10.0,
 
 def _plan(case: Case, folder: Path, duration: float | None, starts: Iterable[Any], kick_time: float | None,
           kick_span: tuple[float, float] | None, probes: Sequence[float] | None, forked: bool,
-          until_settled: bool | SettledStop) -> tuple[PointPlan, float, tuple[float, float], float]:
+          until_settled: bool | SettledStop, where: str = "whirl_probe",
+          ) -> tuple[PointPlan, float, tuple[float, float], float]:
     """The plan of one operating point's starts, with its kick time, span and duration."""
+    raise_problems(where, [optional_positive_number("duration", duration, "s"),
+                           optional_positive_number("kick_time", kick_time, "s")])
     duration = float(case.run.duration if duration is None else duration)
     t_kick = default_kick_time(case) if kick_time is None else float(kick_time)
     span = default_kick_span(case) if kick_span is None else (float(kick_span[0]), float(kick_span[1]))
@@ -309,6 +313,9 @@ def whirl_probe(
         ``fork_time`` (s, NaN when not forked), ``simulated_time`` (s, the
         starts' sum, the trunk counted once), ``wall_time`` (s) and the case as TOML.
     """
+    check_case("whirl_probe", case)
+    raise_problems("whirl_probe", [optional_count("workers", workers), optional_count("threads", threads, minimum=0),
+                                   positive_number("window", window, "s")])
     started = time.perf_counter()
     temporary = tempfile.TemporaryDirectory(prefix="drillstring-probe-") if out is None else None
     try:
