@@ -315,3 +315,38 @@ def test_whirl_margin_tells_how_easily_a_cell_whirls(tmp_path):
     assert len(fig.axes) == 4  # the map and the margin, each with its colour bar
     with pytest.raises(ValueError, match="margin = True needs method"):
         operating_map(collar_case(), rpm=[30.0, 100.0], wob_kN=[0.0], method="sweep", margin=True)
+
+
+def test_screening_fidelity_keeps_the_class_and_the_grms_within_its_band(tmp_path):
+    """fidelity="screen" (the regularised friction law): the same class in
+    every cell and start, the GRMS within 5 % of the full map's (measured on
+    this collar: −2.2 % at 60 rpm, −0.8 % at 100 rpm; the band docs/maps.md
+    states for the paper's string is wider). confirm=True re-runs at full
+    fidelity the cells that matter — here both: each has starts that
+    disagree — and takes their values; the map says which fidelity each
+    cell's values come from."""
+    kw = dict(rpm=[60.0, 100.0], wob_kN=[0.0], kick_time=KICK, duration=4.0, until_settled=quick_stop(),
+              out=tmp_path / "sc", progress=False, workers=2, threads=1)
+    full = operating_map(collar_case(4.0), **kw)
+    screen = operating_map(collar_case(4.0), fidelity="screen", **kw)
+    assert (screen["mode"].values == full["mode"].values).all()
+    np.testing.assert_allclose(screen.grms.values, full.grms.values, rtol=0.05, atol=0.01)
+    assert set(screen.fidelity.values.ravel()) == {"screen"} and screen.attrs["fidelity"] == "screen"
+    with open_result(tmp_path / "sc" / "cells-screen" / "rpm60_wob0" / "backward.nc") as r:
+        assert r.drillstring.case.contact.friction_law == "regularised"
+    confirmed = operating_map(collar_case(4.0), fidelity="screen", confirm=True, **kw)
+    assert set(confirmed.fidelity.values.ravel()) == {"full"} and confirmed.attrs["confirmed"] == 2
+    np.testing.assert_array_equal(confirmed.grms.values, full.grms.values)
+
+
+def test_the_cells_that_matter_are_confirmed():
+    """cells_to_confirm: starts that disagree, a neighbour of another class,
+    the worst GRMS — and nothing else (a 3 × 1 row: quiet, quiet, whirl)."""
+    from drillstring.studies.maps import cells_to_confirm
+
+    m = xr.Dataset({"worst_mode": (("wob_kN", "rpm"), [["no contact", "no contact", "no contact", "rolling"]]),
+                    "starts_disagree": (("wob_kN", "rpm"), [[1, 0, 0, 0]]),
+                    "worst_grms": (("wob_kN", "rpm"), [[0.1, 0.01, 0.02, 3.0]])},
+                   coords={"wob_kN": [0.0], "rpm": [20.0, 40.0, 60.0, 80.0]})
+    cells = [(None, r, 0.0, {}) for r in (20.0, 40.0, 60.0, 80.0)]
+    assert cells_to_confirm(m, cells, grid=True) == [0, 2, 3]

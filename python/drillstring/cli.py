@@ -163,6 +163,7 @@ def _map(args: argparse.Namespace) -> int:
     result = maps.operating_map(case, rpm=rpm, wob_kN=wob, points=points, starts=starts, kick_time=args.kick_time,
                                 until_settled=not args.no_settled_stop, method=args.method,
                                 along="wob_kN" if args.along == "wob" else "rpm", margin=args.margin,
+                                fidelity=args.fidelity, confirm=args.confirm,
                                 workers=args.workers, threads=args.threads, out=out, progress=not args.quiet,
                                 force=args.force)
     print(maps.format_map(result))
@@ -622,6 +623,10 @@ def _parser() -> argparse.ArgumentParser:
                     help="points: every cell a probe of its own (default); sweep: continuation sweeps along each "
                     "row, up and down, from the quiet and kicked starts (shows hysteresis)")
     mp.add_argument("--along", choices=("rpm", "wob"), default="rpm", help="the axis a sweep steps along")
+    mp.add_argument("--fidelity", choices=("full", "screen"), default="full",
+                    help="screen: the regularised friction law, cheaper with the same classes (docs/maps.md)")
+    mp.add_argument("--confirm", action="store_true",
+                    help="with --fidelity screen, re-run at full fidelity the cells that matter")
     mp.add_argument("--margin", action="store_true",
                     help="also find each cell's whirl margin: the smallest backward kick (× the rolling speed) "
                     "that ends in backward whirl (points only)")

@@ -35,7 +35,13 @@ from .study import apply_changes
 from .sweeps import DIRECTIONS, SweepPlan, branch_rows
 from .whirl import _plan, collect_point
 
-__all__ = ["operating_map", "format_map", "MAP_VARIABLES"]
+__all__ = ["operating_map", "format_map", "cells_to_confirm", "screen_case", "MAP_VARIABLES", "SCREEN_SETTINGS"]
+
+SCREEN_SETTINGS = {"contact.friction_law": "regularised"}
+"""What ``fidelity="screen"`` changes: the regularised friction law (Coulomb's
+law made continuous below the stick speed, no per-node static solve), which
+makes the rolling phases ≈ 3.7× cheaper with the same whirl class
+(BENCHMARKS.md, "Wall contact"; docs/maps.md gives the band measured on maps)."""
 
 MAP_VARIABLES = {
     "mode": ("1", "settled whirl class at the BHA (the class at the probe of largest GRMS, last 5 s)"),
@@ -105,6 +111,8 @@ def operating_map(
     method: str = "points",
     along: str = "rpm",
     step_ramp: float | None = None,
+    fidelity: str = "full",
+    confirm: bool = False,
     margin: bool = False,
     margin_range: tuple[float, float] = (MARGIN_LOW, MARGIN_HIGH),
     margin_steps: int = MARGIN_STEPS,
@@ -146,6 +154,13 @@ def operating_map(
             WOB) or ``"wob_kN"``.
         step_ramp: how long each step of a sweep's set point takes, s
             (default the case's start-up ramp ``numerics.t_ramp``).
+        fidelity: ``"full"`` (the case's own settings) or ``"screen"``
+            (:data:`SCREEN_SETTINGS` applied: cheaper, the same whirl class,
+            the GRMS within the band of docs/maps.md).
+        confirm: with ``"screen"``, re-run at full fidelity the cells that
+            matter (:func:`cells_to_confirm`: starts that disagree, a change
+            of class next door, the worst) and use their full values; the
+            map's ``fidelity`` variable says per cell where its values come from.
         margin: also find each cell's whirl margin (method ``"points"``;
             :mod:`drillstring.studies.margin`): the smallest backward kick,
             a fraction of Ω r_o, that ends in sustained backward whirl.
@@ -195,6 +210,10 @@ def operating_map(
     starts = list(starts)
     if method not in ("points", "sweep"):
         raise ValueError(f"method = {method!r} must be \"points\" or \"sweep\"")
+    if fidelity not in ("full", "screen"):
+        raise ValueError(f"fidelity = {fidelity!r} must be \"full\" or \"screen\"")
+    if confirm and method != "points":
+        raise ValueError("confirm = True needs method = \"points\" (a confirmed cell is re-run as a point)")
     if margin:
         if method != "points":
             raise ValueError("margin = True needs method = \"points\" (the margin's trials fork from a cell's spin-up)")
@@ -209,27 +228,36 @@ def operating_map(
         if method == "sweep":
             if points is not None:
                 raise ValueError("method = \"sweep\" needs a grid (rpm and wob_kN), not points")
-            result = _sweep_map(case, rpms, wobs, starts, duration, kick_time, kick_span, probes, window,
-                                until_settled, along, step_ramp, folder, executor, workers, threads, progress, force)
+            run_case = screen_case(case) if fidelity == "screen" else case
+            result = _sweep_map(run_case, rpms, wobs, starts, duration, kick_time, kick_span, probes, window,
+                                until_settled, along, step_ramp, folder / ("sweeps" if fidelity == "full" else
+                                                                           "sweeps-screen"),
+                                executor, workers, threads, progress, force)
+            result.attrs.update(fidelity=fidelity, case_toml=dumps_case(case))
             result.attrs["wall_time"] = time.perf_counter() - started
             if out is not None:
                 result.to_netcdf(folder / "map.nc", engine="h5netcdf")
             return result
-        plans, facts = [], []
-        for k, r, w, changes in cells:
-            cell_case = apply_changes(replace(case, rpm=r, wob_kN=w), changes) if changes else \
-                replace(case, rpm=r, wob_kN=w)
-            plan, t_kick, span, cap = _plan(cell_case, folder / "cells" / _cell_name(k, r, w), duration, starts,
-                                            kick_time, kick_span, probes, forked, until_settled, "operating_map")
-            plans.append(plan)
-            facts.append((t_kick, span, cap))
-        execute(plans, executor, workers, threads, progress, force, desc="operating map")
-        probes_ = [collect_point(plan, t_kick + (cap - t_kick) / 3, window, t_kick, span, cap)
-                   for plan, (t_kick, span, cap) in zip(plans, facts)]
+        run_case = screen_case(case) if fidelity == "screen" else case
+        cells_dir = "cells" if fidelity == "full" else "cells-screen"
+        plans, facts, probes_, rows = _run_points(run_case, cells, folder / cells_dir, points is not None, duration,
+                                                  starts, kick_time, kick_span, probes, window, forked,
+                                                  until_settled, executor, workers, threads, progress, force)
         names = [str(s) for s in probes_[0].start.values]
-        rows = {(c[1], c[2], c[0] if points is not None else None): dict(zip(names, _rows_of_probe(p)))
-                for c, p in zip(cells, probes_)}
         result = _assemble(rows, names, cells, points is None)
+        confirmed: list[int] = []
+        if fidelity == "screen" and confirm:
+            confirmed = cells_to_confirm(result, cells, points is None)
+            chosen = [cells[i] for i in confirmed]
+            _, _, more, full_rows = _run_points(case, chosen, folder / "cells", points is not None, duration, starts,
+                                                kick_time, kick_span, probes, window, forked, until_settled,
+                                                executor, workers, threads, progress, force)
+            rows.update(full_rows)
+            probes_ += more
+            result = _assemble(rows, names, cells, points is None)
+        levels = np.array(["full" if fidelity == "full" or i in confirmed else "screen" for i in range(len(cells))])
+        result["fidelity"] = (("wob_kN", "rpm") if points is None else ("point",), _cell_layout(result, cells, levels,
+                                                                                              points is None))
         if margin:
             margins = [MarginPlan(point=plan, kick_time=t_kick, span=span, low=low, high=high,
                                   steps=int(margin_steps), settle=t_kick + (cap - t_kick) / 3, window=window)
@@ -238,8 +266,9 @@ def operating_map(
             _add_margins(result, margins, cells, points is None)
         result.attrs.update(wall_time=time.perf_counter() - started,
                             simulated_time=float(sum(p.attrs["simulated_time"] for p in probes_)),
-                            method="points", fidelity="full", cells=len(cells), duration=facts[0][2],
-                            kick_time=facts[0][0], case_toml=dumps_case(case))
+                            method="points", fidelity=fidelity, confirmed=len(confirmed), cells=len(cells),
+                            duration=facts[0][2], kick_time=facts[0][0], case_toml=dumps_case(case),
+                            screen_settings=repr(SCREEN_SETTINGS) if fidelity == "screen" else "")
         if out is not None:
             result.to_netcdf(folder / "map.nc", engine="h5netcdf")
         return result
@@ -298,7 +327,7 @@ def _sweep_map(case: Case, rpms: tuple[float, ...], wobs: tuple[float, ...], sta
             order = sorted(steps, reverse=direction == "down")
             cells = tuple((v, fixed) if along == "rpm" else (fixed, v) for v in order)
             first = replace(case, rpm=cells[0][0], wob_kN=cells[0][1])
-            row = folder / "sweeps" / (f"wob{fixed:g}" if along == "rpm" else f"rpm{fixed:g}")
+            row = folder / (f"wob{fixed:g}" if along == "rpm" else f"rpm{fixed:g}")
             point, t_kick, _, cap = _plan(first, row, duration, starts, kick_time, kick_span, probes, True,
                                           until_settled)
             t_fork = t_kick if point.fork_time is None else point.fork_time
@@ -317,10 +346,70 @@ def _sweep_map(case: Case, rpms: tuple[float, ...], wobs: tuple[float, ...], sta
                 simulated += row["simulated_time"]
     cells = [(None, r, w, {}) for w in wobs for r in rpms]
     result = _assemble(rows, names, cells, grid=True)
-    result.attrs.update(simulated_time=simulated, method="sweep", along=along, step_ramp=ramp, fidelity="full",
+    result.attrs.update(simulated_time=simulated, method="sweep", along=along, step_ramp=ramp,
                         cells=len(cells), duration=plans[0].fork_time + plans[0].dwell,
                         kick_time=plans[0].fork_time, case_toml=dumps_case(case))
     return result
+
+
+def screen_case(case: Case) -> Case:
+    """The case at screening fidelity: :data:`SCREEN_SETTINGS` applied."""
+    return apply_changes(case, SCREEN_SETTINGS)
+
+
+def _run_points(case: Case, cells: list[tuple], folder: Path, listed: bool, duration: float | None,
+                starts: list[Any], kick_time: float | None, kick_span: tuple[float, float] | None,
+                probes: Sequence[float] | None, window: float, forked: bool, until_settled: bool | SettledStop,
+                executor: cf.Executor | None, workers: int | None, threads: int | None, progress: bool,
+                force: bool) -> tuple[list[Any], list[tuple], list[xr.Dataset], dict]:
+    """Every cell as a whirl probe: (plans, (kick time, span, cap) per cell,
+    probe Datasets, map rows keyed (rpm, wob_kN, point or None))."""
+    plans, facts = [], []
+    for k, r, w, changes in cells:
+        cell_case = apply_changes(replace(case, rpm=r, wob_kN=w), changes) if changes else \
+            replace(case, rpm=r, wob_kN=w)
+        plan, t_kick, span, cap = _plan(cell_case, folder / _cell_name(k, r, w), duration, starts, kick_time,
+                                        kick_span, probes, forked, until_settled, "operating_map")
+        plans.append(plan)
+        facts.append((t_kick, span, cap))
+    execute(plans, executor, workers, threads, progress, force, desc="operating map")
+    probes_ = [collect_point(plan, t_kick + (cap - t_kick) / 3, window, t_kick, span, cap)
+               for plan, (t_kick, span, cap) in zip(plans, facts)]
+    names = [str(s) for s in probes_[0].start.values]
+    rows = {(c[1], c[2], c[0] if listed else None): dict(zip(names, _rows_of_probe(p)))
+            for c, p in zip(cells, probes_)}
+    return plans, facts, probes_, rows
+
+
+def cells_to_confirm(result: xr.Dataset, cells: list[tuple], grid: bool) -> list[int]:
+    """The cells of a screening map that matter (indices into ``cells``):
+    those whose starts disagree, those next to a change of class (a grid
+    neighbour's worst class differs), and the worst."""
+    if grid:
+        where = {(float(r), float(w)): (j, i) for j, w in enumerate(result.wob_kN.values)
+                 for i, r in enumerate(result.rpm.values)}
+        at = [where[(c[1], c[2])] for c in cells]
+        mode, disagree, worst = result.worst_mode.values, result.starts_disagree.values, result.worst_grms.values
+        ny, nx = mode.shape
+        out = []
+        for k, (j, i) in enumerate(at):
+            near = [(j + a, i + b) for a, b in ((0, 1), (0, -1), (1, 0), (-1, 0)) if 0 <= j + a < ny and 0 <= i + b < nx]
+            if disagree[j, i] or any(mode[q] != mode[j, i] for q in near) or worst[j, i] == np.nanmax(worst):
+                out.append(k)
+        return out
+    worst = result.worst_grms.values
+    return [k for k in range(len(cells)) if result.starts_disagree.values[k] or worst[k] == np.nanmax(worst)]
+
+
+def _cell_layout(result: xr.Dataset, cells: list[tuple], values: np.ndarray, grid: bool) -> np.ndarray:
+    """Per-cell ``values`` (in ``cells`` order) laid out on the map's cell dims."""
+    if not grid:
+        return values
+    out = np.empty((result.sizes["wob_kN"], result.sizes["rpm"]), dtype=values.dtype)
+    rpm, wob = list(result.rpm.values), list(result.wob_kN.values)
+    for c, v in zip(cells, values):
+        out[wob.index(c[2]), rpm.index(c[1])] = v
+    return out
 
 
 def _rows_of_probe(probe: xr.Dataset) -> list[dict[str, Any]]:

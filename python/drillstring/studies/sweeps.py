@@ -138,6 +138,12 @@ def sweep_job(case_toml: str, path: str, threads: int, trunk: str, fork_time: fl
 
     first = loads_case(case_toml)
     done = read_dwells(path) if os.path.exists(path) else []
+    if os.path.exists(path):
+        with ResultFile(path, None, (), {}, mode="r") as f:
+            stored = loads_case(f.attrs()["case_toml"], source=path)
+        same = dict(schedule=first.schedule, run=first.run, numerics=first.numerics)
+        if replace(stored, **same) != first:
+            raise ValueError(f"{path}: holds a sweep of another case; left untouched: choose another output folder")
     if not done:
         start_job(case_toml, path, threads, trunk, monitor)
         done.append(_dwell(path, cells[0], fork_time, monitor.transient if monitor else transient, monitor))
