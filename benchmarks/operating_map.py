@@ -10,6 +10,7 @@ duration, no fork and no settled stop — the baseline. BENCHMARKS.md
 
     python benchmarks/operating_map.py --out s7-map
     python benchmarks/operating_map.py --independent --out s7-independent
+    python benchmarks/operating_map.py --fidelity screen --out s7-screen
 """
 
 from __future__ import annotations
@@ -31,12 +32,14 @@ def main() -> None:
     parser.add_argument("--workers", type=int, default=2, help="starts at once (default 2)")
     parser.add_argument("--duration", type=float, default=60.0, help="longest start, s (default 60)")
     parser.add_argument("--points", default=None, help="RPM:WOB,... instead of the six S7 points")
+    parser.add_argument("--fidelity", choices=("full", "screen"), default="full", help="the map's fidelity")
     args = parser.parse_args()
     points = S7_POINTS if args.points is None else [tuple(float(v) for v in p.split(":"))
                                                     for p in args.points.split(",")]
     started = time.perf_counter()
     m = operating_map(ds.presets.paper_bha(), points=points, starts=("quiet", "backward"), duration=args.duration,
-                      forked=not args.independent, until_settled=not args.independent, workers=args.workers,
+                      forked=not args.independent, until_settled=not args.independent, fidelity=args.fidelity,
+                      workers=args.workers,
                       threads=1, out=args.out, progress=False)
     print(format_map(m))
     print(f"wall {time.perf_counter() - started:.0f} s, simulated {m.attrs['simulated_time']:.1f} s")

@@ -556,6 +556,19 @@ def _case_options(parser: argparse.ArgumentParser, operating: bool = True) -> No
     parser.add_argument("--ramp", type=float, help="start-up ramp of speed and bit torque, s (numerics.t_ramp)")
 
 
+def _starts_options(parser: argparse.ArgumentParser, workers: str, out: str, figure: str) -> None:
+    """The options of a command that runs starts on a pool (probe, map)."""
+    parser.add_argument("--no-settled-stop", action="store_true",
+                        help="run every start to --duration instead of stopping it once settled (docs/maps.md)")
+    parser.add_argument("--workers", type=int, help=f"starts at once (default: {workers})")
+    parser.add_argument("--threads", type=int, help="solver threads per start")
+    parser.add_argument("--out", help=f"folder for {out}")
+    parser.add_argument("--force", action="store_true", help="overwrite result files in --out that hold another "
+                        "case's results (refused without it)")
+    parser.add_argument("--figure", help=f"write {figure} to this image (PNG, SVG, PDF)")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="drillstring", description="Drill-string lateral vibration simulator "
                                      "(Cosserat rod, wall contact, friction).")
@@ -594,15 +607,8 @@ def _parser() -> argparse.ArgumentParser:
                     "travel time to the bit)")
     pr.add_argument("--settle", type=float, help="start of the analysed interval, s (default: the kick time plus "
                     "a third of the rest)")
-    pr.add_argument("--no-settled-stop", action="store_true",
-                    help="run every start to --duration instead of stopping it once settled (docs/maps.md)")
-    pr.add_argument("--workers", type=int, help="starts at once (default: one per start, at most the cores)")
-    pr.add_argument("--threads", type=int, help="solver threads per start")
-    pr.add_argument("--out", help="folder for the result files (default: NAME-probe)")
-    pr.add_argument("--force", action="store_true", help="overwrite result files in --out that hold another "
-                    "case's results (refused without it)")
-    pr.add_argument("--figure", help="write the orbits per start to this image (PNG, SVG, PDF)")
-    pr.add_argument("--quiet", action="store_true", help="no progress bar")
+    _starts_options(pr, workers="one per start, at most the cores", out="the result files (default: NAME-probe)",
+                    figure="the orbits per start")
     pr.set_defaults(func=_probe)
 
     mp = sub.add_parser("map", help="the rpm–WOB operating map with every attractor",
@@ -630,15 +636,8 @@ def _parser() -> argparse.ArgumentParser:
     mp.add_argument("--margin", action="store_true",
                     help="also find each cell's whirl margin: the smallest backward kick (× the rolling speed) "
                     "that ends in backward whirl (points only)")
-    mp.add_argument("--no-settled-stop", action="store_true",
-                    help="run every start to --duration instead of stopping it once settled")
-    mp.add_argument("--workers", type=int, help="starts at once (default: the cores)")
-    mp.add_argument("--threads", type=int, help="solver threads per start")
-    mp.add_argument("--out", help="folder for the cells' result files and map.nc (default: NAME-map)")
-    mp.add_argument("--force", action="store_true", help="overwrite result files in --out that hold another "
-                    "case's results (refused without it)")
-    mp.add_argument("--figure", help="write the map to this image (PNG, SVG, PDF)")
-    mp.add_argument("--quiet", action="store_true", help="no progress bar")
+    _starts_options(mp, workers="the cores", out="the cells' result files and map.nc (default: NAME-map)",
+                    figure="the map")
     mp.set_defaults(func=_map)
 
     mo = sub.add_parser("modes", help="modes, critical speeds and linear stability",
