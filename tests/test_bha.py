@@ -8,6 +8,7 @@ import sys
 import warnings
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 import drillstring as ds
@@ -37,6 +38,11 @@ def test_table2_in_field_units_reproduces_the_paper_preset():
         for name in FIELDS:
             assert getattr(mine, name) == pytest.approx(getattr(theirs, name), rel=1e-9, abs=1e-12), (mine, name)
     assert case.stabilizers == ()
+    # The same grid: 22 309.71129 ft is 6800.0000012 m, and that last
+    # micrometre must not add an element (2181 nodes, as the preset).
+    grid, preset_grid = ds.Solver(case, threads=1), ds.Solver(paper, threads=1)
+    assert grid.n_nodes == preset_grid.n_nodes == 2181
+    np.testing.assert_allclose(grid.s_nodes, preset_grid.s_nodes, rtol=0, atol=1e-5)
 
 
 def test_equal_components_merge_and_blades_become_stabilizers(tmp_path):

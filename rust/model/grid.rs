@@ -238,7 +238,10 @@ impl Grid {
                 cum.push(cum[k] + dx / size(x));
             }
             let total = cum[m];
-            let n = ((total - 1e-9).ceil() as usize).max(1);
+            // Elements: the smallest count whose size fits, with 10⁻⁷ of the
+            // count as slack, so that a length's last digits (6800.0000012 m
+            // for 22 309.71129 ft) do not add an element.
+            let n = ((total - 1e-7 * total.max(1.0)).ceil() as usize).max(1);
             let mut k = 0;
             for e in 1..n {
                 let target = total * e as f64 / n as f64;
