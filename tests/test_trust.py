@@ -253,3 +253,26 @@ def test_a_disturbance_after_the_end_of_the_run_is_an_error():
     with pytest.raises(ValueError, match=r"disturbances\[0\] acts at t = 100 s, at or after the end of the run "
                                          r"\(duration = 2 s\)"):
         ds.simulate(case, 2.0)
+
+
+def test_modes_above_the_buckling_load_say_what_they_are(tmp_path):
+    """The straight string's modes and Campbell diagram mean little where the
+    WOB buckles the straight string (docs/modal.md: the short string's
+    collar hanging from 1 km of pipe buckles at ≈ 31–40 kN, below Lubinski's
+    50.8 kN): a warning from the model's own straight state, from Python and,
+    once and without a source line, from the command line; none at 20 kN,
+    where the straight state is stable."""
+    from drillstring.analysis import modal
+
+    below, above = ds.presets.short_string(wob_kN=20.0), ds.presets.short_string(wob_kN=70.0)
+    assert modal.straight_state_warning(below) is None
+    message = modal.straight_state_warning(above)
+    assert "operating.wob_kN = 70 kN buckles the straight string" in message
+    assert "Lubinski's first-order load of sections[1] is 50.8 kN" in message
+    with pytest.warns(modal.ModalWarning, match="straight string"):
+        modal.modes(above, count=2, motion="lateral")
+    p = subprocess.run([sys.executable, "-m", "drillstring", "modes", "--preset", "short-string", "--count", "2"],
+                       capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr
+    assert p.stderr.count("warning: operating.wob_kN = 70 kN buckles the straight string") == 1
+    assert "ModalWarning" not in p.stderr and ".py:" not in p.stderr

@@ -263,9 +263,20 @@ def _report(args: argparse.Namespace, result, case: Case) -> None:
 
 
 def _modes(args: argparse.Namespace) -> int:
+    import warnings
+
     from .analysis import modal
 
     case, name = _case_of(args)
+    note = modal.straight_state_warning(case)
+    if note is not None and not args.buckling:
+        print(f"drillstring: warning: {note}", file=sys.stderr)
+    with warnings.catch_warnings():  # said once, above, without a source line
+        warnings.simplefilter("ignore", modal.ModalWarning)
+        return _modes_of(args, case, modal)
+
+
+def _modes_of(args: argparse.Namespace, case: Case, modal: Any) -> int:
     around = [float(f) for f in args.around.split(",")] if args.around else None
     if args.campbell:
         parts = [float(p) for p in args.campbell.split(":")]

@@ -39,6 +39,7 @@ lateral motion (v_⊥, Ω_⊥, tilts, Γ_⊥) and the axial–torsional motion (
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Sequence
 from dataclasses import replace
 from typing import Any
@@ -285,7 +286,8 @@ def _classify(vec: np.ndarray, lam: complex, index: dict[str, np.ndarray], props
 
 
 def modes(case: Case, rpm: float | None = None, count: int = 20, around_hz: float | Sequence[float] | None = None,
-          state: str = "spinning", threads: int | None = 1, motion: str = "all") -> xr.Dataset:
+          state: str = "spinning", threads: int | None = 1, motion: str = "all",
+          warn_straight: bool = True) -> xr.Dataset:
     """Modes of the string about a reference state (module docstring).
 
     Args:
@@ -301,6 +303,9 @@ def modes(case: Case, rpm: float | None = None, count: int = 20, around_hz: floa
             modes (they do not couple about a straight state; a long string's
             dense lateral spectrum otherwise crowds the others out of
             ``count``).
+        warn_straight: warn (:class:`ModalWarning`) when the case's WOB
+            buckles the straight string (:func:`straight_state_warning`; one
+            more eigenproblem of the string at rest).
 
     Returns:
         A Dataset on dim ``mode`` (sorted by inertial frequency): ``frequency``
@@ -317,6 +322,8 @@ def modes(case: Case, rpm: float | None = None, count: int = 20, around_hz: floa
                              None if rpm is None or (isinstance(rpm, (int, float)) and not isinstance(rpm, bool)
                                                      and math.isfinite(rpm) and rpm >= 0)
                              else f"rpm = {rpm!r} must be None or a finite number ≥ 0 (rpm)"])
+    if warn_straight:
+        _warn_straight(case, threads)
     solver = reference_state(case, rpm, state, threads)
     spin = float(solver.state()["omega"][-1, 2])
     a, index = _restrict(*reduced_jacobian(solver), motion)
@@ -405,6 +412,36 @@ def rightmost(case: Case, rpm: float | None = None, count: int = 4, band_hz: tup
     return out
 
 
+class ModalWarning(UserWarning):
+    """The straight string's modes asked for where the string is not straight."""
+
+
+def straight_state_warning(case: Case, threads: int | None = 1) -> str | None:
+    """Why the straight string's modes mean little for ``case``: at its WOB
+    the straight string at rest is already buckled (a lateral mode grows,
+    :func:`lateral_softness`; docs/modal.md), so the modes of the straight
+    state describe a state the string is not in. None otherwise, and
+    without gravity or WOB (nothing to buckle it)."""
+    if case.wob <= 0:
+        return None
+    softness = lateral_softness(case, threads)
+    if softness > 0:
+        return None
+    lubinski = case.critical_buckling()
+    first_order = (f"; Lubinski's first-order load of sections[{lubinski[2]}] is {lubinski[0] / 1e3:.1f} kN"
+                   if lubinski is not None else "")
+    return (f"operating.wob_kN = {case.wob_kN:g} kN buckles the straight string (a lateral mode grows at "
+            f"{math.sqrt(-softness):.3g} 1/s; modal.buckling_load gives the load{first_order}): the modes are "
+            "those of the straight state, which the string is not in at this WOB; they mean little here "
+            "(docs/modal.md)")
+
+
+def _warn_straight(case: Case, threads: int | None) -> None:
+    message = straight_state_warning(case, threads)
+    if message is not None:
+        warnings.warn(message, ModalWarning, stacklevel=3)
+
+
 def campbell(case: Case, rpms: Sequence[float], count: int = 12, around_hz: float | Sequence[float] | None = None,
              threads: int | None = 1, motion: str = "all") -> xr.Dataset:
     """Modes of the spinning string at each rotary speed: a Campbell diagram
@@ -416,8 +453,9 @@ def campbell(case: Case, rpms: Sequence[float], count: int = 12, around_hz: floa
         modes were found), and attribute-free helpers for
         :func:`drillstring.plots.campbell`.
     """
-    results = [modes(case, rpm=float(r), count=count, around_hz=around_hz, threads=threads, motion=motion)
-               for r in rpms]
+    _warn_straight(case, threads)  # once for the diagram: the straight state is the same at every speed
+    results = [modes(case, rpm=float(r), count=count, around_hz=around_hz, threads=threads, motion=motion,
+                     warn_straight=False) for r in rpms]
     width = max(r.sizes["mode"] for r in results)
 
     def pad(name: str, fill: Any, dtype: Any) -> np.ndarray:
@@ -502,6 +540,24 @@ def critical_speeds(diagram: xr.Dataset) -> list[tuple[str, float]]:
     return out
 
 
+def lateral_softness(case: Case, threads: int | None = 1) -> float:
+    """ω² of the softest lateral mode of the straight string at rest under
+    the case's WOB, (rad/s)²; −λ² (λ in 1/s) when a lateral mode grows, i.e.
+    when the straight state is buckled."""
+    solver = reference_state(case, state="static", threads=threads)
+    a, _ = _restrict(*reduced_jacobian(solver), "lateral")
+    a = a.astype(complex)
+    # A buckled mode is a real pair ±λ, a soft one ±iω near 0: look near
+    # 0 and along the positive real axis, where λ moves as the load grows.
+    found = np.concatenate([scipy.sparse.linalg.eigs(a, k=6, sigma=shift, which="LM", return_eigenvectors=False)
+                            for shift in _BUCKLING_SHIFTS])
+    found = found[np.abs(found) > 1e-8]  # kinematic eigenvalues (see modes)
+    real = found[np.abs(found.imag) <= 1e-6 * np.abs(found)].real
+    if real.size and real.max() > 0:
+        return -float(real.max()) ** 2
+    return float(np.min(np.abs(found.imag))) ** 2
+
+
 def buckling_load(case: Case, start_kN: float = 10.0, rtol: float = 1e-3, threads: int | None = 1) -> float:
     """The weight on bit at which the straight, resting string buckles, kN.
 
@@ -532,19 +588,7 @@ def buckling_load(case: Case, start_kN: float = 10.0, rtol: float = 1e-3, thread
         raise ValueError(f"rtol = {rtol!r} must lie in (0, 1)")
 
     def softness(w: float) -> float:
-        """ω² of the softest lateral mode, (rad/s)², −λ² when one grows."""
-        solver = reference_state(replace(case, wob_kN=w), state="static", threads=threads)
-        a, _ = _restrict(*reduced_jacobian(solver), "lateral")
-        a = a.astype(complex)
-        # A buckled mode is a real pair ±λ, a soft one ±iω near 0: look near
-        # 0 and along the positive real axis, where λ moves as the load grows.
-        found = np.concatenate([scipy.sparse.linalg.eigs(a, k=6, sigma=shift, which="LM", return_eigenvectors=False)
-                                for shift in _BUCKLING_SHIFTS])
-        found = found[np.abs(found) > 1e-8]  # kinematic eigenvalues (see modes)
-        real = found[np.abs(found.imag) <= 1e-6 * np.abs(found)].real
-        if real.size and real.max() > 0:
-            return -float(real.max()) ** 2
-        return float(np.min(np.abs(found.imag))) ** 2
+        return lateral_softness(replace(case, wob_kN=w), threads)
 
     low, s_low = float(start_kN), softness(float(start_kN))
     if s_low <= 0:

@@ -521,30 +521,40 @@ class Case:
             messages.append(f"operating.wob_kN = {self.wob_kN:g} kN exceeds the buoyed weight of the whole "
                             f"string ({weight / 1e3:.1f} kN): the bit would lift the string (hook load at rest "
                             f"{(weight - self.wob) / 1e3:.1f} kN)")
-        long_enough = [i for i, s in enumerate(self.sections) if s.length >= 10.0]
-        if long_enough and g > 0:
-            index = long_enough[-1]
-            bha, m = self.sections[index], self.material
-            ei = bending_stiffness(bha.od, bha.id, m.youngs_modulus)
-            w = buoyed_weight_per_length(bha.od, bha.id, self.fluid.density, m.rho, g)
-            critical, source = critical_buckling_load(ei, w, method="lubinski"), "Lubinski 1950"
-            if not self.well.is_vertical:
-                # In an inclined stretch the low side holds the string (Dawson–Paslay).
-                top = sum(sec.length for sec in self.sections[:index])
-                theta = math.radians(float(self.well.trajectory(self.length).inclination_at(top + 0.5 * bha.length)[0]))
-                clearance = (self.section_hole_diameter(index) - bha.od) / 2
-                if theta > 1e-6 and clearance > 0:
-                    inclined = critical_buckling_load_inclined(ei, w, clearance, theta)
-                    if inclined > critical:
-                        critical = inclined
-                        source = f"Dawson–Paslay 1984 at {math.degrees(theta):.1f}° inclination"
-            if self.wob > critical:
-                messages.append(
-                    f"operating.wob_kN = {self.wob_kN:g} kN exceeds the critical buckling load of "
-                    f"sections[{index}] '{bha.name}' ({critical / 1e3:.1f} kN, {source}): "
-                    f"expect buckling–whirl competition"
-                )
+        buckling = self.critical_buckling()
+        if buckling is not None and self.wob > buckling[0]:
+            critical, source, index = buckling
+            messages.append(
+                f"operating.wob_kN = {self.wob_kN:g} kN exceeds the critical buckling load of "
+                f"sections[{index}] '{self.sections[index].name}' ({critical / 1e3:.1f} kN, {source}): "
+                f"expect buckling–whirl competition"
+            )
         return messages
+
+    def critical_buckling(self) -> tuple[float, str, int] | None:
+        """The critical buckling load of the lowest BHA section (N), its
+        source and the section's index (the rule of :meth:`warnings`); None
+        without gravity or without a section at least 10 m long."""
+        g = self.physics.g if self.physics.gravity else 0.0
+        long_enough = [i for i, s in enumerate(self.sections) if s.length >= 10.0]
+        if not long_enough or g <= 0:
+            return None
+        index = long_enough[-1]
+        bha, m = self.sections[index], self.material
+        ei = bending_stiffness(bha.od, bha.id, m.youngs_modulus)
+        w = buoyed_weight_per_length(bha.od, bha.id, self.fluid.density, m.rho, g)
+        critical, source = critical_buckling_load(ei, w, method="lubinski"), "Lubinski 1950"
+        if not self.well.is_vertical:
+            # In an inclined stretch the low side holds the string (Dawson–Paslay).
+            top = sum(sec.length for sec in self.sections[:index])
+            theta = math.radians(float(self.well.trajectory(self.length).inclination_at(top + 0.5 * bha.length)[0]))
+            clearance = (self.section_hole_diameter(index) - bha.od) / 2
+            if theta > 1e-6 and clearance > 0:
+                inclined = critical_buckling_load_inclined(ei, w, clearance, theta)
+                if inclined > critical:
+                    critical = inclined
+                    source = f"Dawson–Paslay 1984 at {math.degrees(theta):.1f}° inclination"
+        return critical, source, index
 
     def _buoyed_weight(self, g: float) -> float:
         """The string's buoyed weight along the hole axis at rest, N: each
