@@ -4,6 +4,7 @@
 
 use crate::error::{Error, IntegrationError};
 use crate::integrate::{Stats, StepperCheckpoint};
+use crate::model::bit::BitLoad;
 use crate::model::state::{elem_offset, node_offset, state_len, GAMMA, KAPPA, OMEGA, Q, V, X};
 use crate::model::{
     Disturbances, GridSpec, HoleInterval, Kick, KickDirection, KickSpeed, Push, Schedule, SectionSpec, SetPoint,
@@ -177,6 +178,42 @@ fn operating_at<'py>(py: Python<'py>, params: &Bound<'py, PyDict>, t: Vec<f64>) 
     d.set_item("rpm", PyArray1::from_vec(py, rpm))?;
     d.set_item("wob_kN", PyArray1::from_vec(py, wob))?;
     Ok(d)
+}
+
+/// The torque the bit law gives for a bit turning steadily at `rpm` (rev/min)
+/// under `wob_kN` (kN) with radius `radius` (m), after the start-up ramp:
+/// N·m, > 0 against the spin (`model::bit::bit_torque`).
+#[pyfunction]
+fn bit_torque<'py>(
+    py: Python<'py>,
+    params: &Bound<'py, PyDict>,
+    rpm: Vec<f64>,
+    wob_kn: Vec<f64>,
+    radius: f64,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let (settings, problems) = settings_of(params)?;
+    if !problems.is_empty() {
+        return Err(PyValueError::new_err(problems.join("\n")));
+    }
+    if rpm.len() != wob_kn.len() {
+        return Err(PyValueError::new_err("rpm and wob_kN must have the same length"));
+    }
+    let p = &settings.params;
+    let torque = rpm
+        .iter()
+        .zip(&wob_kn)
+        .map(|(&n, &w)| {
+            let load = BitLoad {
+                spin: n * 2.0 * std::f64::consts::PI / 60.0,
+                ramp: 1.0,
+                wob: w * 1e3,
+                radius,
+                sign_eps: p.numerics.sign_eps,
+            };
+            crate::model::bit::bit_torque(&p.bit, &p.operating, &load)
+        })
+        .collect();
+    Ok(PyArray1::from_vec(py, torque))
 }
 
 /// The `schedule` list of docs/core-interface.md: set points with `time`
@@ -796,6 +833,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(parameters, m)?)?;
     m.add_function(wrap_pyfunction!(check_parameters, m)?)?;
     m.add_function(wrap_pyfunction!(operating_at, m)?)?;
+    m.add_function(wrap_pyfunction!(bit_torque, m)?)?;
     let error = m.py().get_type::<SimulationError>();
     // The macro names the module "_core"; the importable name lets the
     // exception pickle (it crosses process pools and Dask workers).

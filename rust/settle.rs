@@ -54,6 +54,7 @@ fn at_rest(params: &Params) -> Params {
     let mut p = params.clone();
     p.operating.rpm = 0.0;
     p.operating.bit_torque = 0.0;
+    p.bit.torque_law = crate::model::BitTorqueLaw::Constant; // with T_b = 0: no bit torque, whatever the law
     p.physics.friction = false;
     p.physics.eccentricity = false;
     p.physics.fluid_torque = false;

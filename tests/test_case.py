@@ -329,8 +329,8 @@ GRID_KEYS = {
     "stabilizer_od", "hole_interval_top", "hole_interval_bottom", "hole_interval_diameter",
 }
 # The core's settings (declared once, in the core; less those a Solver sets,
-# not a case), by case-file key, plus the disturbance lists.
-PARAM_KEYS = ({p["path"] for p in _core.parameters()} - set(SOLVER_SETTINGS)) | {"kicks", "pushes"}
+# not a case), by case-file key, plus the disturbance and set-point lists.
+PARAM_KEYS = ({p["path"] for p in _core.parameters()} - set(SOLVER_SETTINGS)) | {"kicks", "pushes", "schedule"}
 
 
 def test_to_core_has_exactly_the_documented_keys_and_types():
@@ -344,7 +344,7 @@ def test_to_core_has_exactly_the_documented_keys_and_types():
     for key in GRID_KEYS:
         assert grid[key].dtype == np.float64 and grid[key].ndim == 1, key
     kinds = {"number": float, "integer": int, "bool": bool, "text": str, "list": tuple, "names": tuple}
-    expected = {p["path"]: kinds[p["kind"]] for p in _core.parameters()} | {"kicks": list, "pushes": list}
+    expected = {p["path"]: kinds[p["kind"]] for p in _core.parameters()} | {"kicks": list, "pushes": list, "schedule": list}
     for key, value in params.items():
         assert type(value) is expected[key], key
 

@@ -108,7 +108,7 @@ def test_case_hands_over_every_core_parameter():
     keys = {p["path"] for p in _core.parameters()} - set(SOLVER_SETTINGS)
     case = ds.presets.paper_bha()
     _, params = case.to_core()
-    assert set(params) == keys | {"kicks", "pushes"}
+    assert set(params) == keys | {"kicks", "pushes", "schedule"}
     defaults = {p["path"]: p["default"] for p in _core.parameters() if p["path"] in keys}
     _, params = ds.Case(sections=case.sections).to_core()
     assert {k: params[k] for k in keys} == defaults

@@ -22,6 +22,12 @@ def operating_at(params: dict[str, Any], t: list[float]) -> dict[str, Any]:
     the weight on bit (``wob_kN``, kN) a case follows at the times ``t`` (s)."""
     ...
 
+def bit_torque(params: dict[str, Any], rpm: list[float], wob_kn: list[float], radius: float) -> Any:
+    """The bit law's torque (N·m, against the spin) on a bit turning steadily
+    at ``rpm`` (rev/min) under ``wob_kn`` (kN), bit radius ``radius`` (m),
+    after the start-up ramp: a float64 array."""
+    ...
+
 class SimulationError(RuntimeError):
     """A time integration failed."""
 

@@ -747,10 +747,11 @@ def soft_string_torque_drag(trajectory: Any, lengths: Sequence[float], ods: Sequ
 def soft_string_torque_drag_of_case(case: Any, friction: float | None = None, mode: str = "rotating",
                                     step: float = 1.0) -> dict[str, np.ndarray]:
     """:func:`soft_string_torque_drag` for a ``Case``: its well path, sections,
-    WOB, bit torque, fluid, steel and g; μ = ``friction`` or ``contact.mu_d``."""
+    WOB, bit torque (its law's at the case's rpm and WOB, ``Case.bit_torque_at``),
+    fluid, steel and g; μ = ``friction`` or ``contact.mu_d``."""
     g = case.physics.g if case.physics.gravity else 0.0
     return soft_string_torque_drag(case.well.trajectory(case.length), *_case_sections(case), wob=case.wob,
-                                   bit_torque=case.bit_torque,
+                                   bit_torque=float(case.bit_torque_at()[0]),
                                    friction=case.contact.mu_d if friction is None else friction, mode=mode,
                                    fluid_density=case.fluid.density, steel_density=case.material.rho, g=g,
                                    step=step)

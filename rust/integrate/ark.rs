@@ -214,6 +214,8 @@ impl ArkImex {
         let mut tail = [(0usize, 0.0f64); MAX_TAIL];
         let n_tail = sys.stiff_diagonal(self.t, &self.y, &mut tail);
         assert!(self.op.set_tail(&tail[..n_tail]), "stiff diagonal entries must lie at the end of a chain");
+        let raw = if sys.stiff_diagonal_switches() { n_tail } else { 0 };
+        let raw_at: [usize; MAX_TAIL] = std::array::from_fn(|k| tail[k].0);
         loop {
             let proposal = on_ladder(self.h.min(self.limits.h_max)).max(self.limits.h_min);
             let trial = Trial::towards(proposal, self.t, t_stop);
@@ -245,6 +247,7 @@ impl ArkImex {
                 &self.y,
                 &mut self.y_prev,
                 0..dim,
+                &raw_at[..raw],
                 |tau, y, dy| sys.rhs(tau, y, dy),
                 |_, _, _| {},
             );

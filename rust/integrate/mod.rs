@@ -37,6 +37,15 @@ pub trait OdeSystem {
     fn stiff_diagonal(&self, _t: f64, _y: &[f64], _out: &mut [(usize, f64)]) -> usize {
         0
     }
+    /// Whether the stiff diagonal entries are the slope of a steep switch
+    /// (a regularised stick–slip law whose slope changes by orders of
+    /// magnitude within its width): their components' error estimates are
+    /// then taken unfiltered. Filtered through (I − hγL)⁻¹ with the slope
+    /// frozen at the step's start, a component chattering across the switch
+    /// at the step's period would look accurate.
+    fn stiff_diagonal_switches(&self) -> bool {
+        false
+    }
     /// For multirate stepping: the state is a 1-D grid of `(stations, len)`
     /// — station k holds components k·len .. min((k+1)·len, dim) — and f on
     /// a station depends on its own and its two neighbours' components only.

@@ -39,6 +39,19 @@ use crate::error::IntegrationError;
 use rayon::prelude::*;
 use std::ops::Range;
 
+/// Moves the entries of `entries` whose index lies in `span` to its front;
+/// returns how many.
+fn keep_in(span: &Range<usize>, entries: &mut [(usize, f64)]) -> usize {
+    let mut n = 0;
+    for k in 0..entries.len() {
+        if span.contains(&entries[k].0) {
+            entries[n] = entries[k];
+            n += 1;
+        }
+    }
+    n
+}
+
 /// Stations a window reaches beyond the stations whose error it takes. The
 /// rest of the string steps with the long step's values of the window's
 /// edge, which are off near the contact; that mismatch counts as the rest's
@@ -394,15 +407,11 @@ impl Multirate {
         while tf < t_end {
             let mut tail = [(0usize, 0.0f64); 8];
             let n_tail = sys.stiff_diagonal(tf, yf, &mut tail);
-            let mut kept = [(0usize, 0.0f64); 8];
-            let mut n_kept = 0;
-            for &(i, v) in &tail[..n_tail] {
-                if span.contains(&i) {
-                    kept[n_kept] = (i, v);
-                    n_kept += 1;
-                }
-            }
+            let mut kept = tail;
+            let n_kept = keep_in(&span, &mut kept[..n_tail]);
             assert!(wop.op.set_tail(&kept[..n_kept]), "stiff diagonal entries must lie at the end of a chain");
+            let raw = if sys.stiff_diagonal_switches() { n_kept } else { 0 };
+            let raw_at: [usize; 8] = std::array::from_fn(|k| kept[k].0);
             loop {
                 let proposal = on_ladder(h.min(limits.h_max)).max(limits.h_min);
                 let trial = Trial::towards(proposal, tf, t_end);
@@ -433,6 +442,7 @@ impl Multirate {
                     yf,
                     yf_new,
                     span.clone(),
+                    &raw_at[..raw],
                     |tau, stage, out| {
                         fill(stage, tau);
                         sys.rhs_stations(tau, stage, out, st.clone());

@@ -92,7 +92,8 @@ impl Stages {
     /// One trial step of size h (s) from (t, y), k[0] = f(t, y) given, on
     /// the state indices `span` (all, or a window's, with `op` its
     /// operator): y_new = y_{n+1} and `err` the error estimate there
-    /// (filtered if asked). `eval(τ, Y, out)` writes f(τ, Y) on the span; it
+    /// (filtered if asked, except at the indices `raw`: see
+    /// `OdeSystem::stiff_diagonal_switches`). `eval(τ, Y, out)` writes f(τ, Y) on the span; it
     /// may first complete Y outside the span (a window's neighbours).
     /// `force(τ, c, out)` adds c·g(τ) to `out`, g a given forcing of the
     /// implicit part (a window's couplings to its neighbours' values; none
@@ -109,6 +110,7 @@ impl Stages {
         y: &[f64],
         y_new: &mut [f64],
         span: Range<usize>,
+        raw: &[usize],
         mut eval: impl FnMut(f64, &mut [f64], &mut [f64]),
         mut force: impl FnMut(f64, f64, &mut [f64]),
     ) {
@@ -160,7 +162,14 @@ impl Stages {
                 }
             });
         if filter {
+            let mut kept = [0.0; 8];
+            for (v, &i) in kept.iter_mut().zip(raw) {
+                *v = self.err[i];
+            }
             awake(|| op.solve_in_place(fact, &mut self.err));
+            for (&v, &i) in kept.iter().zip(raw) {
+                self.err[i] = v;
+            }
         }
     }
 }

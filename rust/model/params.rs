@@ -12,8 +12,15 @@ pub enum BitTorqueLaw {
     Regularised,
     /// The printed Eq. 28: −T_b from t = 0, whatever the bit does.
     Constant,
+    /// −W_b R_b μ(Ω) tanh(Ω_z,N/ε_b): friction falling from μ_s at rest to μ_d
+    /// sliding (`bit::bit_torque`), the law that makes a string stick–slip.
+    VelocityWeakening,
 }
-text_setting!(BitTorqueLaw { Regularised => "regularised", Constant => "constant" });
+text_setting!(BitTorqueLaw {
+    Regularised => "regularised",
+    Constant => "constant",
+    VelocityWeakening => "velocity-weakening"
+});
 
 /// The wall friction law below the stick threshold v_s (model.md §3 (friction)).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -59,8 +66,16 @@ settings! {
     /// The bit–rock interaction.
     #[derive(Debug, Clone, PartialEq)]
     pub struct Bit in "bit" {
-        /// Bit torque law: "regularised" (−T_b tanh(Ω_bit/ε), ramped with the speed) or "constant" (−T_b from t = 0 whatever the bit does: the printed Eq. 28).
+        /// Bit torque law: "regularised" (−T_b tanh(Ω_bit/ε), ramped with the speed), "constant" (−T_b from t = 0 whatever the bit does: the printed Eq. 28) or "velocity-weakening" (−W_b R_b μ(Ω_bit) tanh(Ω_bit/ε_b), μ falling from mu_static to mu_dynamic; T_b unused).
         torque_law: BitTorqueLaw = BitTorqueLaw::Regularised, "text";
+        /// Velocity-weakening law: bit–rock friction coefficient μ_s of the bit at rest (torque W_b R_b μ, R_b the hole radius at the bit).
+        mu_static: f64 = 0.8, "", Bounds::AtLeast(0.0);
+        /// Velocity-weakening law: friction coefficient μ_d of the sliding bit (≤ mu_static).
+        mu_dynamic: f64 = 0.5, "", Bounds::AtLeast(0.0);
+        /// Velocity-weakening law: bit speed Ω_v over which μ − μ_d falls by 1/e.
+        weakening_speed: f64 = 1.11, "rad/s", Bounds::Above(0.0);
+        /// Velocity-weakening law: width ε_b of the smooth sign through zero bit speed (a stuck bit creeps below it).
+        stick_speed: f64 = 0.05, "rad/s", Bounds::Above(0.0);
     }
 }
 
@@ -193,6 +208,11 @@ impl Params {
             let steel = info_of(&Self::TABLES, "material.rho");
             let rule = format!("must be smaller than material.rho = {}", steel.shown(&Value::Float(rho_s)));
             out.push(breach(&info_of(&Self::TABLES, "fluid.density"), &Value::Float(rho_m), rule));
+        }
+        let (mu_s, mu_d) = (self.bit.mu_static, self.bit.mu_dynamic);
+        if out.is_empty() && mu_d > mu_s {
+            let rule = format!("must not exceed bit.mu_static = {mu_s}");
+            out.push(breach(&info_of(&Self::TABLES, "bit.mu_dynamic"), &Value::Float(mu_d), rule));
         }
         out
     }

@@ -10,7 +10,8 @@
 //!
 //! No allocation happens per call: the element results live in a workspace.
 
-use super::boundary::{ramp, smooth_sign};
+use super::bit::{bit_torque, bit_torque_stiffness, BitLoad};
+use super::boundary::ramp;
 use super::contact::{friction, wall_contact};
 pub use super::contact::{FrictionBranch, FrictionState, HeldFriction};
 use super::disturbance::{kick_velocity, kicked_body_velocity, Kick, Push};
@@ -505,7 +506,7 @@ impl Model {
                         *d = NodeDiagnostics::default();
                     } else {
                         let left = &work[i - 1];
-                        let right = if i < n { work[i] } else { bit_end(y, left, p, r, wob, n) };
+                        let right = if i < n { work[i] } else { bit_end(y, left, p, &node[n], r, wob, n) };
                         *d = node_pass(&node[i], p, &env, y, i, left, &right, i == n, out_node);
                     }
                     if i < n {
@@ -566,20 +567,28 @@ fn element_pass(ec: &ElemConst, p: &Params, y: &[f64], j: usize, omega0: f64) ->
 
 /// The bit end as a fictitious element below node N (model.md §4): end traction
 /// F(L) = (·, ·, −W_b) (lateral part irrelevant, v_x = v_y = 0 is imposed) and
-/// end moment M(L) = (0, 0, −T_b sgn(Ω_z,N) r(t)), or (0, 0, −T_b) with the
-/// printed constant law; no couple terms.
+/// end moment M(L) = (0, 0, −T) with T the bit torque law's ([`bit_torque`]);
+/// no couple terms.
 #[inline(always)]
-fn bit_end(y: &[f64], last: &ElemWork, p: &Params, ramp_value: f64, wob: f64, n: usize) -> ElemWork {
-    let spin = y[node_offset(n) + OMEGA + 2];
-    let torque = if p.bit.torque_law == BitTorqueLaw::Constant {
-        p.operating.bit_torque
-    } else {
-        p.operating.bit_torque * smooth_sign(spin, p.numerics.sign_eps) * ramp_value
-    };
+fn bit_end(y: &[f64], last: &ElemWork, p: &Params, nc: &NodeConst, ramp_value: f64, wob: f64, n: usize) -> ElemWork {
+    let load = bit_load(y, p, nc, ramp_value, wob, n);
     ElemWork {
         force: Vector3::new(last.force.x, last.force.y, -wob),
-        moment: Vector3::new(0.0, 0.0, -torque),
+        moment: Vector3::new(0.0, 0.0, -bit_torque(&p.bit, &p.operating, &load)),
         ..ElemWork::default()
+    }
+}
+
+/// The bit node's state as the torque law reads it; R_b is the hole's
+/// radius at the bit (r_o + r_c of node N).
+#[inline(always)]
+fn bit_load(y: &[f64], p: &Params, nc: &NodeConst, ramp_value: f64, wob: f64, n: usize) -> BitLoad {
+    BitLoad {
+        spin: y[node_offset(n) + OMEGA + 2],
+        ramp: ramp_value,
+        wob,
+        radius: nc.r_contact + nc.clearance,
+        sign_eps: p.numerics.sign_eps,
     }
 }
 
@@ -752,20 +761,30 @@ impl OdeSystem for Model {
     fn hold_branches(&mut self, on: bool) {
         self.holding = on && self.hold_per_step;
     }
-    /// The bit's regularised torque law −T_b tanh(Ω_z/ε) r(t) is a damper of
-    /// rate T_b r/(ε ℓ J_z) ≈ 2·10⁴ 1/s while the bit barely turns: its
+    /// The bit's torque law regularised through zero speed (−T_b tanh(Ω_z/ε) r(t),
+    /// or the velocity-weakening law's W_b R_b μ tanh(Ω_z/ε_b)) is a damper of
+    /// rate ∂T/∂Ω/(ℓ J_z) ≈ 2·10⁴ 1/s while the bit barely turns: its
     /// derivative on the bit's Ω_z, for implicit treatment.
+    /// The velocity-weakening law's stuck bit: a damper of width ε_b ≪ ε
+    /// that the bit crosses at every stick and slip (the regularised law's
+    /// wide one is only crossed at start-up, under a ramped torque).
+    fn stiff_diagonal_switches(&self) -> bool {
+        self.params.bit.torque_law == BitTorqueLaw::VelocityWeakening
+    }
     fn stiff_diagonal(&self, t: f64, y: &[f64], out: &mut [(usize, f64)]) -> usize {
         let p = &self.params;
-        if p.operating.bit_torque == 0.0 || p.bit.torque_law == BitTorqueLaw::Constant || out.is_empty() {
+        if out.is_empty() {
             return 0;
         }
         let n = self.n_elements();
-        let i = node_offset(n) + OMEGA + 2;
-        let (r, _) = ramp(t, p.numerics.t_ramp);
-        let sech = 1.0 / (y[i] / p.numerics.sign_eps).cosh();
         let nc = &self.node[n];
-        out[0] = (i, -p.operating.bit_torque * r * sech * sech / p.numerics.sign_eps * nc.inv_ctrl / nc.inertia.z);
+        let (r, _) = ramp(t, p.numerics.t_ramp);
+        let load = bit_load(y, p, nc, r, self.schedule.wob(&p.operating, t), n);
+        let stiffness = bit_torque_stiffness(&p.bit, &p.operating, &load);
+        if stiffness == 0.0 {
+            return 0;
+        }
+        out[0] = (node_offset(n) + OMEGA + 2, -stiffness * nc.inv_ctrl / nc.inertia.z);
         1
     }
 }

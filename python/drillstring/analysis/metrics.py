@@ -51,6 +51,8 @@ __all__ = [
     "bending_stress",
     "grms",
     "max_grms",
+    "StickSlip",
+    "stick_slip_severity",
     "bha_grms",
     "esd",
     "dominant_frequency",
@@ -287,6 +289,76 @@ def max_grms(signal: Any, dt: float, window: float = 10.0, settle: float = 60.0)
     if a.ndim != 1:
         raise ValueError(f"signal has shape {a.shape}; max_grms takes one series (1-D)")
     return float(np.max(grms(a, dt, window, settle)))
+
+
+STUCK_RPM = 1.0
+"""Bit speed below which the bit counts as stuck, rpm: a bit held by the
+velocity-weakening law creeps at ≲ ε_b = 0.05 rad/s ≈ 0.5 rpm (docs/stick-slip.md)."""
+
+
+@dataclass(frozen=True)
+class StickSlip:
+    """Stick–slip of the bit speed (:func:`stick_slip_severity`).
+
+    Attributes:
+        severity: (max − min)/(2·mean) of the bit speed, the largest over the
+            windows (0 steady, 1 when the bit just stops once a cycle, above 1
+            when it stands still for part of the cycle); NaN when a window's
+            mean speed is not positive.
+        stuck_share: share of the time the bit turns slower than ``stuck_rpm``,
+            over all the windows.
+        window_severity: the severity of each window.
+        window_stuck_share: the stuck share of each window.
+    """
+
+    severity: float
+    stuck_share: float
+    window_severity: np.ndarray
+    window_stuck_share: np.ndarray
+
+
+def stick_slip_severity(bit_rpm: Any, dt: float, window: float | None = None, settle: float = 0.0,
+                        stuck_rpm: float = STUCK_RPM) -> StickSlip:
+    """Stick–slip severity of a bit-speed record: (max − min)/(2·mean) over
+    consecutive windows, and the share of the time the bit is stuck.
+
+    The severity index of the torsional-vibration literature (and of rig
+    software): 0 for steady rotation, 1 when the speed swings down to zero
+    once a cycle, above 1 when the bit stands still part of the time.
+
+    Args:
+        bit_rpm: bit speed, rpm, sampled every ``dt`` (1-D).
+        dt: sampling interval, s (> 0).
+        window: window length, s (> 0; several stick–slip periods); None:
+            everything after ``settle`` as one window.
+        settle: time dropped at the start, s (≥ 0).
+        stuck_rpm: speed below which the bit counts as stuck, rpm (> 0).
+
+    Returns:
+        A :class:`StickSlip`: the worst window's severity, the stuck share and
+        both per window.
+
+    Raises:
+        ValueError: a 1-D signal is not given, dt, window or stuck_rpm not
+            positive, or the record shorter than settle + one window.
+    """
+    a = np.asarray(bit_rpm, dtype=np.float64)
+    if a.ndim != 1:
+        raise ValueError(f"bit_rpm has shape {a.shape}; stick_slip_severity takes one series (1-D)")
+    _positive("stuck_rpm", stuck_rpm, "rpm")
+    dt = _positive("dt", dt)
+    if window is None:
+        window = max(a.size * dt - settle, dt)
+    slices = _window_slices(a.size, dt, window, settle)
+    severity, stuck = [], []
+    for sl in slices:
+        w = a[sl]
+        mean = float(np.mean(w))
+        severity.append((float(np.max(w)) - float(np.min(w))) / (2 * mean) if mean > 0 else float("nan"))
+        stuck.append(float(np.mean(w < stuck_rpm)))
+    sev = np.array(severity)
+    return StickSlip(severity=float(np.max(sev)) if not np.isnan(sev).any() else float("nan"),
+                     stuck_share=float(np.mean(stuck)), window_severity=sev, window_stuck_share=np.array(stuck))
 
 
 def _dataset(result: ResultLike) -> xr.Dataset:

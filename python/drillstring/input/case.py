@@ -38,6 +38,7 @@ from typing import Any
 
 import numpy as np
 
+from .._core import bit_torque as core_bit_torque
 from .._core import check_parameters, operating_at, parameters
 from ..formulas import (
     bending_stiffness,
@@ -593,6 +594,20 @@ class Case:
         params["schedule"] = _schedule_to_core(self.schedule)
         values = operating_at(params, [float(x) for x in np.ravel(t)])
         return np.asarray(values["rpm"]), np.asarray(values["wob_kN"])
+
+    def bit_torque_at(self, rpm: Any = None, wob_kN: Any = None) -> np.ndarray:
+        """The torque of the bit law (``bit.torque_law``) on a bit turning
+        steadily at ``rpm`` (rev/min; default the case's) under ``wob_kN``
+        (kN; default the case's), after the start-up ramp: N·m against the
+        spin. ``operating.bit_torque`` for the regularised and constant laws;
+        W_b R_b μ(Ω) for the velocity-weakening one, R_b the hole radius at
+        the bit."""
+        n = np.atleast_1d(np.asarray(self.rpm if rpm is None else rpm, dtype=float))
+        w = np.atleast_1d(np.asarray(self.wob_kN if wob_kN is None else wob_kN, dtype=float))
+        n, w = np.broadcast_arrays(n, w)
+        radius = 0.5 * self.section_hole_diameter(len(self.sections) - 1)
+        torque = np.asarray(core_bit_torque(self.settings(), n.ravel().tolist(), w.ravel().tolist(), radius))
+        return torque.reshape(n.shape)
 
     def to_core(self) -> tuple[dict[str, Any], dict[str, Any]]:
         """The ``grid`` and ``params`` dicts of docs/core-interface.md.

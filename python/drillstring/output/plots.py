@@ -480,10 +480,11 @@ def probe_series(result: Any, variables: Sequence[str] = DEFAULT_SERIES, *,
                             label=f"{distances[k]:g} m above bit")
             else:
                 ax.plot(t[keep], data.values[keep] * scale, lw=0.8, color="k", label="surface")
-            if name == "bit_rpm" and "case_toml" in ds.attrs and ds.drillstring.case.schedule:
-                # A step test: the top drive's set points beside what the bit does.
+            if name == "bit_rpm" and "case_toml" in ds.attrs:
+                # The top drive's speed (its ramp and set points) beside what the
+                # bit does: the bit's torsional swing and stick–slip read against it.
                 top, _ = ds.drillstring.case.operating_at(t[keep])
-                ax.plot(t[keep], top, lw=1.0, ls="--", color="tab:red", label="top-drive set point")
+                ax.plot(t[keep], top, lw=1.0, ls="--", color="tab:red", label="top drive")
                 ax.legend(fontsize=8, loc="best")
             elif name == "hook_load" and "case_toml" in ds.attrs and ds.drillstring.case.schedule:
                 ax2 = ax.twinx()

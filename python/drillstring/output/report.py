@@ -51,6 +51,14 @@ _REQUIRED = ("time_probe", "time", "s", "probe", "probe_node", "probe_x", "probe
 # Windows
 
 
+def _stick_slip_text(bit_rpm: np.ndarray, dt: float) -> str:
+    """The stick–slip severity and stuck share of a bit-speed record, as text."""
+    if bit_rpm.size < 2:
+        return "–"
+    bit = metrics.stick_slip_severity(bit_rpm, dt)
+    return f"{bit.severity:.2f} ((max − min)/(2·mean) of the bit speed; stuck {bit.stuck_share:.0%} of the time)"
+
+
 def _whirl_windows(duration: float, ramp: float) -> tuple[float, float]:
     """Settle and window of the whirl table: from the end of the start-up ramp
     (at most half the run), windows of 10 s, fewer than 20 of them; a short
@@ -334,12 +342,15 @@ def _write(doc: _Doc, ds: xr.Dataset, path: Path, out: Path, settle_arg: float |
     rows = [
         ["rotary speed", f"{case.rpm:g} rpm (f_rot = {case.rpm / 60:.4g} Hz)"],
         ["weight on bit", f"{case.wob_kN:g} kN"],
-        ["bit torque", f"{case.bit_torque:g} N·m"],
+        ["bit torque", f"{case.bit_torque:g} N·m" if case.bit.torque_law != "velocity-weakening" else
+         f"velocity-weakening, μ {case.bit.mu_static:g} → {case.bit.mu_dynamic:g}: "
+         f"{case.bit_torque_at()[0]:.0f} N·m at {case.rpm:g} rpm"],
         ["start-up ramp", f"{case.numerics.t_ramp:g} s"],
         ["hole diameter", f"{case.hole_diameter * 1e3:.1f} mm"],
         ["string length", f"{length:.2f} m"],
         ["static neutral point", np_text],
         ["mean bit speed, second half", f"{bit_rpm_late:.1f} rpm"],
+        ["stick–slip, second half", _stick_slip_text(ds["bit_rpm"].values[late], dt)],
         ["probes", ", ".join(f"{d:g}" for d in probes) + " m above the bit"],
     ]
     doc.table(["quantity", "value"], rows)

@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
-from ..analysis.metrics import CONTACT_R, MIN_CONTACT_SHARE, grms_windows
+from ..analysis.metrics import CONTACT_R, MIN_CONTACT_SHARE, grms_windows, stick_slip_severity
 
 
 def whirl_direction(vt: np.ndarray, r: np.ndarray) -> str:
@@ -72,7 +72,8 @@ def summarize(result: xr.Dataset) -> dict[str, Any]:
     """Key numbers of a run, over its second half (after start-up).
 
     Returns a dict with ``hook_load_kN``, ``surface_torque_kNm`` (time means),
-    ``bit_rpm`` (mean), per probe ``whirl`` and ``whirl_share`` (the
+    ``bit_rpm`` (mean), ``stick_slip`` and ``stuck_share`` (the bit speed's
+    :func:`drillstring.metrics.stick_slip_severity`), per probe ``whirl`` and ``whirl_share`` (the
     dominant mode of the whirl classifier over the windows of
     :func:`run_windows` and its share; from v_t and R alone,
     :func:`whirl_direction`, when the run is too short), ``contact_share``,
@@ -88,6 +89,9 @@ def summarize(result: xr.Dataset) -> dict[str, Any]:
         "bit_rpm": float(result.bit_rpm.values[late].mean()) + 0.0,
         "probes": {},
     }
+    if late.sum() >= 2:
+        bit = stick_slip_severity(result.bit_rpm.values[late], float(t[1] - t[0]))
+        out["stick_slip"], out["stuck_share"] = bit.severity, bit.stuck_share
     settle, _, whirl_window = run_windows(result)
     classified = dominant_whirl(result, settle, whirl_window)
     for k, d in enumerate(result.probe.values):
@@ -127,6 +131,9 @@ def format_summary(summary: dict[str, Any], torsional_travel_time: float | None 
         f"  surface torque  {summary['surface_torque_kNm']:10.3f} kN·m",
         f"  bit speed       {summary['bit_rpm']:10.1f} rpm",
     ]
+    if "stick_slip" in summary:
+        lines.append(f"  stick–slip      {summary['stick_slip']:10.2f}      (max − min)/(2·mean) of the bit speed; "
+                     f"bit stuck {summary['stuck_share']:.0%} of the time")
     for d, p in summary["probes"].items():
         lines.append(
             f"  probe {d:g} m above bit: {p['whirl']}"

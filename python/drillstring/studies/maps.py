@@ -49,6 +49,7 @@ MAP_VARIABLES = {
     "revolution_frequency": ("Hz", "mean revolution rate of the orbit at that probe, > 0 backward"),
     "contact_share": ("1", "share of samples on the wall at that probe"),
     "stick_slip": ("1", "stick-slip severity (max - min)/(2 mean) of the bit speed, settled interval"),
+    "stuck_share": ("1", "share of the settled interval the bit turns slower than 1 rpm"),
     "stopped_at": ("s", "time in its run where the start (or the sweep's dwell on this cell) ended"),
     "simulated_time": ("s", "simulated time the start spent on this cell, its shared spin-up not counted"),
     "analysed_from": ("s", "start of the settled interval analysed"),
@@ -420,6 +421,8 @@ def _rows_of_probe(probe: xr.Dataset) -> list[dict[str, Any]]:
              "revolution_frequency": float(probe.revolution_frequency.values[s, k]),
              "contact_share": float(probe.contact_share.values[s, k]),
              **{name: float(probe[name].values[s]) for name in ("stick_slip", "analysed_from")},
+             # Cells written before the stuck share was recorded have none.
+             "stuck_share": float(probe["stuck_share"].values[s]) if "stuck_share" in probe else float("nan"),
              "stopped_at": float(probe.simulated_time.values[s]),
              "simulated_time": float(probe.simulated_time.values[s]) - shared,
              "stop_reason": str(probe.stop_reason.values[s])} for s, k in enumerate(worst)]
@@ -463,7 +466,7 @@ def format_map(result: xr.Dataset) -> str:
     lines = [f"operating map: {result.attrs['cells']} cells, {result.sizes['start']} starts each; "
              f"{result.attrs['simulated_time']:.0f} s simulated in {result.attrs['wall_time']:.0f} s of wall time",
              f"{'rpm':>6}{'WOB kN':>8}  {'start':<{width}}{'mode':<28}{'GRMS g':>8}{'f_rev Hz':>9}{'contact':>8}"
-             f"{'stick-slip':>11}{'ended s':>9}  why"]
+             f"{'stick-slip':>11}{'stuck':>7}{'ended s':>9}  why"]
     flat = result.stack(cell=[d for d in result.dims if d != "start"]) if "point" not in result.dims else \
         result.rename({"point": "cell"})
     for c in range(flat.sizes["cell"]):
@@ -474,7 +477,7 @@ def format_map(result: xr.Dataset) -> str:
             why = "settled" if why.startswith("settled") else ("cap" if why.startswith("reached") else why)
             lines.append(f"{float(cell.rpm):>6g}{float(cell.wob_kN):>8g}  {start:<{width}}{str(v['mode'].values):<28}"
                          f"{float(v.grms):>8.3f}{float(v.revolution_frequency):>9.2f}{float(v.contact_share):>8.2f}"
-                         f"{float(v.stick_slip):>11.2f}{float(v.stopped_at):>9.1f}  {why}")
+                         f"{float(v.stick_slip):>11.2f}{float(v.stuck_share):>7.0%}{float(v.stopped_at):>9.1f}  {why}")
         if "whirl_margin" in cell:
             lines.append(f"{'':>14}  whirl margin {float(cell.whirl_margin):.3g} x the rolling speed "
                          f"(bracket {float(cell.margin_low):.3g}–{float(cell.margin_high):.3g})")

@@ -37,7 +37,7 @@ from .engine import PointPlan, execute, fork_time
 from .settling import SettledStop, default_window
 
 __all__ = ["START_KINDS", "default_kick_time", "default_kick_span", "default_probes", "start_cases", "whirl_probe",
-           "analyse_start", "collect_point", "stick_slip_severity", "format_probe"]
+           "analyse_start", "collect_point", "bit_stick_slip", "format_probe"]
 
 START_KINDS = ("quiet", "backward", "forward")
 """Built-in starts: no disturbance, the BHA kicked into backward rolling, and
@@ -304,8 +304,9 @@ def whirl_probe(
         :func:`analyse_start`; per start ``bha_mode`` (the ``final_mode`` at
         the probe of largest GRMS: what the start ends in), ``grms_max`` (g),
         ``simulated_time`` (s, where it stopped), ``analysed_from`` (s),
-        ``stop_reason`` and ``stick_slip`` (the bit speed's (max − min)/(2·mean)
-        over the analysed interval); ``orbit_x``, ``orbit_y`` (m)
+        ``stop_reason``, ``stick_slip`` (the bit speed's (max − min)/(2·mean)
+        over the analysed interval) and ``stuck_share`` (the share of it the
+        bit turns slower than 1 rpm); ``orbit_x``, ``orbit_y`` (m)
         of the last samples for :func:`drillstring.plots.probe_orbits`;
         attributes ``attractors`` (the distinct ``bha_mode`` values),
         ``multiple_attractors`` (0/1), ``worst_grms`` (g), ``worst_start``,
@@ -344,12 +345,11 @@ def _analysed_from(result: xr.Dataset, settle: float, monitor: SettledStop | Non
     return settle
 
 
-def stick_slip_severity(bit_rpm: np.ndarray) -> float:
-    """(max − min)/(2·mean) of the bit speed: 0 for steady rotation, 1 when
-    the bit just stops once a cycle, above 1 when it sticks. NaN when the
-    mean is not positive."""
-    mean = float(np.mean(bit_rpm))
-    return (float(np.max(bit_rpm)) - float(np.min(bit_rpm))) / (2 * mean) if mean > 0 else float("nan")
+def bit_stick_slip(result: xr.Dataset, analysed_from: float) -> metrics.StickSlip:
+    """:func:`drillstring.metrics.stick_slip_severity` of a run's bit speed
+    over [analysed_from, end], as one window."""
+    t = result.time_probe.values
+    return metrics.stick_slip_severity(result.bit_rpm.values[t >= analysed_from], float(t[1] - t[0]))
 
 
 def start_row(result: xr.Dataset, analysed_from: float, window: float) -> dict[str, Any]:
@@ -357,15 +357,15 @@ def start_row(result: xr.Dataset, analysed_from: float, window: float) -> dict[s
     settled interval [analysed_from, end]: ``mode`` (the class over the last
     5 s at the probe of largest GRMS), ``grms`` (g, that probe's),
     ``revolution_frequency`` (Hz) and ``contact_share`` there,
-    ``stick_slip`` (:func:`stick_slip_severity` of the bit speed) and
+    ``stick_slip`` and ``stuck_share`` (:func:`bit_stick_slip`) and
     ``analysed_from`` (s)."""
     a = analyse_start(result, analysed_from, window)
     k = int(np.nanargmax(a["grms"]))
-    bit = result.bit_rpm.values[result.time_probe.values >= analysed_from]
+    bit = bit_stick_slip(result, analysed_from)
     return {"mode": str(a["final_mode"][k]), "grms": float(a["grms"][k]),
             "revolution_frequency": float(a["revolution_frequency"][k]),
-            "contact_share": float(a["contact_share"][k]), "stick_slip": stick_slip_severity(bit),
-            "analysed_from": float(analysed_from)}
+            "contact_share": float(a["contact_share"][k]), "stick_slip": bit.severity,
+            "stuck_share": bit.stuck_share, "analysed_from": float(analysed_from)}
 
 
 def collect_point(plan: PointPlan, settle: float, window: float, t_kick: float, span: tuple[float, float],
@@ -384,8 +384,8 @@ def collect_point(plan: PointPlan, settle: float, window: float, t_kick: float, 
             orbits.append((r.probe_x.values[-n:], r.probe_y.values[-n:]))
             reached = float(r.attrs["simulated_time"])
             simulated += reached - (float(plan.fork_time) if plan.fork_time is not None else 0.0)
-            bit = r.bit_rpm.values[r.time_probe.values >= begin]
-            per_start.append((reached, begin, str(r.attrs.get("stop_reason", "")), stick_slip_severity(bit)))
+            bit = bit_stick_slip(r, begin)
+            per_start.append((reached, begin, str(r.attrs.get("stop_reason", "")), bit.severity, bit.stuck_share))
     n = min(o[0].shape[0] for o in orbits)
     names = [name for name, _ in plan.starts]
     data = {k: (("start", "probe"), np.array([row[k] for row in rows], dtype=float))
@@ -403,6 +403,7 @@ def collect_point(plan: PointPlan, settle: float, window: float, t_kick: float, 
     result["analysed_from"] = ("start", [p[1] for p in per_start], {"units": "s"})
     result["stop_reason"] = ("start", [p[2] for p in per_start])
     result["stick_slip"] = ("start", [p[3] for p in per_start], {"units": "1"})
+    result["stuck_share"] = ("start", [p[4] for p in per_start], {"units": "1"})
     units = {"grms": "g", "dominant_frequency": "Hz", "revolution_frequency": "Hz", "rolling_frequency": "Hz",
              "whirl_frequency_min": "Hz", "whirl_frequency_max": "Hz", "rpm_min": "rpm", "rpm_max": "rpm",
              "contact_share": "1", "slip_ratio": "1", "orbit_x": "m", "orbit_y": "m", "grms_max": "g"}
@@ -434,6 +435,9 @@ def format_probe(probe: xr.Dataset) -> str:
                          f"{v['dominant_frequency']:>9.2f}"
                          f"{v['revolution_frequency']:>9.2f}{v['rolling_frequency']:>10.2f}"
                          f"{v['contact_share']:>8.2f}{v['rpm_min']:>6.0f}–{v['rpm_max']:<5.0f}")
+    lines.append("stick–slip of the bit (severity, share of the time stuck): " + ", ".join(
+        f"{start} {probe.stick_slip.values[s]:.2f} ({probe.stuck_share.values[s]:.0%} stuck)"
+        for s, start in enumerate(probe.start.values)))
     lines.append(f"attractors (what the starts end in): {probe.attrs['attractors']}"
                  + (" (more than one: the answer depends on how the string is started)"
                     if probe.attrs["multiple_attractors"] else ""))
