@@ -41,10 +41,10 @@ pub struct NodeSample {
 pub fn node_sample(model: &Model, y: &[f64], dy: &[f64], i: usize) -> NodeSample {
     use crate::model::kinematics::rotation;
     let o = node_offset(i);
-    let v = vec3(y, o + V);
+    // Node 0 is held (v = 0); its v slot may carry the drive's integral.
+    let (v, dv) = if i == 0 { Default::default() } else { (vec3(y, o + V), vec3(dy, o + V)) };
     let w = vec3(y, o + OMEGA);
     let x = vec3(y, o + X);
-    let dv = vec3(dy, o + V);
     let rot = rotation(&vec4(y, o + Q));
     // Lateral position and inertial velocity (Eq. 32) in the hole's local
     // axes (e1, e2, up-hole): X, Y, Z in the vertical hole.
@@ -125,10 +125,11 @@ pub struct ProbeSeries {
     pub rpm: Vec<f64>,
     pub axial_force: Vec<f64>,
     pub torque: Vec<f64>,
-    /// Surface torque N·m, hook load N, bit speed rpm (one per time).
+    /// Surface torque N·m, hook load N, bit speed and top-drive speed rpm (one per time).
     pub surface_torque: Vec<f64>,
     pub hook_load: Vec<f64>,
     pub bit_rpm: Vec<f64>,
+    pub top_drive_rpm: Vec<f64>,
 }
 
 /// Snapshot series, row-major (time, node).
@@ -258,6 +259,7 @@ impl Sampler {
         p.hook_load.push(model.hook_load());
         let n = model.n_nodes() - 1;
         p.bit_rpm.push(self.y[node_offset(n) + OMEGA + 2] * 30.0 / std::f64::consts::PI);
+        p.top_drive_rpm.push(model.top_drive_speed(t, &self.y) * 30.0 / std::f64::consts::PI);
     }
 
     fn record_snapshot(&mut self, model: &Model, t: f64) {

@@ -55,6 +55,7 @@ fn at_rest(params: &Params) -> Params {
     p.operating.rpm = 0.0;
     p.operating.bit_torque = 0.0;
     p.bit.torque_law = crate::model::BitTorqueLaw::Constant; // with T_b = 0: no bit torque, whatever the law
+    p.top_drive.model = crate::model::TopDriveModel::Speed; // held still at rest
     p.physics.friction = false;
     p.physics.eccentricity = false;
     p.physics.fluid_torque = false;

@@ -79,6 +79,7 @@ BAD = [
     ("hole.diameter", 0.0, "hole.diameter = 0.0 m must be positive"),
     ("operating.rpm", -5.0, "operating.rpm = -5.0 rpm must not be negative"),
     ("bit.torque_law", "sticky", "bit.torque_law = 'sticky' must be one of 'regularised', 'constant', 'velocity-weakening'"),
+    ("top_drive.inertia", 0.0, "top_drive.inertia = 0.0 kg·m² must be positive"),
     ("material.youngs_modulus", -1.0, "material.youngs_modulus = -1.0 Pa must be positive"),
     ("fluid.yield_point", -2.0, "fluid.yield_point = -2.0 Pa must not be negative"),
     ("contact.kp", 0.0, "contact.kp = 0.0 N/m² must be positive"),

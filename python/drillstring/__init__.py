@@ -51,6 +51,7 @@ from .input.case import (
     Section,
     SetPoint,
     Stabilizer,
+    TopDrive,
 )
 from .input.casefile import CaseFileError, dumps_case, load_case, loads_case, save_case
 from .running.results import open_result
@@ -62,6 +63,7 @@ __all__ = [
     "Section",
     "Stabilizer",
     "Bit",
+    "TopDrive",
     "Material",
     "Fluid",
     "Contact",

@@ -15,10 +15,14 @@ pub mod params;
 pub mod rhs;
 pub mod schedule;
 pub mod state;
+pub mod top_drive;
 
 pub use disturbance::{Disturbances, Kick, KickDirection, KickSpeed, Push};
 pub use grid::{Grid, GridRefinement, GridSpec, Hole, HoleInterval, SectionSpec, StabilizerSpec};
 pub use hole::{HoleFrame, HolePath, SurveyStation};
-pub use params::{Bit, BitTorqueLaw, Contact, Fluid, FrictionLaw, Material, ModelNumerics, Operating, Params, Physics};
+pub use params::{
+    Bit, BitTorqueLaw, Contact, Fluid, FrictionLaw, Material, ModelNumerics, Operating, Params, Physics, TopDrive,
+    TopDriveModel,
+};
 pub use rhs::{FrictionBranch, FrictionState, HeldFriction, Model, NodeDiagnostics};
 pub use schedule::{Schedule, SetPoint};

@@ -22,6 +22,18 @@ text_setting!(BitTorqueLaw {
     VelocityWeakening => "velocity-weakening"
 });
 
+/// How the top of the string is driven (model.md §4).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TopDriveModel {
+    /// A perfect speed source: Ω_0(t) imposed (the paper's; reflects every torsional wave).
+    Speed,
+    /// A rotating inertia driven by a PI speed controller with the given gains.
+    Pi,
+    /// The PI tuned to absorb torsional waves (impedance matching at `tuned_frequency`).
+    SoftTorque,
+}
+text_setting!(TopDriveModel { Speed => "speed", Pi => "pi", SoftTorque => "soft-torque" });
+
 /// The wall friction law below the stick threshold v_s (model.md §3 (friction)).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum FrictionLaw {
@@ -76,6 +88,23 @@ settings! {
         weakening_speed: f64 = 1.11, "rad/s", Bounds::Above(0.0);
         /// Velocity-weakening law: width ε_b of the smooth sign through zero bit speed (a stuck bit creeps below it).
         stick_speed: f64 = 0.05, "rad/s", Bounds::Above(0.0);
+    }
+}
+
+settings! {
+    /// The top drive and its speed controller.
+    #[derive(Debug, Clone, PartialEq)]
+    pub struct TopDrive in "top_drive" {
+        /// How the top is driven: "speed" (the speed is imposed, the paper's), "pi" (an inertia under a PI speed controller with p_gain, i_gain) or "soft-torque" (the PI tuned to absorb torsional waves: p_gain = the pipe's impedance, i_gain = inertia·(2π tuned_frequency)²).
+        model: TopDriveModel = TopDriveModel::Speed, "text";
+        /// Rotating inertia J of the drive at the quill (rotor and gears).
+        inertia: f64 = 2000.0, "kg·m²", Bounds::Above(0.0);
+        /// PI drive: proportional gain k_p (motor torque per speed error; the default is stiff, ≈ 70 times a 5-inch pipe's impedance).
+        p_gain: f64 = 20000.0, "N·m·s", Bounds::AtLeast(0.0);
+        /// PI drive: integral gain k_i (motor torque per accumulated angle error).
+        i_gain: f64 = 20000.0, "N·m", Bounds::AtLeast(0.0);
+        /// Soft torque: frequency at which the drive absorbs torsional waves (0: the string's quarter-wave frequency c/(4L)).
+        tuned_frequency: f64 = 0.0, "Hz", Bounds::AtLeast(0.0);
     }
 }
 
@@ -187,18 +216,27 @@ settings! {
 pub struct Params {
     pub operating: Operating,
     pub bit: Bit,
+    pub top_drive: TopDrive,
     pub material: Material,
     pub fluid: Fluid,
     pub contact: Contact,
     pub physics: Physics,
     pub numerics: ModelNumerics,
 }
-composite!(Params { operating, bit, material, fluid, contact, physics, numerics });
+composite!(Params { operating, bit, top_drive, material, fluid, contact, physics, numerics });
 
 impl Params {
     /// The tables' [`Info`], in case-file order.
-    pub const TABLES: [&'static [Info]; 7] =
-        [Operating::INFO, Bit::INFO, Material::INFO, Fluid::INFO, Contact::INFO, Physics::INFO, ModelNumerics::INFO];
+    pub const TABLES: [&'static [Info]; 8] = [
+        Operating::INFO,
+        Bit::INFO,
+        TopDrive::INFO,
+        Material::INFO,
+        Fluid::INFO,
+        Contact::INFO,
+        Physics::INFO,
+        ModelNumerics::INFO,
+    ];
 
     /// Every value out of its bounds, then the rules between tables.
     pub fn problems(&self) -> Vec<Error> {

@@ -22,6 +22,7 @@ use super::loads::{buoyed_weight, eccentric_load, fluid_torque, NodeConst};
 use super::params::{BitTorqueLaw, Params};
 use super::schedule::Schedule;
 use super::state::*;
+use super::top_drive::DriveGains;
 use crate::error::{Error, Location};
 use crate::integrate::OdeSystem;
 use nalgebra::{Matrix3, UnitQuaternion, Vector3, Vector4};
@@ -82,6 +83,10 @@ pub struct Model {
     diag: Vec<NodeDiagnostics>,
     /// Top-drive reactions of the last evaluation: (torque N·m, hook load N).
     surface: (f64, f64),
+    /// The PI-driven top drive's constants (None: the speed source).
+    pub drive: Option<DriveGains>,
+    /// Torsional characteristic impedance of the top of the string ρ J_p c, N·m·s.
+    pub top_impedance: f64,
     /// Set points of the top-drive speed and the WOB (empty: the case's operating point throughout).
     pub schedule: Schedule,
     /// Pushes with the node range [first, last] they act on.
@@ -148,10 +153,17 @@ impl Model {
                 }
             })
             .collect();
+        // Soft torque matches the top section's impedance; its default
+        // frequency is the string's quarter-wave one, c/(4L).
+        let wave_speed = (g / rho).sqrt();
+        let top_impedance = node[0].inertia.z * wave_speed;
+        let quarter_wave = wave_speed / (4.0 * grid.s_nodes[n]);
         let mut model = Model {
             work: vec![ElemWork::default(); n],
             diag: vec![NodeDiagnostics::default(); n + 1],
             surface: (0.0, 0.0),
+            drive: DriveGains::of(&params.top_drive, top_impedance, quarter_wave),
+            top_impedance,
             schedule: Schedule::default(),
             pushes: Vec::new(),
             push_now: Vec::new(),
@@ -185,6 +197,16 @@ impl Model {
     /// ramp to `operating.rpm`, then the schedule's set points.
     pub fn rotary_speed(&self, t: f64) -> (f64, f64) {
         self.schedule.top_drive_speed(&self.params.operating, self.params.numerics.t_ramp, t)
+    }
+
+    /// The top drive's speed at (t, y), rad/s: the imposed Ω_0(t) of the speed
+    /// source, the state's Ω_0 under a PI drive.
+    pub fn top_drive_speed(&self, t: f64, y: &[f64]) -> f64 {
+        if self.drive.is_some() {
+            y[node_offset(0) + OMEGA + 2]
+        } else {
+            self.rotary_speed(t).0
+        }
     }
 
     /// Weight on bit W_b(t), N: `operating.wob_kN`, then the schedule's set points.
@@ -463,7 +485,9 @@ impl Model {
         if lo >= hi {
             return;
         }
-        let (omega0, domega0) = self.rotary_speed(t);
+        let (set_speed, set_rate) = self.rotary_speed(t);
+        // Node 0's spin: imposed by the speed source, or the PI drive's own.
+        let omega0 = if self.drive.is_some() { y[node_offset(0) + OMEGA + 2] } else { set_speed };
         let p = &self.params;
         let elem = &self.elem;
         let node = &self.node;
@@ -502,7 +526,10 @@ impl Model {
                     let o = k * STATION;
                     let out_node = &mut out[o..o + NODE_DOF];
                     if i == 0 {
-                        surface_node(y, omega0, domega0, p, out_node);
+                        match &self.drive {
+                            None => surface_node(y, omega0, set_rate, p, out_node),
+                            Some(g) => driven_surface_node(g, &node[0], p, y, &work[0], set_speed, out_node),
+                        }
                         *d = NodeDiagnostics::default();
                     } else {
                         let left = &work[i - 1];
@@ -516,7 +543,11 @@ impl Model {
                 }
             });
         if lo == 0 {
-            self.surface = surface_reactions(&self.node[0], p, y, &self.work[0], omega0, domega0);
+            let rate = match &self.drive {
+                None => set_rate,
+                Some(g) => drive_acceleration(g, &self.node[0], p, y, &self.work[0], set_speed).0,
+            };
+            self.surface = surface_reactions(&self.node[0], p, y, &self.work[0], omega0, rate);
         }
     }
 
@@ -600,6 +631,47 @@ fn surface_node(y: &[f64], omega0: f64, domega0: f64, p: &Params, out: &mut [f64
     put3(out, V, &Vector3::zeros());
     put3(out, OMEGA, &Vector3::new(0.0, 0.0, domega0));
     put4(out, Q, &quaternion_rate(&q, &omega, p.numerics.quaternion_stabilization));
+    put3(out, X, &Vector3::zeros());
+}
+
+/// Node 0 under a PI-driven top drive: Ω̇_0 (rad/s²) and the motor torque
+/// T_m (N·m) from (J + ℓ_0 J_z) Ω̇_0 = T_m + M_z + ℓ_0 m_z — the quill carries
+/// T_m − J Ω̇_0 into the string (model.md §4).
+#[inline(always)]
+fn drive_acceleration(
+    g: &DriveGains,
+    nc: &NodeConst,
+    p: &Params,
+    y: &[f64],
+    first: &ElemWork,
+    set_speed: f64,
+) -> (f64, f64) {
+    let o = node_offset(0);
+    let omega0 = y[o + OMEGA + 2];
+    let motor = g.motor_torque(set_speed, omega0, y[o + DRIVE_INTEGRAL]);
+    let ctrl = 1.0 / nc.inv_ctrl;
+    let m_z = if p.physics.fluid_torque && nc.has_clearance { fluid_torque(nc, p, omega0) } else { 0.0 };
+    ((motor + first.moment.z + ctrl * m_z) / (g.inertia + ctrl * nc.inertia.z), motor)
+}
+
+/// Node 0 under a PI-driven top drive: v = 0 and Ω = (0, 0, Ω_0) with Ω_0
+/// its own; the slot of v_x holds the controller's integral ∫(Ω_set − Ω_0) dt.
+#[inline(always)]
+fn driven_surface_node(
+    g: &DriveGains,
+    nc: &NodeConst,
+    p: &Params,
+    y: &[f64],
+    first: &ElemWork,
+    set_speed: f64,
+    out: &mut [f64],
+) {
+    let omega0 = y[node_offset(0) + OMEGA + 2];
+    let (rate, _) = drive_acceleration(g, nc, p, y, first, set_speed);
+    let q = vec4(y, Q);
+    put3(out, V, &Vector3::new(set_speed - omega0, 0.0, 0.0));
+    put3(out, OMEGA, &Vector3::new(0.0, 0.0, rate));
+    put4(out, Q, &quaternion_rate(&q, &Vector3::new(0.0, 0.0, omega0), p.numerics.quaternion_stabilization));
     put3(out, X, &Vector3::zeros());
 }
 

@@ -24,6 +24,10 @@ pub const V: usize = 0;
 pub const OMEGA: usize = 3;
 pub const Q: usize = 6;
 pub const X: usize = 10;
+/// Node 0's velocity is zero by its boundary condition (model.md §4), so its
+/// v_x slot is free: under a PI-driven top drive it holds the controller's
+/// integral ∫(Ω_set − Ω_0) dt, rad (zero with the speed source).
+pub const DRIVE_INTEGRAL: usize = V;
 /// Offsets inside an element block (relative to the element's start).
 pub const KAPPA: usize = 0;
 pub const GAMMA: usize = 3;

@@ -60,7 +60,7 @@ __all__ = ["reference_state", "reduced_jacobian", "modes", "rightmost", "campbel
 _STATION, _NODE = 19, 13
 _Q, _X, _KAPPA = 6, 10, 13  # offsets of q and X in the node, κ in the station
 # The reduced unknowns of axial and torsional motion; all others are lateral.
-_AXIAL_TORSIONAL = ("v_z", "omega_z", "kappa_z", "gamma_z")
+_AXIAL_TORSIONAL = ("v_z", "omega_z", "kappa_z", "gamma_z", "drive_integral")
 MOTIONS = ("all", "lateral", "axial-torsional")
 # Shifts (1/s) of buckling_load's search for the softest or buckled mode.
 _BUCKLING_SHIFTS = (1e-3, 0.03, 0.1, 0.3)
@@ -125,7 +125,25 @@ def reference_state(case: Case, rpm: float | None = None, state: str = "spinning
         st = solver.state()
         st["kappa"][:, 2] += delta[:n] / gj
     solver.set_state(t=t, **st)
+    if ref.top_drive.model != "speed" and state == "spinning" and ref.rotary_speed > 0:
+        _hold_drive(solver)
     return solver
+
+
+def _hold_drive(solver: Solver) -> None:
+    """Sets a PI drive's integral (node 0's v_x slot, rad) so that its motor
+    torque carries the string's torque at the set speed: Ω̇_0 = 0. Ω̇_0 is
+    linear in the integral (slope k_i/J), read from the model itself."""
+    st = solver.state()
+    rate = solver.derivatives()["omega"][0, 2]
+    st["v"][0, 0] += 1.0
+    solver.set_state(**st)
+    slope = solver.derivatives()["omega"][0, 2] - rate
+    if not slope > 0:
+        raise ValueError("modes with a PI top drive need integral action (top_drive.i_gain > 0, or "
+                         "soft torque): without it the drive holds no torque at its set speed")
+    st["v"][0, 0] -= 1.0 + rate / slope
+    solver.set_state(**st)
 
 
 def _quaternion_tangent(q: np.ndarray, k: int) -> np.ndarray:
@@ -142,7 +160,8 @@ def _quaternion_tangent(q: np.ndarray, k: int) -> np.ndarray:
 def reduced_jacobian(solver: Solver) -> tuple[scipy.sparse.csr_matrix, dict[str, np.ndarray]]:
     """The Jacobian at the solver's state, reduced to the unknowns that carry
     dynamics: per node (1..N) v, Ω and the tilts δθ_x, δθ_y of the section,
-    per element κ_z and Γ. The lateral curvatures follow from the tilts by
+    per element κ_z and Γ, and under a PI-driven top drive its spin and
+    integral. The lateral curvatures follow from the tilts by
     compatibility, κ_⊥,j = (δθ_{j+1} − δθ_j)/Δs_j + κ_ref × δθ̄_j (the
     linearised q' = ½ q ⊗ κ; δθ_0 = 0 at the clamped surface), and the tilts
     move as δθ̇ = δΩ − Ω_ref × δθ. Keeping q and κ both would carry a
@@ -168,6 +187,13 @@ def reduced_jacobian(solver: Solver) -> tuple[scipy.sparse.csr_matrix, dict[str,
     names = ("v_x", "v_y", "v_z", "omega_x", "omega_y", "omega_z")
     field, where, row_of = [], [], []  # row_of: full-state row of each reduced unknown, −1 for a tilt
     tilt: dict[tuple[int, int], int] = {}
+    if solver.case.top_drive.model != "speed":
+        # A PI-driven top turns on its own: its spin and the controller's
+        # integral (held in node 0's v_x slot, docs/model.md §4) are unknowns.
+        for c, name in ((5, "omega_z"), (0, "drive_integral")):
+            field.append(name)
+            where.append(0)
+            row_of.append(c)
     for i in range(1, n + 1):
         for c in range(6):
             if i == n and c in (0, 1):  # the bit's lateral velocity is held

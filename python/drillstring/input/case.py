@@ -53,6 +53,7 @@ __all__ = [
     "Section",
     "Stabilizer",
     "Bit",
+    "TopDrive",
     "Material",
     "Fluid",
     "Contact",
@@ -225,6 +226,8 @@ class Stabilizer:
 
 
 Bit = _group("bit", "Bit", "The bit–rock interaction: the bit's reactive torque law (model.md §4).")
+TopDrive = _group("top_drive", "TopDrive", "The top drive: a speed source or an inertia under a PI speed "
+                  "controller, stiff or soft torque (model.md §4).")
 Material = _group("material", "Material", "Steel of the string (Table 1).")
 Fluid = _group("fluid", "Fluid", "Drilling fluid, a Bingham plastic (buoyancy and fluid torque).")
 Contact = _group("contact", "Contact", "Wall contact and friction (model.md §3).")
@@ -437,6 +440,7 @@ class Case:
     wob_kN: float = _setting("operating.wob_kN")
     bit_torque: float = _setting("operating.bit_torque")
     bit: Bit = field(default_factory=Bit)
+    top_drive: TopDrive = field(default_factory=TopDrive)
     material: Material = field(default_factory=Material)
     fluid: Fluid = field(default_factory=Fluid)
     contact: Contact = field(default_factory=Contact)
@@ -729,7 +733,7 @@ class _Fields:
 
 
 _GROUPS: dict[str, type] = {
-    "bit": Bit, "material": Material, "fluid": Fluid, "contact": Contact,
+    "bit": Bit, "top_drive": TopDrive, "material": Material, "fluid": Fluid, "contact": Contact,
     "numerics": Numerics, "physics": Physics, "run": Run,
 }
 """The Case's parameter groups by field name (= case-file table)."""

@@ -9,7 +9,7 @@ unit, default and meaning)::
     [well]            survey = [[MD, inclination, azimuth], ...] (m, deg, deg),
                       or survey_file = "survey.csv" (read on loading)
     [operating]       rpm, wob_kN, bit_torque
-    [bit]  [material]  [fluid]  [contact]  [numerics]  [physics]  [run]
+    [bit]  [top_drive]  [material]  [fluid]  [contact]  [numerics]  [physics]  [run]
                       the fields of the parameter groups of the same name
 
 The keys of ``[hole]``, ``[operating]`` and the parameter tables are the
@@ -60,6 +60,7 @@ from .case import (
     Section,
     SetPoint,
     Stabilizer,
+    TopDrive,
     _fmt,
 )
 from .well import Well
@@ -98,6 +99,7 @@ _TABLES: dict[str, tuple[type, dict[str, str]]] = {
     "well": (Well, _same_names(Well)),
     "operating": (Case, {"rpm": "rpm", "wob_kN": "wob_kN", "bit_torque": "bit_torque"}),
     "bit": (Bit, _same_names(Bit)),
+    "top_drive": (TopDrive, _same_names(TopDrive)),
     "material": (Material, _same_names(Material)),
     "fluid": (Fluid, _same_names(Fluid)),
     "contact": (Contact, _same_names(Contact)),

@@ -99,6 +99,7 @@ SURFACE_VARS = {
     "surface_torque": ("N m", "surface torque, positive when the rotary drives the string"),
     "hook_load": ("N", "hook load (axial reaction at the surface, positive in tension)"),
     "bit_rpm": ("rpm", "bit rotary speed"),
+    "top_drive_rpm": ("rpm", "top-drive speed (imposed, or the PI drive's own)"),
 }
 SNAPSHOT_VARS = {
     "x": ("m", "centroid offset from the hole axis along e1 (X in a vertical hole)"),
