@@ -36,7 +36,7 @@ use super::control::Trial;
 use super::dopri5::StepperCheckpoint;
 use super::multirate::Multirate;
 use super::tableau::{hermite, on_ladder, Stages, CONTROL, GAMMA, NONFINITE_SHRINK};
-use super::vecops::{error_norm, first_nonfinite, n_chunks, scaled_rms, ErrorPart};
+use super::vecops::{error_norm, first_nonfinite, max_scaled_error, n_chunks, scaled_rms, ErrorPart};
 use super::{OdeSystem, Stats, StepLimits, Stepper, Tolerances};
 use crate::error::IntegrationError;
 use std::ops::Range;
@@ -256,6 +256,7 @@ impl ArkImex {
             let (atol, rtol) = (&self.tol.atol, self.tol.rtol);
             let (err, worst) =
                 error_norm(1.0, [1.0], [&self.s.err], &self.y, &self.y_prev, atol, rtol, &mut self.err_parts);
+            let err = err.max(max_scaled_error(&raw_at[..raw], &self.s.err, &self.y, &self.y_prev, atol, rtol));
 
             if !err.is_finite() {
                 self.stats.rejected += 1;
@@ -296,6 +297,7 @@ impl ArkImex {
                         &mut self.s.err,
                         &mut self.stats,
                         !self.error_profile.is_empty(),
+                        &raw_at[..raw],
                     )? {
                         err_ctrl = e;
                         refined = true;

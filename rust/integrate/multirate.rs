@@ -33,7 +33,7 @@
 use super::chains::{ChainOperator, FactorCache};
 use super::control::Trial;
 use super::tableau::{hermite, on_ladder, Stages, CONTROL, GAMMA, NONFINITE_SHRINK};
-use super::vecops::{error_norm, first_nonfinite, n_chunks, ErrorPart};
+use super::vecops::{error_norm, first_nonfinite, max_scaled_error, n_chunks, ErrorPart};
 use super::{OdeSystem, Stats, StepLimits, Tolerances};
 use crate::error::IntegrationError;
 use rayon::prelude::*;
@@ -187,7 +187,16 @@ impl Multirate {
     /// many windows, and the error norm of the stations outside them against
     /// that share (≤ √target); None if no windows are needed (the rest is
     /// within the target already) or the error is spread too wide for them.
-    fn select(&mut self, tol: &Tolerances, y: &[f64], y_new: &[f64], err: &[f64], target: f64) -> Option<(usize, f64)> {
+    #[allow(clippy::too_many_arguments)]
+    fn select(
+        &mut self,
+        tol: &Tolerances,
+        y: &[f64],
+        y_new: &[f64],
+        err: &[f64],
+        target: f64,
+        switches: &[usize],
+    ) -> Option<(usize, f64)> {
         let dim = y.len();
         let (ns, len) = (self.stations, self.len);
         let (atol, rtol) = (&tol.atol, tol.rtol);
@@ -205,6 +214,14 @@ impl Multirate {
         });
         // Mark the largest shares until the rest fits its budget.
         let budget = SLOW_SHARE * dim as f64;
+        // A steep switch's component above its own tolerance (the long step
+        // failed on it, see `max_scaled_error`) claims a window by itself.
+        for &i in switches {
+            let r = err[i] / scale(i);
+            if r * r > 1.0 {
+                self.station_err[i / len] += r * r * budget;
+            }
+        }
         let se = &self.station_err;
         let total: f64 = se.iter().sum();
         if total <= target * budget {
@@ -281,7 +298,7 @@ impl Multirate {
     /// sits on a few stations (the next, longer step then re-steps them);
     /// None if it does not.
     pub fn slow_error(&mut self, tol: &Tolerances, y: &[f64], y_new: &[f64], err: &[f64]) -> Option<f64> {
-        self.select(tol, y, y_new, err, GROW_TARGET).map(|(_, e)| e / REFINE_TARGET.sqrt())
+        self.select(tol, y, y_new, err, GROW_TARGET, &[]).map(|(_, e)| e / REFINE_TARGET.sqrt())
     }
 
     /// After a trial step (t, h) from y (with f0 = f(t, y)) to `y_new` whose
@@ -308,11 +325,12 @@ impl Multirate {
         err: &mut [f64],
         stats: &mut Stats,
         track: bool,
+        switches: &[usize],
     ) -> Result<Option<f64>, IntegrationError> {
         self.active = 0;
         let dim = y.len();
         let ns = self.stations;
-        let Some((count, err_slow)) = self.select(tol, y, y_new, err, REFINE_TARGET) else {
+        let Some((count, err_slow)) = self.select(tol, y, y_new, err, REFINE_TARGET, switches) else {
             return Ok(None);
         };
         let found = self.found.clone();
@@ -463,7 +481,7 @@ impl Multirate {
                     rtol,
                     &mut err_parts[..n_chunks(span.len())],
                 );
-                let e = rms * norm_scale;
+                let e = (rms * norm_scale).max(max_scaled_error(&raw_at[..raw], &s.err, yf, yf_new, atol, rtol));
                 if !e.is_finite() {
                     stats.window_rejected += 1;
                     h = hs * NONFINITE_SHRINK;
@@ -606,7 +624,7 @@ mod tests {
         let collar = with(&|k| if (100..120).contains(&k) { 10.0 } else { 1e-3 });
         for target in [REFINE_TARGET, GROW_TARGET] {
             let (count, rest) =
-                mr.select(&tol, &y, &y_new, &collar, target).expect("a concentrated error takes windows");
+                mr.select(&tol, &y, &y_new, &collar, target, &[]).expect("a concentrated error takes windows");
             assert_eq!(count, 1);
             // 100 − 64 = 36 → 32; 120 + 64 = 184 → 192 (multiples of SNAP).
             assert_eq!(mr.found[0], 32..192);
@@ -620,8 +638,8 @@ mod tests {
         let spread = with(&|k| if (100..140).contains(&k) { 3.0 } else { 0.6 });
         let norm: f64 = (spread.iter().map(|e| e * e).sum::<f64>() / dim as f64).sqrt();
         assert!(norm > 1.0, "a rejected step ({norm})");
-        assert!(mr.select(&tol, &y, &y_new, &spread, 1.0).is_some());
-        assert!(mr.select(&tol, &y, &y_new, &spread, REFINE_TARGET).is_none());
+        assert!(mr.select(&tol, &y, &y_new, &spread, 1.0, &[]).is_some());
+        assert!(mr.select(&tol, &y, &y_new, &spread, REFINE_TARGET, &[]).is_none());
         assert!(mr.slow_error(&tol, &y, &y_new, &spread).is_none());
     }
 }

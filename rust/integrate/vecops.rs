@@ -98,6 +98,13 @@ pub fn scaled_rms(v: &[f64], y: &[f64], atol: &[f64], rtol: f64) -> f64 {
 }
 
 /// Index of the first non-finite entry, if any.
+/// Largest scaled error |e_i|/(atol_i + rtol·max(|y0_i|, |y1_i|)) over the
+/// indices `at`: the components of a steep switch are held to their own
+/// tolerance, not diluted in the RMS over the whole state.
+pub fn max_scaled_error(at: &[usize], e: &[f64], y0: &[f64], y1: &[f64], atol: &[f64], rtol: f64) -> f64 {
+    at.iter().map(|&i| e[i].abs() / (atol[i] + rtol * y0[i].abs().max(y1[i].abs()))).fold(0.0, f64::max)
+}
+
 pub fn first_nonfinite(v: &[f64]) -> Option<usize> {
     v.iter().position(|x| !x.is_finite())
 }
