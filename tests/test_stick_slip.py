@@ -161,3 +161,20 @@ def test_stick_slip_severity_of_synthetic_signals_is_exact():
     assert steady.severity == 0.0 and steady.stuck_share == 0.0
     with pytest.raises(ValueError, match="bit_rpm has shape"):
         metrics.stick_slip_severity(np.zeros((3, 3)), dt)
+
+
+def test_a_stuck_bit_does_not_chatter_under_the_implicit_stepper():
+    """The law's stick width ε_b is a damper of ≈ 10⁴ 1/s that the IMEX
+    stepper takes implicitly, frozen over a step: filtered through
+    (I − hγL)⁻¹, its error once hid a bit node chattering across ±ε_b (at
+    35 rpm with μ_s = μ_d, after breaking free at start-up, the bit swung
+    between −11 and 80 rpm for good). Dormand–Prince, explicit, keeps it
+    within 33.8–36.4 rpm after 6 s (the start-up's torsional swing, lightly
+    damped): the implicit run must stay in that band within 1 rpm and move
+    less than 1 rpm from one 1 ms sample to the next."""
+    case = pendulum(35.0, mu_static=0.5)
+    result = ds.simulate(case, 8.0, threads=1, progress=False)
+    t, bit = result.time_probe.values, result.bit_rpm.values
+    late = bit[t >= 6.0]
+    assert 32.8 < late.min() and late.max() < 37.4
+    assert np.abs(np.diff(late)).max() < 1.0
