@@ -726,6 +726,8 @@ impl PySolver {
             d.set_item(k, array2(py, v, nn)?)?;
         }
         d.set_item("contact_force", array2(py, s.contact_force, nn)?)?;
+        d.set_item("axial_force", array2(py, s.axial_force, nn)?)?;
+        d.set_item("torque", array2(py, s.torque, nn)?)?;
         let rows = s.friction_state.len() / nn;
         d.set_item("friction_state", PyArray1::from_vec(py, s.friction_state).reshape([rows, nn])?)?;
         Ok(d)

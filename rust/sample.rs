@@ -141,6 +141,9 @@ pub struct Snapshots {
     pub contact_force: Vec<f64>,
     /// 0 none, 1 kinetic, 2 static.
     pub friction_state: Vec<i8>,
+    /// Axial force F_z (tension positive) and torque −M_z at each node, N and N·m.
+    pub axial_force: Vec<f64>,
+    pub torque: Vec<f64>,
 }
 
 /// Collects probe and snapshot samples as the integration goes.
@@ -266,7 +269,10 @@ impl Sampler {
         let s = &mut self.snapshots;
         s.time.push(t);
         for (i, d) in model.diagnostics().iter().enumerate() {
-            s.lateral.push(&node_sample(model, &self.y, &self.dy, i));
+            let sample = node_sample(model, &self.y, &self.dy, i);
+            s.lateral.push(&sample);
+            s.axial_force.push(sample.axial_force);
+            s.torque.push(sample.torque);
             s.contact_force.push(d.contact_force);
             s.friction_state.push(d.friction as i8);
         }

@@ -129,12 +129,29 @@ settings! {
         /// Wall-clock time between checkpoints of a result file.
         checkpoint_every: f64 = 60.0, "s", Bounds::Above(0.0);
         /// Whole-string fields a result file stores (fewer give smaller files; maps, shapes and the report's contact column need x, y, vt, ar, sigma_b, R and contact_force).
-        snapshot_fields: Vec<String> = SNAPSHOT_FIELDS.iter().map(|s| s.to_string()).collect(), "text", Bounds::OneOf(&SNAPSHOT_FIELDS);
+        snapshot_fields: Vec<String> = DEFAULT_SNAPSHOT_FIELDS.iter().map(|s| s.to_string()).collect(), "text", Bounds::OneOf(&SNAPSHOT_FIELDS);
     }
 }
 
 /// Whole-string fields a result file can store.
-pub const SNAPSHOT_FIELDS: [&str; 10] =
+pub const SNAPSHOT_FIELDS: [&str; 12] = [
+    "x",
+    "y",
+    "vt",
+    "ar",
+    "ar_sensor",
+    "sigma_b",
+    "R",
+    "slip",
+    "contact_force",
+    "friction_state",
+    "axial_force",
+    "torque",
+];
+/// Those stored unless the case asks otherwise (the axial force and torque
+/// along the string, for the neutral point and the torsional wave over
+/// time, on request).
+pub const DEFAULT_SNAPSHOT_FIELDS: [&str; 10] =
     ["x", "y", "vt", "ar", "ar_sensor", "sigma_b", "R", "slip", "contact_force", "friction_state"];
 
 /// Every scalar setting of a case — the schema, table by table — and the

@@ -390,3 +390,26 @@ def test_file_is_whole_even_if_h5netcdf_leaves_a_variable_behind(tmp_path, monke
     assert whole.keys() == patched.keys() and len(whole) > 10
     for k in whole:
         np.testing.assert_array_equal(patched[k], whole[k], err_msg=k)
+
+
+def test_axial_force_and_torque_along_the_string_on_request():
+    """run.snapshot_fields may ask for the axial force and torque at every
+    node: at rest the force runs from the hook load at the top (less node
+    0's half element of weight, ≈ 0.5 kN, within 1 %) to −WOB at the bit
+    (within the bit node's half element, 1 %), crossing zero at the static
+    neutral point (plots.neutral_point) within one 1 m collar element; they
+    are not stored unless asked for."""
+    from drillstring.output import plots
+
+    case = ds.presets.short_string(wob_kN=70.0)
+    asked = replace(case, run=replace(case.run, snapshot_fields=("x", "y", "axial_force", "torque")))
+    result = ds.simulate(asked, 0.2, threads=1, progress=False)
+    force, s = result.axial_force.values[0], result.s.values
+    assert force[0] == pytest.approx(float(result.hook_load.values[0]), rel=0.01)
+    assert force[-1] == pytest.approx(-70e3, rel=0.01)
+    k = int(np.flatnonzero(np.diff(np.sign(force)))[0])
+    crossing = s[k] + (s[k + 1] - s[k]) * force[k] / (force[k] - force[k + 1])
+    assert crossing == pytest.approx(plots.neutral_point(result), abs=1.0)
+    assert result.torque.dims == ("time", "s")
+    plain = ds.simulate(case, 0.2, threads=1, progress=False)
+    assert "axial_force" not in plain and "torque" not in plain

@@ -112,6 +112,8 @@ SNAPSHOT_VARS = {
     "slip": ("m s-1", "relative contact speed: tangential slip of the point facing the wall (Eq. 14)"),
     "contact_force": ("N m-1", "wall contact force per unit length |f_n|"),
     "friction_state": ("1", "friction state: 0 none, 1 kinetic, 2 static"),
+    "axial_force": ("N", "axial force F_z at the node, positive in tension (on request: run.snapshot_fields)"),
+    "torque": ("N m", "torque -M_z at the node, positive when driven from above (on request)"),
 }
 _FLAGS = {"flag_values": np.array([0, 1, 2], dtype=np.int8), "flag_meanings": "none kinetic static"}
 
