@@ -96,8 +96,10 @@ def test_schedules_in_case_files_and_their_errors():
 
 def test_the_report_draws_the_set_points(step_test, tmp_path):
     """The surface-series figure of a run with a schedule carries the
-    top-drive set point beside the bit speed."""
+    top drive's speed (its set points) beside the bit speed."""
     _, _, b = step_test
     fig = ds.plots.probe_series(b, ("hook_load", "surface_torque", "bit_rpm"))
-    labels = [line.get_label() for ax in fig.axes for line in ax.get_lines()]
-    assert "top-drive set point" in labels
+    lines = {line.get_label(): line for ax in fig.axes for line in ax.get_lines()}
+    assert "top drive" in lines
+    t, rpm = lines["top drive"].get_data()
+    np.testing.assert_allclose(rpm, b.drillstring.case.operating_at(t)[0])
