@@ -545,7 +545,7 @@ impl Model {
         if lo == 0 {
             let rate = match &self.drive {
                 None => set_rate,
-                Some(g) => drive_acceleration(g, &self.node[0], p, y, &self.work[0], set_speed).0,
+                Some(g) => drive_acceleration(g, &self.node[0], p, y, &self.work[0], set_speed),
             };
             self.surface = surface_reactions(&self.node[0], p, y, &self.work[0], omega0, rate);
         }
@@ -634,24 +634,17 @@ fn surface_node(y: &[f64], omega0: f64, domega0: f64, p: &Params, out: &mut [f64
     put3(out, X, &Vector3::zeros());
 }
 
-/// Node 0 under a PI-driven top drive: Ω̇_0 (rad/s²) and the motor torque
-/// T_m (N·m) from (J + ℓ_0 J_z) Ω̇_0 = T_m + M_z + ℓ_0 m_z — the quill carries
-/// T_m − J Ω̇_0 into the string (model.md §4).
+/// Node 0 under a PI-driven top drive: Ω̇_0 (rad/s²) from
+/// (J + ℓ_0 J_z) Ω̇_0 = T_m + M_z + ℓ_0 m_z, T_m the motor torque — the quill
+/// carries T_m − J Ω̇_0 into the string (model.md §4).
 #[inline(always)]
-fn drive_acceleration(
-    g: &DriveGains,
-    nc: &NodeConst,
-    p: &Params,
-    y: &[f64],
-    first: &ElemWork,
-    set_speed: f64,
-) -> (f64, f64) {
+fn drive_acceleration(g: &DriveGains, nc: &NodeConst, p: &Params, y: &[f64], first: &ElemWork, set_speed: f64) -> f64 {
     let o = node_offset(0);
     let omega0 = y[o + OMEGA + 2];
     let motor = g.motor_torque(set_speed, omega0, y[o + DRIVE_INTEGRAL]);
     let ctrl = 1.0 / nc.inv_ctrl;
     let m_z = if p.physics.fluid_torque && nc.has_clearance { fluid_torque(nc, p, omega0) } else { 0.0 };
-    ((motor + first.moment.z + ctrl * m_z) / (g.inertia + ctrl * nc.inertia.z), motor)
+    (motor + first.moment.z + ctrl * m_z) / (g.inertia + ctrl * nc.inertia.z)
 }
 
 /// Node 0 under a PI-driven top drive: v = 0 and Ω = (0, 0, Ω_0) with Ω_0
@@ -667,7 +660,7 @@ fn driven_surface_node(
     out: &mut [f64],
 ) {
     let omega0 = y[node_offset(0) + OMEGA + 2];
-    let (rate, _) = drive_acceleration(g, nc, p, y, first, set_speed);
+    let rate = drive_acceleration(g, nc, p, y, first, set_speed);
     let q = vec4(y, Q);
     put3(out, V, &Vector3::new(set_speed - omega0, 0.0, 0.0));
     put3(out, OMEGA, &Vector3::new(0.0, 0.0, rate));
