@@ -846,7 +846,9 @@ impl OdeSystem for Model {
         let (r, _) = ramp(t, p.numerics.t_ramp);
         let load = bit_load(y, p, nc, r, self.schedule.wob(&p.operating, t), n);
         let stiffness = bit_torque_stiffness(&p.bit, &p.operating, &load);
-        if stiffness == 0.0 {
+        // A switch law's entry stays even at zero slope: the bit spin's error
+        // is then judged unfiltered at every step (`stiff_diagonal_switches`).
+        if stiffness == 0.0 && !self.stiff_diagonal_switches() {
             return 0;
         }
         out[0] = (node_offset(n) + OMEGA + 2, -stiffness * nc.inv_ctrl / nc.inertia.z);
