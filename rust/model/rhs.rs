@@ -85,8 +85,6 @@ pub struct Model {
     surface: (f64, f64),
     /// The PI-driven top drive's constants (None: the speed source).
     pub drive: Option<DriveGains>,
-    /// Torsional characteristic impedance of the top of the string ρ J_p c, N·m·s.
-    pub top_impedance: f64,
     /// Set points of the top-drive speed and the WOB (empty: the case's operating point throughout).
     pub schedule: Schedule,
     /// Pushes with the node range [first, last] they act on.
@@ -163,7 +161,6 @@ impl Model {
             diag: vec![NodeDiagnostics::default(); n + 1],
             surface: (0.0, 0.0),
             drive: DriveGains::of(&params.top_drive, top_impedance, quarter_wave),
-            top_impedance,
             schedule: Schedule::default(),
             pushes: Vec::new(),
             push_now: Vec::new(),

@@ -46,22 +46,21 @@ impl DriveGains {
     pub fn motor_torque(&self, set_speed: f64, speed: f64, angle_error: f64) -> f64 {
         self.kp * (set_speed - speed) + self.ki * angle_error
     }
-
-    /// Reflection coefficient of a torsional speed wave of angular frequency
-    /// ω (rad/s) at the drive, on a pipe of impedance ζ (N·m·s): the
-    /// reflected speed over the incident one, complex (re, im).
-    pub fn reflection(&self, impedance: f64, w: f64) -> (f64, f64) {
-        let (zr, zi) = (self.kp, self.inertia * w - self.ki / w);
-        // (ζ − Z)/(ζ + Z) with Z = zr + i zi.
-        let (nr, ni, dr, di) = (impedance - zr, -zi, impedance + zr, zi);
-        let d = dr * dr + di * di;
-        ((nr * dr + ni * di) / d, (ni * dr - nr * di) / d)
-    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Reflection coefficient (ζ − Z)/(ζ + Z), Z = k_p + i(J ω − k_i/ω), of a
+    /// speed wave of angular frequency ω at the drive `g` on a pipe of
+    /// impedance ζ: (re, im).
+    fn reflection(g: &DriveGains, impedance: f64, w: f64) -> (f64, f64) {
+        let (zr, zi) = (g.kp, g.inertia * w - g.ki / w);
+        let (nr, ni, dr, di) = (impedance - zr, -zi, impedance + zr, zi);
+        let d = dr * dr + di * di;
+        ((nr * dr + ni * di) / d, (ni * dr - nr * di) / d)
+    }
 
     /// Soft torque is matched at its frequency: no reflection there, k_p = ζ;
     /// a stiff PI reflects nearly as a speed source (−1).
@@ -70,10 +69,10 @@ mod tests {
         let td = TopDrive { model: TopDriveModel::SoftTorque, tuned_frequency: 0.5, ..TopDrive::default() };
         let g = DriveGains::of(&td, 300.0, 0.08).unwrap();
         assert_eq!(g.kp, 300.0);
-        let (re, im) = g.reflection(300.0, 2.0 * std::f64::consts::PI * 0.5);
+        let (re, im) = reflection(&g, 300.0, 2.0 * std::f64::consts::PI * 0.5);
         assert!(re.abs() < 1e-12 && im.abs() < 1e-12, "{re} {im}");
         let stiff = DriveGains::of(&TopDrive { model: TopDriveModel::Pi, ..TopDrive::default() }, 300.0, 0.08).unwrap();
-        let (re, _) = stiff.reflection(300.0, 2.0 * std::f64::consts::PI * 0.5);
+        let (re, _) = reflection(&stiff, 300.0, 2.0 * std::f64::consts::PI * 0.5);
         assert!(re < -0.95, "{re}");
         assert!(DriveGains::of(&TopDrive::default(), 300.0, 0.08).is_none());
     }
