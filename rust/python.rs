@@ -758,6 +758,8 @@ impl PySolver {
         d.set_item("hook_load", PyArray1::from_vec(py, p.hook_load))?;
         d.set_item("bit_rpm", PyArray1::from_vec(py, p.bit_rpm))?;
         d.set_item("top_drive_rpm", PyArray1::from_vec(py, p.top_drive_rpm))?;
+        d.set_item("wob", PyArray1::from_vec(py, p.wob))?;
+        d.set_item("depth_of_cut", PyArray1::from_vec(py, p.depth_of_cut))?;
         d.set_item("snap_time", PyArray1::from_vec(py, s.time))?;
         for (k, v) in lateral("", s.lateral) {
             d.set_item(k, array2(py, v, nn)?)?;

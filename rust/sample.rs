@@ -41,8 +41,15 @@ pub struct NodeSample {
 pub fn node_sample(model: &Model, y: &[f64], dy: &[f64], i: usize) -> NodeSample {
     use crate::model::kinematics::rotation;
     let o = node_offset(i);
-    // Node 0 is held (v = 0); its v slot may carry the drive's integral.
-    let (v, dv) = if i == 0 { Default::default() } else { (vec3(y, o + V), vec3(dy, o + V)) };
+    // Node 0 is held laterally (v_z free only under a held hook load, and
+    // not lateral); its v slot may carry the drive's integral. The bit node
+    // is on the axis; its v_x slot may carry the penetration.
+    let on_axis = |a: nalgebra::Vector3<f64>| nalgebra::Vector3::new(0.0, 0.0, a.z);
+    let (v, dv) = match i {
+        0 => Default::default(),
+        i if i + 1 == model.n_nodes() => (on_axis(vec3(y, o + V)), on_axis(vec3(dy, o + V))),
+        _ => (vec3(y, o + V), vec3(dy, o + V)),
+    };
     let w = vec3(y, o + OMEGA);
     let x = vec3(y, o + X);
     let rot = rotation(&vec4(y, o + Q));
@@ -130,6 +137,10 @@ pub struct ProbeSeries {
     pub hook_load: Vec<f64>,
     pub bit_rpm: Vec<f64>,
     pub top_drive_rpm: Vec<f64>,
+    /// Weight on bit N (the rock's reaction, compressive positive) and the
+    /// cutting law's depth of cut per revolution m (0 for the other laws).
+    pub wob: Vec<f64>,
+    pub depth_of_cut: Vec<f64>,
 }
 
 /// Snapshot series, row-major (time, node).
@@ -263,6 +274,9 @@ impl Sampler {
         let n = model.n_nodes() - 1;
         p.bit_rpm.push(self.y[node_offset(n) + OMEGA + 2] * 30.0 / std::f64::consts::PI);
         p.top_drive_rpm.push(model.top_drive_speed(t, &self.y) * 30.0 / std::f64::consts::PI);
+        let rock = model.bit_reaction(t, &self.y);
+        p.wob.push(rock.wob);
+        p.depth_of_cut.push(rock.depth_of_cut);
     }
 
     fn record_snapshot(&mut self, model: &Model, t: f64) {

@@ -71,9 +71,15 @@ fn at_rest(params: &Params) -> Params {
 /// accelerations of tens of rad/s², which say nothing about the balance.
 fn residual(model: &mut Model, y: &[f64], at_rest: &mut [f64], dy: &mut [f64]) -> (f64, usize) {
     at_rest.copy_from_slice(y);
+    let bit = node_offset(model.n_nodes() - 1);
+    let penetration = y[bit + PENETRATION];
     for i in 0..model.n_nodes() {
         let o = node_offset(i);
         at_rest[o + V..o + Q].fill(0.0);
+    }
+    if model.top_is_free() {
+        // Not a velocity: the bit's penetration of the hole bottom.
+        at_rest[bit + PENETRATION] = penetration;
     }
     let damping = model.settle_damping;
     model.settle_damping = 0.0;
@@ -81,9 +87,11 @@ fn residual(model: &mut Model, y: &[f64], at_rest: &mut [f64], dy: &mut [f64]) -
     model.settle_damping = damping;
     let g = if model.params.physics.g > 0.0 { model.params.physics.g } else { 1.0 };
     let mut worst = (0.0, 0);
-    for i in 1..model.n_nodes() {
+    // The top's axial balance counts too when its hook load is held.
+    let first = if model.top_is_free() { 0 } else { 1 };
+    for i in first..model.n_nodes() {
         let o = node_offset(i);
-        let a = vec3(dy, o + V).norm() / g;
+        let a = if i == 0 { dy[o + V + 2].abs() / g } else { vec3(dy, o + V).norm() / g };
         if a > worst.0 || !a.is_finite() {
             worst = (a, i);
         }

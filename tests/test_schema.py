@@ -26,6 +26,8 @@ CASE_KEYS = [path for path in SCHEMA if path not in SOLVER_SETTINGS]
 # Case fields of [hole] and [operating] (the rest are group fields named as the file).
 TOP_LEVEL = {"hole.diameter": "hole_diameter", "operating.rpm": "rpm",
              "operating.wob_kN": "wob_kN", "operating.bit_torque": "bit_torque"}
+# Keys whose other value needs another key set (the core's rules between keys).
+NEEDS = {"bit.axial_control": ("bit.torque_law", "cutting")}
 
 
 def with_value(case: ds.Case, path: str, value: object) -> ds.Case:
@@ -78,7 +80,7 @@ def other_value(row: dict) -> object:
 BAD = [
     ("hole.diameter", 0.0, "hole.diameter = 0.0 m must be positive"),
     ("operating.rpm", -5.0, "operating.rpm = -5.0 rpm must not be negative"),
-    ("bit.torque_law", "sticky", "bit.torque_law = 'sticky' must be one of 'regularised', 'constant', 'velocity-weakening'"),
+    ("bit.torque_law", "sticky", "bit.torque_law = 'sticky' must be one of 'regularised', 'constant', 'velocity-weakening', 'cutting'"),
     ("top_drive.inertia", 0.0, "top_drive.inertia = 0.0 kg·m² must be positive"),
     ("material.youngs_modulus", -1.0, "material.youngs_modulus = -1.0 Pa must be positive"),
     ("fluid.yield_point", -2.0, "fluid.yield_point = -2.0 Pa must not be negative"),
@@ -143,11 +145,13 @@ def test_every_key_round_trips_file_case_core(path):
     key — no name or value changes on the way down."""
     row = SCHEMA[path]
     value = other_value(row)
-    case = with_value(BASE, path, value)
+    # A value valid only beside another (a rule between keys) gets it first.
+    base = with_value(BASE, *NEEDS[path]) if path in NEEDS else BASE
+    case = with_value(base, path, value)
     assert value_of(case, path) == value
     again = loads_case(dumps_case(case))
     assert again == case and value_of(again, path) == value
-    assert with_settings(BASE, [f"{path}={toml_value(value)}"]) == case
+    assert with_settings(base, [f"{path}={toml_value(value)}"]) == case
     held = ds.Solver(case, settle=False)._core.settings()
     assert held[path] == value
     assert {k: held[k] for k in CASE_KEYS} == case.settings()

@@ -392,7 +392,8 @@ def _info(args: argparse.Namespace) -> int:
         f"weight: {weight_air / 1e3:.1f} kN in air, {weight / 1e3:.1f} kN buoyed "
         f"(factor {buoyancy:.4f})",
         f"operating point: {case.rpm:g} rpm, WOB {case.wob_kN:g} kN, bit torque {case.bit_torque_at()[0]:.0f} N·m"
-        + (f" ({case.bit.torque_law} law)" if case.bit.torque_law == "velocity-weakening" else ""),
+        + (f" ({case.bit.torque_law} law)" if case.bit.torque_law in ("velocity-weakening", "cutting") else "")
+        + (", hook load held" if case.bit.axial_control == "hook-load" else ""),
         f"hook load at rest: {hook / 1e3:.1f} kN; neutral point "
         + (f"{case.length - s_neutral:.1f} m above the bit" if s_neutral is not None
            else ("none: the whole string is in compression" if fz[0] < 0

@@ -1,5 +1,7 @@
 //! The bit–rock interaction (model.md §4): the reactive torque on the bit
-//! as a function of its spin, the weight on bit and the start-up ramp.
+//! as a function of its spin, the weight on bit and the start-up ramp; and,
+//! under the cutting law with the hook load held, the rock's axial reaction
+//! from the bit's own motion.
 
 use super::boundary::smooth_sign;
 use super::params::{Bit, BitTorqueLaw, Operating};
@@ -43,12 +45,76 @@ pub fn bit_torque(bit: &Bit, op: &Operating, load: &BitLoad) -> f64 {
         BitTorqueLaw::VelocityWeakening => {
             load.wob * load.radius * weakening_mu(bit, load.spin) * smooth_sign(load.spin, bit.stick_speed)
         }
+        BitTorqueLaw::Cutting => {
+            cutting_on_wob(bit, load.radius, load.wob).torque * smooth_sign(load.spin, bit.stick_speed)
+        }
+    }
+}
+
+/// The rock's reaction under the cutting law (Detournay & Defourny 1992;
+/// Richard, Germay & Detournay 2007), with a as the bit radius R_b:
+/// cutting W_c = a ζ ε d, T_c = ½ a² ε d (so T_c = a W_c/(2ζ)) from the depth
+/// of cut per revolution d, and the wear flats' frictional contact W_f ≤ a σ l,
+/// T_f = ½ μ γ a W_f.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct RockReaction {
+    /// Weight on bit W = W_c + W_f, N (the rock pushes the bit up-hole).
+    pub wob: f64,
+    /// Torque magnitude T = T_c + T_f, N·m (before the sign of the spin).
+    pub torque: f64,
+    /// Depth of cut per revolution d, m.
+    pub depth_of_cut: f64,
+    /// Rate of the bit's penetration p of the hole bottom, m/s (hook load held).
+    pub penetration_rate: f64,
+}
+
+/// The wear flats' threshold W* = a σ l, N: below it the contact carries the
+/// whole WOB and the bit does not cut (d = 0).
+#[inline(always)]
+pub fn contact_threshold(bit: &Bit, radius: f64) -> f64 {
+    radius * bit.contact_strength * bit.wear_flat_length
+}
+
+/// The cutting law under an imposed WOB W (N) on a bit of radius `radius` (m):
+/// the contact takes W_f = min(W, W*), the cutters the rest, so
+/// d = (W − W_f)/(a ζ ε) and T = a (W − W_f)/(2ζ) + ½ μ γ a W_f — the two
+/// straight lines of the E–S diagram (E = 2T/(a² d), S = W/(a d)): the
+/// friction line E = (1 − μγζ) ε + μγ S while the flats carry W*.
+#[inline(always)]
+pub fn cutting_on_wob(bit: &Bit, radius: f64, wob: f64) -> RockReaction {
+    let contact = wob.min(contact_threshold(bit, radius)).max(0.0);
+    let cutting = (wob - contact).max(0.0);
+    RockReaction {
+        wob,
+        torque: radius * cutting / (2.0 * bit.cutting_ratio)
+            + 0.5 * bit.contact_friction * bit.bit_constant * radius * contact,
+        depth_of_cut: cutting / (radius * bit.cutting_ratio * bit.cutting_energy),
+        ..RockReaction::default()
+    }
+}
+
+/// The cutting law with the hook load held: the hole bottom is a stiff
+/// unilateral support, W = k_r max(p, 0) for the bit's penetration p of it
+/// (m; p < 0: off bottom, bit bounce), and the cutters remove what the
+/// imposed-WOB law says this W cuts, d per revolution ([`cutting_on_wob`]),
+/// as the bit turns forward: the bottom advances at d max(Ω, 0)/(2π), so
+/// ṗ = v − d max(Ω, 0)/(2π) with v the bit's axial speed (m/s, down-hole).
+/// A bit that does not turn does not cut, and stands on the rock.
+#[inline(always)]
+pub fn cutting_on_rock(bit: &Bit, radius: f64, speed: f64, spin: f64, penetration: f64) -> RockReaction {
+    let wob = bit.rock_stiffness * penetration.max(0.0);
+    let on_wob = cutting_on_wob(bit, radius, wob);
+    RockReaction {
+        penetration_rate: speed - on_wob.depth_of_cut * spin.max(0.0) / (2.0 * std::f64::consts::PI),
+        ..on_wob
     }
 }
 
 /// ∂T/∂Ω of the law's regularisation through zero spin, N·m·s: the stiff
 /// damper a barely turning bit feels (T_b r/ε, or W_b R_b μ/ε_b), for
-/// implicit treatment; 0 for the constant law. The velocity-weakening slope
+/// implicit treatment; 0 for the constant law. (The cutting law with the
+/// hook load held takes its torque from [`cutting_on_rock`]: `load.wob` is
+/// then the rock's.) The velocity-weakening slope
 /// dμ/dΩ is left out: it is slow and may be negative (it is what drives
 /// stick–slip), so it stays explicit.
 #[inline(always)]
@@ -57,6 +123,7 @@ pub fn bit_torque_stiffness(bit: &Bit, op: &Operating, load: &BitLoad) -> f64 {
         BitTorqueLaw::Constant => return 0.0,
         BitTorqueLaw::Regularised => (op.bit_torque * load.ramp, load.sign_eps),
         BitTorqueLaw::VelocityWeakening => (load.wob * load.radius * weakening_mu(bit, load.spin), bit.stick_speed),
+        BitTorqueLaw::Cutting => (cutting_on_wob(bit, load.radius, load.wob).torque, bit.stick_speed),
     };
     let sech = 1.0 / (load.spin / eps).cosh();
     scale * sech * sech / eps
@@ -100,5 +167,63 @@ mod tests {
         let vw = Bit { torque_law: BitTorqueLaw::VelocityWeakening, ..Bit::default() };
         let expected = 70e3 * 0.12 * vw.mu_static / vw.stick_speed;
         assert!((bit_torque_stiffness(&vw, &op, &load(0.0)) / expected - 1.0).abs() < 1e-12);
+    }
+
+    fn cutting_bit() -> Bit {
+        Bit { torque_law: BitTorqueLaw::Cutting, ..Bit::default() }
+    }
+
+    /// The E–S diagram (Detournay & Defourny 1992): below the flats'
+    /// threshold W* = a σ l the bit does not cut (d = 0) and T = ½ μ γ a W
+    /// (pure friction); above it every (S, E) = (W/(a d), 2T/(a² d)) lies on
+    /// the friction line E = (1 − μγζ) ε + μγ S, and E → S/ζ (the cutting
+    /// line, sharp cutters) as the flats' share W*/W vanishes. Exact up to
+    /// rounding: the law is these lines.
+    #[test]
+    fn cutting_law_lies_on_the_e_s_lines() {
+        let bit = cutting_bit();
+        let a = 0.12;
+        let threshold = contact_threshold(&bit, a);
+        let (mu_g, zeta, eps) = (bit.contact_friction * bit.bit_constant, bit.cutting_ratio, bit.cutting_energy);
+        for w in [0.0, 0.3 * threshold, threshold] {
+            let r = cutting_on_wob(&bit, a, w);
+            assert_eq!(r.depth_of_cut, 0.0);
+            assert!((r.torque - 0.5 * mu_g * a * w).abs() <= 1e-12 * (1.0 + r.torque), "{w}: {}", r.torque);
+        }
+        for w in [1.01 * threshold, 20e3, 70e3, 150e3, 1e9] {
+            let r = cutting_on_wob(&bit, a, w);
+            let (s, e) = (w / (a * r.depth_of_cut), 2.0 * r.torque / (a * a * r.depth_of_cut));
+            let line = (1.0 - mu_g * zeta) * eps + mu_g * s;
+            assert!((e / line - 1.0).abs() < 1e-12, "W = {w}: E = {e}, friction line {line}");
+        }
+        let sharp = cutting_on_wob(&bit, a, 1e12);
+        let (s, e) = (1e12 / (a * sharp.depth_of_cut), 2.0 * sharp.torque / (a * a * sharp.depth_of_cut));
+        assert!((e * zeta / s - 1.0).abs() < 1e-6, "E/S → 1/ζ: {}", e / s);
+        // The smooth sign makes a stuck bit hold: odd in the spin.
+        let op = Operating::default();
+        let load = |spin: f64| BitLoad { spin, ramp: 0.0, wob: 70e3, radius: a, sign_eps: 0.5 };
+        let full = cutting_on_wob(&bit, a, 70e3).torque;
+        assert_eq!(bit_torque(&bit, &op, &load(10.0)), full);
+        assert_eq!(bit_torque(&bit, &op, &load(-10.0)), -full);
+        assert!((bit_torque(&bit, &op, &load(bit.stick_speed)) / full - 1f64.tanh()).abs() < 1e-12);
+    }
+
+    /// With the hook load held the rock's reaction is the imposed-WOB law
+    /// of its own compression, W = k_r p; off bottom (p < 0) nothing acts;
+    /// the bottom advances at d Ω/(2π) only while the bit turns forward.
+    #[test]
+    fn rock_reaction_is_the_wob_law_of_its_compression() {
+        let bit = cutting_bit();
+        let (a, p) = (0.12, 5e-4);
+        let on = cutting_on_rock(&bit, a, 0.01, 6.0, p);
+        let w = bit.rock_stiffness * p;
+        let law = cutting_on_wob(&bit, a, w);
+        assert_eq!((on.wob, on.torque, on.depth_of_cut), (w, law.torque, law.depth_of_cut));
+        assert!((on.penetration_rate - (0.01 - law.depth_of_cut * 6.0 / (2.0 * std::f64::consts::PI))).abs() < 1e-15);
+        let off = cutting_on_rock(&bit, a, -0.01, 6.0, -1e-4);
+        assert_eq!((off.wob, off.torque, off.depth_of_cut, off.penetration_rate), (0.0, 0.0, 0.0, -0.01));
+        // A bit turning backwards, or not at all, does not cut: it stands.
+        assert_eq!(cutting_on_rock(&bit, a, 0.0, -3.0, p).penetration_rate, 0.0);
+        assert_eq!(cutting_on_rock(&bit, a, 0.0, 0.0, p).penetration_rate, 0.0);
     }
 }

@@ -15,12 +15,27 @@ pub enum BitTorqueLaw {
     /// −W_b R_b μ(Ω) tanh(Ω_z,N/ε_b): friction falling from μ_s at rest to μ_d
     /// sliding (`bit::bit_torque`), the law that makes a string stick–slip.
     VelocityWeakening,
+    /// Rate-independent cutting and wear-flat contact (Detournay & Defourny
+    /// 1992): torque and WOB from the depth of cut per revolution (`bit::cutting_on_wob`, `bit::cutting_on_rock`).
+    Cutting,
 }
 text_setting!(BitTorqueLaw {
     Regularised => "regularised",
     Constant => "constant",
-    VelocityWeakening => "velocity-weakening"
+    VelocityWeakening => "velocity-weakening",
+    Cutting => "cutting"
 });
+
+/// What the driller holds on the string's axis (model.md §4).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum AxialControl {
+    /// The WOB: the bit's axial force is imposed, the top is axially fixed (the paper's).
+    Wob,
+    /// The hook load: the top is axially free under it; the WOB follows from
+    /// the rock's reaction (the cutting law) and the string's axial dynamics.
+    HookLoad,
+}
+text_setting!(AxialControl { Wob => "wob", HookLoad => "hook-load" });
 
 /// How the top of the string is driven (model.md §4).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -78,16 +93,32 @@ settings! {
     /// The bit–rock interaction.
     #[derive(Debug, Clone, PartialEq)]
     pub struct Bit in "bit" {
-        /// Bit torque law: "regularised" (−T_b tanh(Ω_bit/ε), ramped with the speed), "constant" (−T_b from t = 0 whatever the bit does: the printed Eq. 28) or "velocity-weakening" (−W_b R_b μ(Ω_bit) tanh(Ω_bit/ε_b), μ falling from mu_static to mu_dynamic; T_b unused).
+        /// Bit torque law: "regularised" (−T_b tanh(Ω_bit/ε), ramped with the speed), "constant" (−T_b from t = 0 whatever the bit does: the printed Eq. 28), "velocity-weakening" (−W_b R_b μ(Ω_bit) tanh(Ω_bit/ε_b), μ falling from mu_static to mu_dynamic; T_b unused) or "cutting" (rate-independent cutting and wear-flat contact from the depth of cut per revolution, Detournay & Defourny 1992; T_b unused).
         torque_law: BitTorqueLaw = BitTorqueLaw::Regularised, "text";
+        /// What is held on the string's axis: "wob" (the bit's axial force is operating.wob_kN, the top axially fixed: the paper's) or "hook-load" (the top is axially free under the hook load that holds the string at rest with operating.wob_kN on the bit; the WOB then follows from the cutting law and the axial dynamics, and the bit can leave the hole bottom; needs torque_law = "cutting").
+        axial_control: AxialControl = AxialControl::Wob, "text";
         /// Velocity-weakening law: bit–rock friction coefficient μ_s of the bit at rest (torque W_b R_b μ, R_b the hole radius at the bit).
         mu_static: f64 = 0.8, "", Bounds::AtLeast(0.0);
         /// Velocity-weakening law: friction coefficient μ_d of the sliding bit (≤ mu_static).
         mu_dynamic: f64 = 0.5, "", Bounds::AtLeast(0.0);
         /// Velocity-weakening law: bit speed Ω_v over which μ − μ_d falls by 1/e.
         weakening_speed: f64 = 1.11, "rad/s", Bounds::Above(0.0);
-        /// Velocity-weakening law: width ε_b of the smooth sign through zero bit speed (a stuck bit creeps below it).
+        /// Velocity-weakening and cutting laws: width ε_b of the smooth sign through zero bit speed (a stuck bit creeps below it).
         stick_speed: f64 = 0.05, "rad/s", Bounds::Above(0.0);
+        /// Cutting law: intrinsic specific energy ε of the rock, the work to cut a unit volume with sharp cutters (torque ½ R_b² ε d, d the depth of cut per revolution).
+        cutting_energy: f64 = 60e6, "Pa", Bounds::Above(0.0);
+        /// Cutting law: ratio ζ of the axial to the tangential cutting force on the cutter faces (cutting WOB R_b ζ ε d).
+        cutting_ratio: f64 = 0.6, "", Bounds::Above(0.0);
+        /// Cutting law: contact strength σ, the largest stress the wear flats can carry against the rock.
+        contact_strength: f64 = 60e6, "Pa", Bounds::AtLeast(0.0);
+        /// Cutting law: total length l of the wear flats along the bit's radius (the contact carries at most R_b σ l).
+        wear_flat_length: f64 = 1.2e-3, "m", Bounds::AtLeast(0.0);
+        /// Cutting law: friction coefficient μ of the wear flats on the rock.
+        contact_friction: f64 = 0.6, "", Bounds::AtLeast(0.0);
+        /// Cutting law: bit constant γ (≥ 1 for the bit's geometry; the contact's torque is ½ μ γ R_b W_f).
+        bit_constant: f64 = 1.0, "", Bounds::Above(0.0);
+        /// Cutting law with the hook load held: stiffness k_r of the hole bottom under the bit (W = k_r p for a penetration p > 0; far above the string's axial stiffness EA/L, so the bottom is rigid to the string).
+        rock_stiffness: f64 = 1e8, "N/m", Bounds::Above(0.0);
     }
 }
 
@@ -258,6 +289,17 @@ impl Params {
             let rule = format!("must not exceed bit.mu_static = {mu_s}");
             out.push(breach(&info_of(&Self::TABLES, "bit.mu_dynamic"), &Value::Float(mu_d), rule));
         }
+        if out.is_empty()
+            && self.bit.axial_control == AxialControl::HookLoad
+            && self.bit.torque_law != BitTorqueLaw::Cutting
+        {
+            let rule = format!(
+                "needs bit.torque_law = \"cutting\" (the WOB must follow from the bit's motion), not \"{}\"",
+                self.bit.torque_law.name()
+            );
+            let info = info_of(&Self::TABLES, "bit.axial_control");
+            out.push(breach(&info, &Value::Text("hook-load".into()), rule));
+        }
         if out.is_empty() && self.fluid.lateral_damping && self.lateral_damping_omega() == 0.0 {
             let rule =
                 "must be positive with fluid.lateral_damping on and operating.rpm = 0 (0 takes the rotary frequency)";
@@ -293,6 +335,10 @@ impl Params {
         p.physics.eccentricity = false;
         p.operating.bit_torque = 0.0;
         p.operating.rpm = 0.0;
+        // The rock's reaction is nonlinear and state-dependent (its stiff
+        // parts go in `stiff_diagonal`): the reference bit carries the
+        // static WOB, while a top held by its hook load stays axially free.
+        p.bit.torque_law = BitTorqueLaw::Regularised;
         p
     }
 }

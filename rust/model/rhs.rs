@@ -11,8 +11,8 @@
 //! No allocation happens per call: the element results live in a workspace.
 
 use super::annulus::{lateral_added_mass, lateral_fluid_damping};
-use super::bit::{bit_torque, bit_torque_stiffness, BitLoad};
-use super::boundary::ramp;
+use super::bit::{bit_torque, bit_torque_stiffness, cutting_on_rock, cutting_on_wob, BitLoad, RockReaction};
+use super::boundary::{ramp, smooth_sign};
 use super::contact::{friction, wall_contact};
 pub use super::contact::{FrictionBranch, FrictionState, HeldFriction};
 use super::disturbance::{kick_velocity, kicked_body_velocity, Kick, Push};
@@ -20,7 +20,7 @@ use super::grid::Grid;
 use super::hole::{HoleFrame, HolePath};
 use super::kinematics::{quaternion_of, quaternion_rate, rotation, Q_STRAIGHT};
 use super::loads::{buoyed_weight, eccentric_load, fluid_torque, NodeConst};
-use super::params::{BitTorqueLaw, Params};
+use super::params::{AxialControl, BitTorqueLaw, Params};
 use super::schedule::Schedule;
 use super::state::*;
 use super::top_drive::DriveGains;
@@ -85,6 +85,9 @@ pub struct Model {
     diag: Vec<NodeDiagnostics>,
     /// Top-drive reactions of the last evaluation: (torque N·m, hook load N).
     surface: (f64, f64),
+    /// Hook load holding the string at rest with `operating.wob_kN` on the
+    /// bit (the frictionless axial balance of model.md §5), N.
+    hook_at_rest: f64,
     /// The PI-driven top drive's constants (None: the speed source).
     pub drive: Option<DriveGains>,
     /// Set points of the top-drive speed and the WOB (empty: the case's operating point throughout).
@@ -191,6 +194,7 @@ impl Model {
             work: vec![ElemWork::default(); n],
             diag: vec![NodeDiagnostics::default(); n + 1],
             surface: (0.0, 0.0),
+            hook_at_rest: 0.0,
             drive: DriveGains::of(&params.top_drive, top_impedance, quarter_wave),
             schedule: Schedule::default(),
             pushes: Vec::new(),
@@ -204,6 +208,7 @@ impl Model {
             elem,
             node,
         };
+        model.hook_at_rest = model.static_hook_load();
         // Foot-point searches start from the nodes' depths in the initial state.
         if model.grid.hole.is_some() {
             let md = model.initial_md(&model.initial_axial_strain());
@@ -240,6 +245,46 @@ impl Model {
     /// Weight on bit W_b(t), N: `operating.wob_kN`, then the schedule's set points.
     pub fn wob(&self, t: f64) -> f64 {
         self.schedule.wob(&self.params.operating, t)
+    }
+
+    /// Whether the top is axially free under its hook load (`bit.axial_control = "hook-load"`).
+    pub fn top_is_free(&self) -> bool {
+        self.params.bit.axial_control == AxialControl::HookLoad
+    }
+
+    /// The hook load held at time t, N: the one that holds the string at
+    /// rest with the set WOB W_b(t) on the bit, H(t) = H_rest + W_b(0) − W_b(t)
+    /// (a schedule's WOB steps move the hook). Used with the hook load held.
+    pub fn hook_load_set(&self, t: f64) -> f64 {
+        self.hook_at_rest + self.wob(0.0) - self.wob(t)
+    }
+
+    /// The rock's reaction on the bit at (t, y): under the cutting law with
+    /// the hook load held, from the bit's axial speed, spin and penetration
+    /// ([`cutting_on_rock`]); otherwise the set WOB with the cutting law's
+    /// depth of cut (zero for the other laws, whose torque is
+    /// [`bit_torque`]'s). N, N·m (magnitude), m.
+    pub fn bit_reaction(&self, t: f64, y: &[f64]) -> RockReaction {
+        let n = self.n_elements();
+        let nc = &self.node[n];
+        let radius = nc.r_contact + nc.clearance;
+        let bit = &self.params.bit;
+        let o = node_offset(n);
+        match (bit.torque_law, bit.axial_control) {
+            (BitTorqueLaw::Cutting, AxialControl::HookLoad) => {
+                cutting_on_rock(bit, radius, y[o + V + 2], y[o + OMEGA + 2], y[o + PENETRATION])
+            }
+            (BitTorqueLaw::Cutting, AxialControl::Wob) => cutting_on_wob(bit, radius, self.wob(t)),
+            _ => RockReaction { wob: self.wob(t), ..RockReaction::default() },
+        }
+    }
+
+    /// Hook load of the static state, N: the first element's axial force plus
+    /// node 0's buoyed weight along the hole (model.md §5).
+    fn static_hook_load(&self) -> f64 {
+        let weight = self.node[0].buoyed_weight / self.node[0].inv_ctrl;
+        let along = self.grid.hole.as_ref().map_or(1.0, |h| -h.frame_at(0.0).tangent.z);
+        self.elem[0].stiff_gamma.z * self.initial_axial_strain()[0] + weight * along
     }
 
     /// Axial strain Γ_z of each element in the initial state, from the
@@ -303,6 +348,10 @@ impl Model {
             Some(hole) => self.lay_along(hole, &gamma_z, &mut y),
         }
         y[node_offset(0) + OMEGA + 2] = self.rotary_speed(0.0).0;
+        if self.top_is_free() {
+            // At rest on the hole bottom, pressed in by the set WOB.
+            y[node_offset(n) + PENETRATION] = self.wob(0.0) / self.params.bit.rock_stiffness;
+        }
         y
     }
 
@@ -521,6 +570,10 @@ impl Model {
         let (set_speed, set_rate) = self.rotary_speed(t);
         // Node 0's spin: imposed by the speed source, or the PI drive's own.
         let omega0 = if self.drive.is_some() { y[node_offset(0) + OMEGA + 2] } else { set_speed };
+        // The top's axial speed: zero, or its own under a held hook load.
+        let top = self.top_is_free().then(|| y[node_offset(0) + V + 2]);
+        let hook = self.top_is_free().then(|| self.hook_load_set(t));
+        let rock = (hi > n && self.top_is_free()).then(|| self.bit_reaction(t, y));
         let p = &self.params;
         let elem = &self.elem;
         let node = &self.node;
@@ -530,7 +583,7 @@ impl Model {
         self.work[e0..hi.min(n)].par_chunks_mut(CHUNK).enumerate().for_each(|(c, chunk)| {
             for (k, w) in chunk.iter_mut().enumerate() {
                 let j = e0 + c * CHUNK + k;
-                *w = element_pass(&elem[j], p, y, j, omega0);
+                *w = element_pass(&elem[j], p, y, j, n, omega0, top);
             }
         });
 
@@ -563,11 +616,18 @@ impl Model {
                             None => surface_node(y, omega0, set_rate, p, out_node),
                             Some(g) => driven_surface_node(g, &node[0], p, y, &work[0], set_speed, out_node),
                         }
+                        if let Some(h) = hook {
+                            top_axial(&node[0], y, &work[0], h, env.damping, out_node);
+                        }
                         *d = NodeDiagnostics::default();
                     } else {
                         let left = &work[i - 1];
-                        let right = if i < n { work[i] } else { bit_end(y, left, p, &node[n], r, wob, n) };
+                        let right =
+                            if i < n { work[i] } else { bit_end(y, left, p, &node[n], r, wob, n, rock.as_ref()) };
                         *d = node_pass(&node[i], p, &env, y, i, left, &right, i == n, out_node);
+                        if let (true, Some(rock)) = (i == n, &rock) {
+                            out_node[PENETRATION] = rock.penetration_rate;
+                        }
                     }
                     if i < n {
                         put3(out, o + NODE_DOF + KAPPA, &work[i].dkappa);
@@ -581,6 +641,9 @@ impl Model {
                 Some(g) => drive_acceleration(g, &self.node[0], p, y, &self.work[0], set_speed),
             };
             self.surface = surface_reactions(&self.node[0], p, y, &self.work[0], omega0, rate);
+            if let Some(h) = hook {
+                self.surface.1 = h;
+            }
         }
     }
 
@@ -601,12 +664,22 @@ fn frame_quaternion(f: &HoleFrame) -> Vector4<f64> {
 
 /// Compatibility and constitutive law of element j (Eqs. 4a–4f, 5–6).
 #[inline(always)]
-fn element_pass(ec: &ElemConst, p: &Params, y: &[f64], j: usize, omega0: f64) -> ElemWork {
+#[allow(clippy::too_many_arguments)]
+fn element_pass(ec: &ElemConst, p: &Params, y: &[f64], j: usize, n: usize, omega0: f64, top: Option<f64>) -> ElemWork {
     let (a, b) = (node_offset(j), node_offset(j + 1));
-    // Node 0 is driven: v = 0, Ω = (0, 0, Ω_0(t)) exactly, whatever the state holds.
-    let (va, wa) =
-        if j == 0 { (Vector3::zeros(), Vector3::new(0.0, 0.0, omega0)) } else { (vec3(y, a + V), vec3(y, a + OMEGA)) };
-    let (vb, wb) = (vec3(y, b + V), vec3(y, b + OMEGA));
+    // Node 0 is driven: v = 0, Ω = (0, 0, Ω_0(t)) exactly, whatever the
+    // state holds; with the hook load held (`top`: its axial speed) v_z is
+    // free and the bit node's v_x slot holds the penetration (v = (0, 0, v_z)).
+    let (va, wa) = if j == 0 {
+        (Vector3::new(0.0, 0.0, top.unwrap_or(0.0)), Vector3::new(0.0, 0.0, omega0))
+    } else {
+        (vec3(y, a + V), vec3(y, a + OMEGA))
+    };
+    let vb = match top {
+        Some(_) if j + 1 == n => Vector3::new(0.0, 0.0, y[b + V + 2]),
+        _ => vec3(y, b + V),
+    };
+    let wb = vec3(y, b + OMEGA);
     let e = elem_offset(j);
     let kappa = vec3(y, e + KAPPA);
     let gamma = vec3(y, e + GAMMA);
@@ -630,15 +703,30 @@ fn element_pass(ec: &ElemConst, p: &Params, y: &[f64], j: usize, omega0: f64) ->
 }
 
 /// The bit end as a fictitious element below node N (model.md §4): end traction
-/// F(L) = (·, ·, −W_b) (lateral part irrelevant, v_x = v_y = 0 is imposed) and
-/// end moment M(L) = (0, 0, −T) with T the bit torque law's ([`bit_torque`]);
-/// no couple terms.
+/// F(L) = (·, ·, −W) (lateral part irrelevant, v_x = v_y = 0 is imposed) and
+/// end moment M(L) = (0, 0, −T): W the set WOB and T the bit torque law's
+/// ([`bit_torque`]), or both the rock's (`rock`: the hook load held); no
+/// couple terms.
 #[inline(always)]
-fn bit_end(y: &[f64], last: &ElemWork, p: &Params, nc: &NodeConst, ramp_value: f64, wob: f64, n: usize) -> ElemWork {
+#[allow(clippy::too_many_arguments)]
+fn bit_end(
+    y: &[f64],
+    last: &ElemWork,
+    p: &Params,
+    nc: &NodeConst,
+    ramp_value: f64,
+    wob: f64,
+    n: usize,
+    rock: Option<&RockReaction>,
+) -> ElemWork {
     let load = bit_load(y, p, nc, ramp_value, wob, n);
+    let (wob, torque) = match rock {
+        Some(r) => (r.wob, r.torque * smooth_sign(load.spin, p.bit.stick_speed)),
+        None => (wob, bit_torque(&p.bit, &p.operating, &load)),
+    };
     ElemWork {
         force: Vector3::new(last.force.x, last.force.y, -wob),
-        moment: Vector3::new(0.0, 0.0, -bit_torque(&p.bit, &p.operating, &load)),
+        moment: Vector3::new(0.0, 0.0, -torque),
         ..ElemWork::default()
     }
 }
@@ -701,6 +789,19 @@ fn driven_surface_node(
     put3(out, X, &Vector3::zeros());
 }
 
+/// Node 0's axial motion under a held hook load H (N): ℓ_0 ρS v̇_z = F_z + ℓ_0 f_z − H
+/// (the hook pulls up-hole, the first element and the weight down), and its
+/// position follows; the lateral and bending constraints stay. `damping`
+/// (1/s) is the static settle's, as on every other node.
+#[inline(always)]
+fn top_axial(nc: &NodeConst, y: &[f64], first: &ElemWork, hook: f64, damping: f64, out: &mut [f64]) {
+    let rot = rotation(&vec4(y, Q));
+    let ctrl = 1.0 / nc.inv_ctrl;
+    let balance = first.force.z + ctrl * buoyed_weight(nc, &rot).z - hook;
+    out[V + 2] = balance / (ctrl * nc.rho_area) - damping * y[V + 2];
+    put3(out, X, &(rot * Vector3::new(0.0, 0.0, y[V + 2])));
+}
+
 /// Torque and axial force the top drive applies to node 0 (body z), from the
 /// node's balance with its prescribed motion: ℓ_0 J_z Ω̇_0 = M_z + T + ℓ_0 m_z
 /// and 0 = F_z − H + ℓ_0 f_z, i.e. T = ℓ_0 (J_z Ω̇_0 − m_z) − M_z, H = F_z + ℓ_0 f_z.
@@ -741,7 +842,8 @@ fn node_pass(
     out: &mut [f64],
 ) -> NodeDiagnostics {
     let o = node_offset(i);
-    let v = vec3(y, o + V);
+    // The bit node is held on the axis; its v_x slot carries the penetration.
+    let v = if is_bit { Vector3::new(0.0, 0.0, y[o + V + 2]) } else { vec3(y, o + V) };
     let omega = vec3(y, o + OMEGA);
     let q: Vector4<f64> = vec4(y, o + Q);
     let x = vec3(y, o + X);
@@ -873,7 +975,7 @@ impl OdeSystem for Model {
     /// that the bit crosses at every stick and slip (the regularised law's
     /// wide one is only crossed at start-up, under a ramped torque).
     fn stiff_diagonal_switches(&self) -> bool {
-        self.params.bit.torque_law == BitTorqueLaw::VelocityWeakening
+        matches!(self.params.bit.torque_law, BitTorqueLaw::VelocityWeakening | BitTorqueLaw::Cutting)
     }
     fn stiff_diagonal(&self, t: f64, y: &[f64], out: &mut [(usize, f64)]) -> usize {
         let p = &self.params;
@@ -884,7 +986,15 @@ impl OdeSystem for Model {
         let nc = &self.node[n];
         let (r, _) = ramp(t, p.numerics.t_ramp);
         let load = bit_load(y, p, nc, r, self.schedule.wob(&p.operating, t), n);
-        let stiffness = bit_torque_stiffness(&p.bit, &p.operating, &load);
+        let rock = self.top_is_free().then(|| self.bit_reaction(t, y));
+        let stiffness = match &rock {
+            // The rock's torque T·tanh(Ω/ε_b): its slope through zero spin.
+            Some(rock) => {
+                let sech = 1.0 / (load.spin / p.bit.stick_speed).cosh();
+                rock.torque * sech * sech / p.bit.stick_speed
+            }
+            None => bit_torque_stiffness(&p.bit, &p.operating, &load),
+        };
         // A switch law's entry stays even at zero slope: the bit spin's error
         // is then judged unfiltered at every step (`stiff_diagonal_switches`).
         if stiffness == 0.0 && !self.stiff_diagonal_switches() {

@@ -28,6 +28,10 @@ pub const X: usize = 10;
 /// v_x slot is free: under a PI-driven top drive it holds the controller's
 /// integral ∫(Ω_set − Ω_0) dt, rad (zero with the speed source).
 pub const DRIVE_INTEGRAL: usize = V;
+/// The bit node is held on the hole axis (v_x = v_y = 0, model.md §4), so its
+/// v_x slot is free: with the hook load held it holds the bit's penetration
+/// p of the hole bottom, m (p < 0: off bottom; zero otherwise).
+pub const PENETRATION: usize = V;
 /// Offsets inside an element block (relative to the element's start).
 pub const KAPPA: usize = 0;
 pub const GAMMA: usize = 3;

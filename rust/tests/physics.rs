@@ -19,6 +19,32 @@ fn eval(m: &mut Model, t: f64, y: &[f64]) -> Vec<f64> {
     dy
 }
 
+/// model.md §4–§5 with the hook load held (cutting law): the static state
+/// is still an equilibrium — the top, now axially free, is held by the hook
+/// load of the static balance, and the bit stands on the rock pressed in by
+/// W_b/k_r — so the right-hand side vanishes at zero rotary speed (bound as
+/// above), with the penetration's rate among it.
+#[test]
+fn static_state_has_zero_rhs_with_the_hook_load_held() {
+    use crate::model::params::{AxialControl, BitTorqueLaw};
+    let mut p = Params::default();
+    p.operating.rpm = 0.0;
+    p.operating.wob_kN = 50.0;
+    p.bit.torque_law = BitTorqueLaw::Cutting;
+    p.bit.axial_control = AxialControl::HookLoad;
+    let mut m = model(table2_spec(None), p);
+    let y = m.initial_state();
+    let n = m.n_elements();
+    assert!((y[node_offset(n) + PENETRATION] * m.params.bit.rock_stiffness - 50e3).abs() < 1e-6);
+    let dy = eval(&mut m, 0.0, &y);
+    let worst = dy.iter().map(|v| v.abs()).fold(0.0, f64::max);
+    assert!(worst < 1e-10, "largest |rhs| {worst}");
+    let (weight, held) = (m.hook_load_set(0.0) + 50e3, m.hook_load());
+    assert!((held - m.hook_load_set(0.0)).abs() < 1e-9 * weight, "the hook holds its set load: {held}");
+    // The rock's reaction is the set WOB.
+    assert!((m.bit_reaction(0.0, &y).wob - 50e3).abs() < 1e-6);
+}
+
 /// model.md §5: at zero rotary speed the right-hand side of the discrete static
 /// state vanishes. The residual is round-off of axial forces F ~ 3·10⁶ N
 /// differenced over ℓ ~ 1 m and divided by ρS ~ 20–360 kg/m:

@@ -612,7 +612,9 @@ class Case:
         (kN; default the case's), after the start-up ramp: N·m against the
         spin. ``operating.bit_torque`` for the regularised and constant laws;
         W_b R_b μ(Ω) for the velocity-weakening one, R_b the hole radius at
-        the bit."""
+        the bit; for the cutting law the torque of the E–S lines at that WOB
+        (docs/model.md §4: a steadily drilling bit carries the set WOB in
+        either ``bit.axial_control``)."""
         n = np.atleast_1d(np.asarray(self.rpm if rpm is None else rpm, dtype=float))
         w = np.atleast_1d(np.asarray(self.wob_kN if wob_kN is None else wob_kN, dtype=float))
         n, w = np.broadcast_arrays(n, w)

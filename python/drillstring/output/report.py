@@ -30,7 +30,7 @@ import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import xarray as xr
@@ -38,6 +38,9 @@ import xarray as xr
 from .._version import __version__
 from ..analysis import metrics
 from . import plots
+
+if TYPE_CHECKING:
+    from ..input.case import Case
 
 __all__ = ["make_report"]
 
@@ -49,6 +52,19 @@ _REQUIRED = ("time_probe", "time", "s", "probe", "probe_node", "probe_x", "probe
 
 # --------------------------------------------------------------------------
 # Windows
+
+
+def _bit_torque_text(case: Case) -> str:
+    """The bit law and its steady torque at the case's operating point."""
+    law = case.bit.torque_law
+    if law == "velocity-weakening":
+        return (f"velocity-weakening, μ {case.bit.mu_static:g} → {case.bit.mu_dynamic:g}: "
+                f"{case.bit_torque_at()[0]:.0f} N·m at {case.rpm:g} rpm")
+    if law == "cutting":
+        held = "hook load held, WOB from the rock" if case.bit.axial_control == "hook-load" else "WOB imposed"
+        return (f"cutting (ε {case.bit.cutting_energy / 1e6:g} MPa, ζ {case.bit.cutting_ratio:g}; {held}): "
+                f"{case.bit_torque_at()[0]:.0f} N·m at {case.wob_kN:g} kN")
+    return f"{case.bit_torque:g} N·m"
 
 
 def _stick_slip_text(bit_rpm: np.ndarray, dt: float) -> str:
@@ -342,9 +358,7 @@ def _write(doc: _Doc, ds: xr.Dataset, path: Path, out: Path, settle_arg: float |
     rows = [
         ["rotary speed", f"{case.rpm:g} rpm (f_rot = {case.rpm / 60:.4g} Hz)"],
         ["weight on bit", f"{case.wob_kN:g} kN"],
-        ["bit torque", f"{case.bit_torque:g} N·m" if case.bit.torque_law != "velocity-weakening" else
-         f"velocity-weakening, μ {case.bit.mu_static:g} → {case.bit.mu_dynamic:g}: "
-         f"{case.bit_torque_at()[0]:.0f} N·m at {case.rpm:g} rpm"],
+        ["bit torque", _bit_torque_text(case)],
         ["start-up ramp", f"{case.numerics.t_ramp:g} s"],
         ["hole diameter", f"{case.hole_diameter * 1e3:.1f} mm"],
         ["string length", f"{length:.2f} m"],

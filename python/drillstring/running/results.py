@@ -100,6 +100,8 @@ SURFACE_VARS = {
     "hook_load": ("N", "hook load (axial reaction at the surface, positive in tension)"),
     "bit_rpm": ("rpm", "bit rotary speed"),
     "top_drive_rpm": ("rpm", "top-drive speed (imposed, or the PI drive's own)"),
+    "wob": ("N", "weight on bit: the rock's axial force on the bit, compressive positive (the set WOB unless the hook load is held)"),
+    "depth_of_cut": ("m", "depth of cut per bit revolution (cutting law; 0 for the other bit laws)"),
 }
 SNAPSHOT_VARS = {
     "x": ("m", "centroid offset from the hole axis along e1 (X in a vertical hole)"),

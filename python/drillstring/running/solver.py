@@ -424,7 +424,9 @@ class Solver:
           sensor reads, m/s²; ``probe_sigma_b`` (Np, P) bending stress
           (Eq. 34), Pa; ``probe_R`` (Np, P) lateral deviation ratio (Eq. 30);
         - ``surface_torque`` (Np,) N·m; ``hook_load`` (Np,) N; ``bit_rpm``
-          (Np,) rev/min;
+          (Np,) rev/min; ``top_drive_rpm`` (Np,) rev/min; ``wob`` (Np,) N,
+          the rock's axial force on the bit; ``depth_of_cut`` (Np,) m per
+          revolution (the cutting law's; 0 for the other laws);
         - ``snap_time`` (Ns,) s; ``x``, ``y``, ``vt``, ``ar``, ``ar_sensor``,
           ``sigma_b``, ``R``, ``contact_force`` (N/m) as (Ns, N+1) float64 in
           the units above, and ``friction_state`` (Ns, N+1) int8.

@@ -1,0 +1,139 @@
+"""The cutting bit law (issue 31): the rate-independent cutting and
+wear-flat contact law of Detournay & Defourny (1992), with the WOB imposed
+(the torque follows from it) or the hook load held (the WOB follows from the
+rock's reaction and the string's axial dynamics; docs/model.md §4).
+
+The string is the stick–slip tests' torsional pendulum: 200 m of drill pipe
+#2 over 100 m of collar over the Table 2 bit, vertical, fluid torque and
+eccentricity off.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+import drillstring as ds
+from drillstring.input.case import Section, SetPoint
+from drillstring.input.presets import BIT, _case
+
+
+def pendulum(rpm: float, wob_kN: float, axial_control: str = "wob", uniform: bool = False, **changes) -> ds.Case:
+    pipe = Section("drill pipe #2", 200.0, 0.1270, 0.109, 0.0, 5.0)
+    collar = Section("drill collar", 100.0, 0.1778, 0.0714, 0.0, 2.0)
+    sections = [replace(collar, length=300.0)] if uniform else [pipe, collar]
+    case = _case([*sections, BIT], None, rpm, wob_kN, {})
+    return replace(case, bit=replace(case.bit, torque_law="cutting", axial_control=axial_control),
+                   physics=replace(case.physics, fluid_torque=False), **changes)
+
+
+def law(case: ds.Case, wob: float) -> tuple[float, float]:
+    """The law written out: the flats carry W_f = min(W, a σ l), the cutters
+    the rest; d = (W − W_f)/(a ζ ε), T = a (W − W_f)/(2ζ) + ½ μ γ a W_f.
+    Returns (torque N·m, depth of cut m)."""
+    b, a = case.bit, 0.5 * case.hole_diameter
+    flats = min(wob, a * b.contact_strength * b.wear_flat_length)
+    cut = wob - flats
+    return (a * cut / (2 * b.cutting_ratio) + 0.5 * b.contact_friction * b.bit_constant * a * flats,
+            cut / (a * b.cutting_ratio * b.cutting_energy))
+
+
+def test_torque_follows_the_e_s_lines():
+    """The core's torque is the law (to rounding) on both sides of the flats'
+    threshold a σ l (8.7 kN here): pure friction below it, the E–S friction
+    line E = (1 − μγζ) ε + μγ S above it, E = 2T/(a² d), S = W/(a d)."""
+    case = pendulum(60.0, 20.0)
+    b, a = case.bit, 0.5 * case.hole_diameter
+    for wob_kN in (2.0, 8.0, 20.0, 70.0, 150.0):
+        got = float(case.bit_torque_at(60.0, wob_kN)[0])
+        torque, depth = law(case, wob_kN * 1e3)
+        assert got == pytest.approx(torque * math.tanh(2 * math.pi / b.stick_speed), rel=1e-12)
+        if depth > 0:
+            s, e = wob_kN * 1e3 / (a * depth), 2 * got / (a * a * depth)
+            mu_g = b.contact_friction * b.bit_constant
+            assert e == pytest.approx((1 - mu_g * b.cutting_ratio) * b.cutting_energy + mu_g * s, rel=1e-12)
+
+
+def drill(case: ds.Case, until: float, over: float) -> dict[str, float]:
+    """Runs to ``until`` and on over ``over`` seconds; the means over that
+    window of the rock's WOB, depth of cut, bit speed, surface torque, and the
+    top's and the bit's axial speed from their displacement (m/s)."""
+    solver = ds.Solver(case, threads=1)
+    solver.configure_sampling([10.0], 500.0, 1.0)
+    solver.advance(until)
+    x0 = solver.state()["x"][[0, -1], 2].copy()
+    solver.take_samples()
+    solver.advance(until + over)
+    x1 = solver.state()["x"][[0, -1], 2]
+    samples = solver.take_samples()
+    top, bit = (x0 - x1) / over  # Z is up in the vertical hole
+    return {"wob": samples["wob"].mean(), "depth": samples["depth_of_cut"].mean(),
+            "bit_rpm": samples["bit_rpm"].mean(), "surface_torque": samples["surface_torque"].mean(),
+            "top_speed": top, "bit_speed": bit}
+
+
+def test_hook_load_held_drills_at_the_law_rate_of_penetration():
+    """With the hook load of the static balance held, steady drilling puts
+    the set WOB back on the bit (on average the string's axial balance is the
+    static one: 0.1 %), the depth of cut is the law's for it (0.5 %: the bit
+    speed's ±5 % torsional ripple enters d through Ω, to second order), and
+    the whole string moves down at the rate of penetration d·Ω/(2π) (1 %:
+    the same ripple, over a 3 s window). With the WOB imposed instead the
+    torque is the same and the string stays put (the hole bottom follows the
+    bit by construction)."""
+    held = drill(pendulum(60.0, 20.0, "hook-load"), 5.0, 3.0)
+    torque, depth = law(held_case := pendulum(60.0, 20.0, "hook-load"), 20e3)
+    assert held["wob"] == pytest.approx(20e3, rel=1e-3)
+    assert held["depth"] == pytest.approx(depth, rel=5e-3)
+    rop = depth * held["bit_rpm"] / 60.0
+    assert held["bit_speed"] == pytest.approx(rop, rel=0.01)
+    assert held["top_speed"] == pytest.approx(rop, rel=0.01)
+    # The surface torque carries the bit's, whichever is imposed (pipe
+    # damping and the ripple: 2 %).
+    imposed = drill(pendulum(60.0, 20.0), 5.0, 3.0)
+    assert imposed["wob"] == 20e3 and imposed["depth"] == pytest.approx(depth, rel=1e-12)
+    assert abs(imposed["bit_speed"]) < 1e-4 * rop
+    for run in (held, imposed):
+        assert run["surface_torque"] == pytest.approx(torque, rel=0.02)
+    assert held_case.bit.axial_control == "hook-load"
+
+
+@pytest.mark.parametrize("fraction", [0.35, 0.65])
+def test_bit_bounces_when_the_hook_load_steps_by_more_than_half_the_wob(fraction):
+    """A standing bit (no rotation) under 300 m of collar (one impedance: a
+    pipe-to-collar change would amplify the wave by 2Z_c/(Z_p + Z_c) = 1.7)
+    on the rock with 40 kN, the hook load stepped up by ΔH at 50 ms: the
+    tension wave doubles where it meets the rigid bottom (k_r ≫ the collar's
+    impedance over the wave's rise), so the bottom's load falls to W − 2ΔH
+    until the wave, back from the top (a held force: it returns inverted),
+    arrives again 2L/c later. Below half the WOB the bit stays on bottom
+    (the least WOB in that window is W − 2ΔH = 12 kN within 0.5 kN: the
+    discretised wave's rise and the Kelvin–Voigt damping); above it the WOB
+    would turn tensile — the bit leaves the bottom (penetration < 0, no
+    force) and lands again when the wave has passed."""
+    wob_kN = 40.0
+    step = SetPoint(time=0.05, rpm=0.0, wob_kN=wob_kN * (1 - fraction), ramp=0.0)
+    numerics = replace(pendulum(0.0, wob_kN).numerics, t_ramp=0.0)
+    case = pendulum(0.0, wob_kN, "hook-load", uniform=True, schedule=(step,), numerics=numerics)
+    r = ds.simulate(case, 0.45, probes=[1.0], probe_rate=5000.0, snapshot_rate=20.0, progress=False, threads=1)
+    t, wob = r.time_probe.values, r.wob.values
+    travel = case.length / math.sqrt(case.material.youngs_modulus / case.material.rho)
+    assert np.allclose(wob[t < 0.05], wob_kN * 1e3, rtol=1e-9), "at rest on the rock"
+    # The discrete wave's precursor (its fastest short waves) only: 0.1 %.
+    assert np.allclose(wob[t < 0.05 + 0.9 * travel], wob_kN * 1e3, rtol=1e-3), "until the wave arrives"
+    first = (t > 0.05 + travel) & (t < 0.05 + 2.9 * travel)
+    if fraction < 0.5:
+        assert wob[first].min() == pytest.approx((1 - 2 * fraction) * wob_kN * 1e3, abs=500.0)
+    else:
+        off = first & (wob == 0.0)
+        assert off.sum() >= 0.5 * first.sum(), "off bottom for most of the window"
+        assert wob[t > 0.3].max() > 0.9 * wob_kN * 1e3, "and lands again"
+
+
+def test_hook_load_needs_the_cutting_law_and_names_the_key():
+    with pytest.raises(ValueError, match=r"bit\.axial_control.*needs bit\.torque_law = \"cutting\""):
+        case = pendulum(60.0, 20.0)
+        replace(case, bit=replace(case.bit, torque_law="velocity-weakening", axial_control="hook-load"))
