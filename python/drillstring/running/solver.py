@@ -191,7 +191,11 @@ class Solver:
         Keys (see :data:`STATE_FIELDS`): ``v`` (N+1, 3) m/s body,
         ``omega`` (N+1, 3) rad/s body, ``q`` (N+1, 4) unit quaternion,
         ``x`` (N+1, 3) m inertial, ``kappa`` (N, 3) 1/m body,
-        ``gamma`` (N, 3) dimensionless body.
+        ``gamma`` (N, 3) dimensionless body. Two slots the boundary
+        conditions leave free hold other states (docs/model.md §4):
+        ``v[0, 0]`` the PI top drive's integral ∫(Ω_set − Ω_0) dt (rad), and
+        ``v[-1, 0]`` the bit's penetration of the hole bottom (m) with the
+        hook load held.
         """
         return dict(self._core.state())
 
