@@ -101,6 +101,23 @@ def test_hook_load_held_drills_at_the_law_rate_of_penetration():
     assert held_case.bit.axial_control == "hook-load"
 
 
+def test_below_the_contact_threshold_the_bit_rides_on_its_wear_flats():
+    """With the hook load held and the set WOB (5 kN) below the flats'
+    threshold a σ l (8.7 kN), the turning bit carries it on its wear flats
+    alone: no depth of cut, no penetration (the string stays put, under
+    10⁻⁶ m/s against 2.6 mm/s at 20 kN), the friction torque ½ μ γ a W
+    (2 %: the pendulum's ripple, as above) at the surface."""
+    run = drill(pendulum(60.0, 5.0, "hook-load"), 5.0, 3.0)
+    case = pendulum(60.0, 5.0)
+    torque, depth = law(case, 5e3)
+    assert depth == 0.0 and run["depth"] == 0.0
+    assert run["wob"] == pytest.approx(5e3, rel=1e-3)
+    assert abs(run["bit_speed"]) < 1e-6 and abs(run["top_speed"]) < 1e-6
+    b = case.bit
+    assert torque == pytest.approx(0.5 * b.contact_friction * b.bit_constant * 0.5 * case.hole_diameter * 5e3)
+    assert run["surface_torque"] == pytest.approx(torque, rel=0.02)
+
+
 @pytest.mark.parametrize("fraction", [0.35, 0.65])
 def test_bit_bounces_when_the_hook_load_steps_by_more_than_half_the_wob(fraction):
     """A standing bit (no rotation) under 300 m of collar (one impedance: a
