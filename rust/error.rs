@@ -58,6 +58,9 @@ pub enum Error {
     /// Non-physical or inconsistent input: the field, its value and the rule.
     #[error("{field} = {value}: {rule}")]
     InvalidInput { field: String, value: String, rule: String },
+    /// A required key left out of a record.
+    #[error("{field} is missing")]
+    Missing { field: String },
     #[error(transparent)]
     Integration(#[from] IntegrationError),
 }

@@ -7,10 +7,10 @@ use crate::integrate::{Stats, StepperCheckpoint};
 use crate::model::bit::BitLoad;
 use crate::model::state::{elem_offset, node_offset, state_len, GAMMA, KAPPA, OMEGA, Q, V, X};
 use crate::model::{
-    Disturbances, GridSpec, HoleInterval, Kick, KickDirection, KickSpeed, Push, Schedule, SectionSpec, SetPoint,
-    StabilizerSpec, SurveyStation,
+    Disturbances, GridSpec, HoleInterval, KickRecord, PushRecord, Schedule, SectionSpec, SetPoint, StabilizerSpec,
+    SurveyStation,
 };
-use crate::settings::{Bounds, Value};
+use crate::settings::{Bounds, Info, Record, Value};
 use crate::simulation::{CaseSettings, Checkpoint, Simulation, Stop};
 use numpy::{PyArray1, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyKeyError, PyRuntimeError, PyValueError};
@@ -30,7 +30,7 @@ const CHUNK_WALL: Duration = Duration::from_millis(100);
 
 fn to_py_err(py: Python<'_>, e: Error) -> PyErr {
     match e {
-        Error::InvalidInput { .. } => PyValueError::new_err(e.to_string()),
+        Error::InvalidInput { .. } | Error::Missing { .. } => PyValueError::new_err(e.to_string()),
         Error::Integration(ie) => integration_error(py, ie),
     }
 }
@@ -63,52 +63,50 @@ fn vec_of(d: &Bound<'_, PyDict>, key: &str) -> PyResult<Vec<f64>> {
         .map_err(|_| PyValueError::new_err(format!("{key} must be a sequence of numbers")))
 }
 
-/// The records of list `key` (of `table`, a dict of `grid` or `params`):
-/// dicts that each hold exactly the keys `keys`, named as a case file names
-/// them; a missing list is empty. Errors name the record and key as the
-/// file would, `sections[2].od`.
-fn records<'py>(table: &Bound<'py, PyDict>, key: &str, keys: &[&str]) -> PyResult<Vec<Bound<'py, PyDict>>> {
-    let Some(list) = table.get_item(key)? else { return Ok(Vec::new()) };
+/// The records of list `key` of `table` (a dict of `grid` or `params`),
+/// each read as its declared record type ([`Record`]: the case file's keys
+/// and defaults); a missing list is empty. Every problem of every record —
+/// unknown or absent keys, wrong kinds — one line each naming `list[k].key`
+/// as the file would (`sections[2].od`); the bounds are checked where the
+/// records are used, with the rules between them.
+fn records_of<T: Record>(table: &Bound<'_, PyDict>, key: &str) -> PyResult<Vec<T>> {
+    let (out, problems) = read_records(table, key)?;
+    match problems.is_empty() {
+        true => Ok(out),
+        false => Err(PyValueError::new_err(problems.join("\n"))),
+    }
+}
+
+/// [`records_of`] with the problems handed back instead of raised.
+fn read_records<T: Record>(table: &Bound<'_, PyDict>, key: &str) -> PyResult<(Vec<T>, Vec<String>)> {
+    let Some(list) = table.get_item(key)? else { return Ok((Vec::new(), Vec::new())) };
     let list =
         list.cast_into::<PyList>().map_err(|_| PyValueError::new_err(format!("{key} must be a list of dicts")))?;
-    let mut out = Vec::with_capacity(list.len());
+    let keys: Vec<&str> = T::INFO.iter().map(|i| i.path.split_once("[].").map_or(i.path, |(_, k)| k)).collect();
+    let (mut out, mut problems) = (Vec::with_capacity(list.len()), Vec::new());
     for (k, entry) in list.iter().enumerate() {
         let d = entry.cast_into::<PyDict>().map_err(|_| PyValueError::new_err(format!("{key}[{k}] must be a dict")))?;
-        for name in d.keys() {
+        let mut values: Vec<(String, Value)> = Vec::with_capacity(d.len());
+        for (name, v) in d.iter() {
             let name: String =
                 name.extract().map_err(|_| PyValueError::new_err(format!("{key}[{k}]: keys must be strings")))?;
+            let at = format!("{}[{k}].{name}", T::LIST);
             if !keys.contains(&name.as_str()) {
-                return Err(PyValueError::new_err(format!(
-                    "{key}[{k}].{name} is not a key of {key} ({})",
-                    keys.join(", ")
-                )));
+                problems.push(format!("{at} is not a key of {} ({})", T::LIST, keys.join(", ")));
+                continue;
+            }
+            match value_of(&at, &v) {
+                Ok(value) => values.push((name, value)),
+                Err(e) => problems.push(message(&e)),
             }
         }
-        if let Some(missing) = keys.iter().find(|name| !d.contains(**name).unwrap_or(false)) {
-            return Err(PyValueError::new_err(format!("{key}[{k}].{missing} is missing")));
+        let get = |name: &str| values.iter().find(|(n, _)| n == name).map(|(_, v)| v.clone());
+        match T::from_fields(k, &get) {
+            Ok(r) => out.push(r),
+            Err(errors) => problems.extend(errors.iter().map(message)),
         }
-        out.push(d);
     }
-    Ok(out)
-}
-
-/// The records of list `list` whose keys are all numbers, each built by
-/// `build` from its reader of a key (errors naming `list[k].key`).
-fn numeric_records<T>(
-    table: &Bound<'_, PyDict>,
-    list: &str,
-    keys: &[&str],
-    build: impl Fn(&dyn Fn(&str) -> PyResult<f64>) -> PyResult<T>,
-) -> PyResult<Vec<T>> {
-    records(table, list, keys)?.iter().enumerate().map(|(k, d)| build(&|key| number_at(d, list, k, key))).collect()
-}
-
-/// A number of record `k` of list `list`, its error naming `list[k].key`.
-fn number_at(d: &Bound<'_, PyDict>, list: &str, k: usize, key: &str) -> PyResult<f64> {
-    item(d, key)?.extract::<f64>().map_err(|_| PyValueError::new_err(format!("{list}[{k}].{key} must be a number")))
-}
-fn text_at(d: &Bound<'_, PyDict>, list: &str, k: usize, key: &str) -> PyResult<String> {
-    item(d, key)?.extract::<String>().map_err(|_| PyValueError::new_err(format!("{list}[{k}].{key} must be a string")))
+    Ok((out, problems))
 }
 
 /// The grid dict of docs/core-interface.md: lists of records that mirror the
@@ -121,26 +119,11 @@ fn grid_spec(grid: &Bound<'_, PyDict>, settings: &CaseSettings) -> PyResult<Grid
             return Err(PyValueError::new_err(format!("{key} is not a key of the grid ({})", LISTS.join(", "))));
         }
     }
-    let sections =
-        numeric_records(grid, "sections", &["length", "od", "id", "eccentricity_ratio", "element_length"], |n| {
-            Ok(SectionSpec {
-                length: n("length")?,
-                od: n("od")?,
-                id: n("id")?,
-                eccentricity_ratio: n("eccentricity_ratio")?,
-                element_length: n("element_length")?,
-            })
-        })?;
-    let stabilizers = numeric_records(grid, "stabilizers", &["distance_from_bit", "length", "od"], |n| {
-        Ok(StabilizerSpec { center_from_bit: n("distance_from_bit")?, length: n("length")?, od: n("od")? })
-    })?;
-    let hole_intervals = numeric_records(grid, "hole", &["top", "bottom", "diameter"], |n| {
-        Ok(HoleInterval { top: n("top")?, bottom: n("bottom")?, diameter: n("diameter")? })
-    })?;
+    let sections = records_of::<SectionSpec>(grid, "sections")?;
+    let stabilizers = records_of::<StabilizerSpec>(grid, "stabilizers")?;
+    let hole_intervals = records_of::<HoleInterval>(grid, "hole")?;
     // The survey is optional: without it the hole is vertical.
-    let survey = numeric_records(grid, "survey", &["md", "inclination", "azimuth"], |n| {
-        Ok(SurveyStation { md: n("md")?, inclination: n("inclination")?, azimuth: n("azimuth")? })
-    })?;
+    let survey = records_of::<SurveyStation>(grid, "survey")?;
     Ok(GridSpec {
         sections,
         stabilizers,
@@ -196,8 +179,11 @@ fn message(e: &Error) -> String {
 #[pyfunction]
 fn check_parameters(params: &Bound<'_, PyDict>) -> PyResult<Vec<String>> {
     let (settings, mut problems) = settings_of(params)?;
-    let schedule = schedule_of(params)?;
-    problems.extend(schedule.problems(settings.params.numerics.t_ramp).iter().map(|e| e.to_string()));
+    let (points, own) = read_records::<SetPoint>(params, "schedule")?;
+    match own.is_empty() {
+        true => problems.extend(Schedule { points }.problems(settings.params.numerics.t_ramp).iter().map(message)),
+        false => problems.extend(own),
+    }
     Ok(problems)
 }
 
@@ -260,10 +246,7 @@ fn bit_torque<'py>(
 /// The `schedule` list of docs/core-interface.md: set points with `time`
 /// (s), `rpm`, `wob_kN` and `ramp` (s), in the case file's units.
 fn schedule_of(p: &Bound<'_, PyDict>) -> PyResult<Schedule> {
-    let points = numeric_records(p, "schedule", &["time", "rpm", "wob_kN", "ramp"], |n| {
-        Ok(SetPoint { time: n("time")?, rpm: n("rpm")?, wob_kN: n("wob_kN")?, ramp: n("ramp")? })
-    })?;
-    Ok(Schedule { points })
+    Ok(Schedule { points: records_of::<SetPoint>(p, "schedule")? })
 }
 
 /// A handed-over Python value as a setting value (bool, int, float, str, or a list of numbers or of names).
@@ -321,94 +304,77 @@ fn py_value<'py>(py: Python<'py>, v: &Value) -> PyResult<Bound<'py, PyAny>> {
 #[pyfunction]
 fn parameters(py: Python<'_>) -> PyResult<Vec<Bound<'_, PyDict>>> {
     let defaults = CaseSettings::default().values();
-    let mut out = Vec::new();
-    for (i, (path, value)) in CaseSettings::info().zip(defaults) {
-        debug_assert_eq!(i.path, path);
-        let ((lower, lower_inclusive), (upper, upper_inclusive)) = i.bounds.limits();
-        let d = PyDict::new(py);
-        d.set_item("path", path)?;
-        d.set_item("unit", i.unit)?;
-        d.set_item("kind", i.kind)?;
-        d.set_item("default", py_value(py, &value)?)?;
-        d.set_item("lower", lower)?;
-        d.set_item("lower_inclusive", lower_inclusive)?;
-        d.set_item("upper", upper)?;
-        d.set_item("upper_inclusive", upper_inclusive)?;
-        d.set_item("rule", i.bounds.rule(i.unit))?;
-        let choices = match i.bounds {
-            Bounds::OneOf(names) => names.to_vec(),
-            _ => i.choices.to_vec(),
-        };
-        d.set_item("choices", choices)?;
-        d.set_item("doc", i.doc.trim())?;
-        out.push(d);
+    CaseSettings::info()
+        .zip(defaults)
+        .map(|(i, (path, value))| {
+            debug_assert_eq!(i.path, path);
+            info_dict(py, i, Some(&value))
+        })
+        .collect()
+}
+
+/// One row of the schema: `path`, `unit`, `kind`, `default` (None: required),
+/// the limits, `rule`, `choices` and `doc`.
+fn info_dict<'py>(py: Python<'py>, i: &Info, default: Option<&Value>) -> PyResult<Bound<'py, PyDict>> {
+    let ((lower, lower_inclusive), (upper, upper_inclusive)) = i.bounds.limits();
+    let d = PyDict::new(py);
+    d.set_item("path", i.path)?;
+    d.set_item("unit", i.unit)?;
+    d.set_item("kind", i.kind)?;
+    match default {
+        Some(v) => d.set_item("default", py_value(py, v)?)?,
+        None => d.set_item("default", py.None())?,
     }
+    d.set_item("required", default.is_none())?;
+    d.set_item("lower", lower)?;
+    d.set_item("lower_inclusive", lower_inclusive)?;
+    d.set_item("upper", upper)?;
+    d.set_item("upper_inclusive", upper_inclusive)?;
+    d.set_item("rule", i.bounds.rule(i.unit))?;
+    let choices = match i.bounds {
+        Bounds::OneOf(names) => names.to_vec(),
+        _ => i.choices.to_vec(),
+    };
+    d.set_item("choices", choices)?;
+    d.set_item("doc", i.doc.trim())?;
+    Ok(d)
+}
+
+/// The records of the lists a case holds, declared like the settings: a dict
+/// from each list's name as the core's dicts key it (`sections`,
+/// `stabilizers`, `hole`, `survey`, `kicks`, `pushes`, `schedule`) to its
+/// fields, each a row as in [`parameters`] with `path` `list[].key` (the
+/// file's list name: `operating.schedule[].time`).
+#[pyfunction]
+fn records(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    fn rows<'py, T: Record>(py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
+        T::INFO.iter().zip(T::defaults()).map(|(i, d)| info_dict(py, i, d.as_ref())).collect()
+    }
+    let out = PyDict::new(py);
+    out.set_item("sections", rows::<SectionSpec>(py)?)?;
+    out.set_item("stabilizers", rows::<StabilizerSpec>(py)?)?;
+    out.set_item("hole", rows::<HoleInterval>(py)?)?;
+    out.set_item("survey", rows::<SurveyStation>(py)?)?;
+    out.set_item("kicks", rows::<KickRecord>(py)?)?;
+    out.set_item("pushes", rows::<PushRecord>(py)?)?;
+    out.set_item("schedule", rows::<SetPoint>(py)?)?;
     Ok(out)
 }
 
 /// The `kicks` and `pushes` lists of docs/core-interface.md: the case file's
 /// `[[disturbances]]` by kind, under its keys (SI; azimuths in rad).
 fn disturbances_of(p: &Bound<'_, PyDict>) -> PyResult<Disturbances> {
-    let mut d = Disturbances::default();
-    let kick_keys = ["t", "from_bit", "to_bit", "direction", "speed", "speed_unit", "azimuth", "replace"];
-    for (k, r) in records(p, "kicks", &kick_keys)?.iter().enumerate() {
-        let n = |key: &str| number_at(r, "kicks", k, key);
-        let direction = match text_at(r, "kicks", k, "direction")?.as_str() {
-            "backward" => KickDirection::Backward,
-            "forward" => KickDirection::Forward,
-            "azimuth" => KickDirection::Azimuth(n("azimuth")?),
-            other => {
-                return Err(PyValueError::new_err(format!(
-                    "kicks[{k}].direction = {other:?} must be \"backward\", \"forward\" or \"azimuth\""
-                )))
-            }
-        };
-        let speed = match text_at(r, "kicks", k, "speed_unit")?.as_str() {
-            "m/s" => KickSpeed::Absolute(n("speed")?),
-            "rolling" => KickSpeed::RollingFraction(n("speed")?),
-            other => {
-                return Err(PyValueError::new_err(format!(
-                    "kicks[{k}].speed_unit = {other:?} must be \"rolling\" or \"m/s\""
-                )))
-            }
-        };
-        let replace = item(r, "replace")?
-            .extract::<bool>()
-            .map_err(|_| PyValueError::new_err(format!("kicks[{k}].replace must be a bool")))?;
-        d.kicks.push(Kick {
-            t: n("t")?,
-            from_bit: [n("from_bit")?, n("to_bit")?],
-            direction,
-            speed,
-            azimuth: n("azimuth")?,
-            replace,
-        });
+    let (kicks, pushes) = (records_of::<KickRecord>(p, "kicks")?, records_of::<PushRecord>(p, "pushes")?);
+    let own = kicks.iter().enumerate().flat_map(|(k, r)| r.problems_at(k));
+    let own: Vec<String> =
+        own.chain(pushes.iter().enumerate().flat_map(|(k, r)| r.problems_at(k))).map(|e| message(&e)).collect();
+    if !own.is_empty() {
+        return Err(PyValueError::new_err(own.join("\n")));
     }
-    let push_keys = ["t", "duration", "from_bit", "to_bit", "force", "direction", "rate", "azimuth"];
-    for (k, r) in records(p, "pushes", &push_keys)?.iter().enumerate() {
-        let n = |key: &str| number_at(r, "pushes", k, key);
-        // A revolving push turns backward (counter-clockwise seen from above) at +rate.
-        let sense = match text_at(r, "pushes", k, "direction")?.as_str() {
-            "azimuth" => 0.0,
-            "backward" => 1.0,
-            "forward" => -1.0,
-            other => {
-                return Err(PyValueError::new_err(format!(
-                    "pushes[{k}].direction = {other:?} must be \"backward\", \"forward\" or \"azimuth\""
-                )))
-            }
-        };
-        let t = n("t")?;
-        d.pushes.push(Push {
-            t_start: t,
-            t_end: t + n("duration")?,
-            from_bit: [n("from_bit")?, n("to_bit")?],
-            force: n("force")?,
-            azimuth: n("azimuth")?,
-            rate: sense * n("rate")?,
-        });
-    }
-    Ok(d)
+    Ok(Disturbances {
+        kicks: kicks.iter().map(KickRecord::kick).collect(),
+        pushes: pushes.iter().map(PushRecord::push).collect(),
+    })
 }
 
 /// Rows of `width` values picked from the state at `offset(i) + field`.
@@ -873,6 +839,7 @@ impl PySolver {
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PySolver>()?;
     m.add_function(wrap_pyfunction!(parameters, m)?)?;
+    m.add_function(wrap_pyfunction!(records, m)?)?;
     m.add_function(wrap_pyfunction!(check_parameters, m)?)?;
     m.add_function(wrap_pyfunction!(operating_at, m)?)?;
     m.add_function(wrap_pyfunction!(bit_torque, m)?)?;

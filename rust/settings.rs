@@ -42,6 +42,8 @@ pub enum Bounds {
     AboveUpTo(f64, f64),
     /// a < x < b.
     Inside(f64, f64),
+    /// a ≤ x < b.
+    AtLeastBelow(f64, f64),
     /// Each name one of these, none twice.
     OneOf(&'static [&'static str]),
 }
@@ -56,6 +58,7 @@ impl Bounds {
             Bounds::Between(a, b) => a <= x && x <= b,
             Bounds::AboveUpTo(a, b) => a < x && x <= b,
             Bounds::Inside(a, b) => a < x && x < b,
+            Bounds::AtLeastBelow(a, b) => a <= x && x < b,
         }
     }
 
@@ -73,6 +76,7 @@ impl Bounds {
             Bounds::AboveUpTo(0.0, b) => format!("must be positive and at most {}", n(b)),
             Bounds::AboveUpTo(a, b) => format!("must exceed {} and be at most {}", shown(a), n(b)),
             Bounds::Inside(a, b) => format!("must lie in ({}, {})", shown(a), shown(b)),
+            Bounds::AtLeastBelow(a, b) => format!("must lie in [{}, {})", shown(a), shown(b)),
             Bounds::OneOf(names) => format!("must each be one of {}", quoted(names)),
         }
     }
@@ -87,6 +91,7 @@ impl Bounds {
             Bounds::Between(a, b) => ((a, true), (b, true)),
             Bounds::AboveUpTo(a, b) => ((a, false), (b, true)),
             Bounds::Inside(a, b) => ((a, false), (b, false)),
+            Bounds::AtLeastBelow(a, b) => ((a, true), (b, false)),
         }
     }
 
@@ -279,6 +284,27 @@ impl Setting for Vec<String> {
     }
 }
 
+/// A number that may be +∞ (a push's duration: for the rest of the run).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Extent(pub f64);
+
+impl Setting for Extent {
+    const KIND: &'static str = "number";
+    fn to_value(&self) -> Value {
+        Value::Float(self.0)
+    }
+    fn from_value(key: &str, value: &Value) -> Result<Self, Error> {
+        f64::from_value(key, value).map(Extent)
+    }
+    fn breaks(&self, bounds: &Bounds, unit: &str) -> Option<String> {
+        match self.0 {
+            x if x == f64::INFINITY => None,
+            x if !x.is_finite() => Some("must be a finite number or inf".into()),
+            x => (!bounds.holds(x)).then(|| format!("{} (or inf)", bounds.rule(unit))),
+        }
+    }
+}
+
 /// A settings struct: one table (or part of one) of the schema.
 pub trait Table: Default {
     /// Path, unit, kind, bounds and meaning of every field, in declaration order.
@@ -403,6 +429,124 @@ macro_rules! settings {
 }
 pub(crate) use settings;
 
+/// A record of one of the lists a case holds (`sections`, `stabilizers`,
+/// `kicks`, ...): its fields named as the case file names them, declared with
+/// [`record!`] like the settings tables — unit, kind, bounds, default and
+/// meaning in one place, exported to Python (`_core.records()`).
+pub trait Record: Sized {
+    /// The list's name, as the case file and the core's dicts call it.
+    const LIST: &'static str;
+    /// Per field: path `list[].key`, unit, kind, bounds, choices, meaning.
+    const INFO: &'static [Info];
+    /// Per field (in [`Record::INFO`]'s order): its default, None where the key is required.
+    fn defaults() -> Vec<Option<Value>>;
+    /// Record `k` of the list from `get(key)` (None: the key is absent):
+    /// defaults for absent optional keys; every key absent without one and
+    /// every value of the wrong kind reported, each naming `list[k].key`.
+    /// Bounds are the record's owner's to check ([`Record::problems_at`]),
+    /// beside its rules between fields and records.
+    fn from_fields(k: usize, get: &dyn Fn(&str) -> Option<Value>) -> Result<Self, Vec<Error>>;
+    /// Every field of record `k` out of its declared bounds, each naming
+    /// `list[k].key` (the same for a record read from a case or built in Rust).
+    fn problems_at(&self, k: usize) -> Vec<Error>;
+}
+
+/// The key of field `info` in record `k`: `sections[2].od` from `sections[].od`.
+pub fn record_key(info: &Info, k: usize) -> String {
+    let (list, key) = info.path.split_once("[].").expect("a record path");
+    format!("{list}[{k}].{key}")
+}
+
+/// The problem of field `info` of record `k` holding `value`, if it breaks its bounds.
+pub fn record_breach<T: Setting>(info: &Info, k: usize, value: &T) -> Option<Error> {
+    value
+        .breaks(&info.bounds, info.unit)
+        .map(|rule| Error::invalid(record_key(info, k), info.shown(&value.to_value()), rule))
+}
+
+/// Declares a record type of list `"list"`: each field as `/// meaning`
+/// `name: Type = default, "unit"[, bounds];` with `default` an `Option`
+/// (None: the key is required) — the key in record k is `list[k].name`.
+macro_rules! record {
+    (
+        $(#[$meta:meta])*
+        pub struct $name:ident in $list:literal {
+            $( $(#[doc = $doc:literal])* $field:ident : $ty:ty = $default:expr, $unit:literal $(, $bounds:expr)? ; )*
+        }
+    ) => {
+        $(#[$meta])*
+        pub struct $name {
+            $( $(#[doc = $doc])* pub $field: $ty, )*
+        }
+
+        impl $crate::settings::Record for $name {
+            const LIST: &'static str = $list;
+            const INFO: &'static [$crate::settings::Info] = &[
+                $( $crate::settings::Info {
+                    path: concat!($list, "[].", stringify!($field)),
+                    unit: $unit,
+                    kind: <$ty as $crate::settings::Setting>::KIND,
+                    bounds: $crate::settings::settings!(@bounds $($bounds)?),
+                    choices: <$ty as $crate::settings::Setting>::CHOICES,
+                    doc: concat!($($doc),*),
+                }, )*
+            ];
+
+            fn defaults() -> Vec<Option<$crate::settings::Value>> {
+                let defaults: Vec<Option<$crate::settings::Value>> = vec![
+                    $( { let d: Option<$ty> = $default; d.map(|v| $crate::settings::Setting::to_value(&v)) }, )*
+                ];
+                defaults
+            }
+
+            #[allow(unused_assignments, non_snake_case)]
+            fn from_fields(
+                k: usize,
+                get: &dyn Fn(&str) -> Option<$crate::settings::Value>,
+            ) -> Result<Self, Vec<$crate::error::Error>> {
+                let mut problems = Vec::new();
+                let mut at = 0;
+                $( let $field: Option<$ty> = {
+                    let info = &<Self as $crate::settings::Record>::INFO[at];
+                    at += 1;
+                    let key = $crate::settings::record_key(info, k);
+                    let default: Option<$ty> = $default;
+                    match get(stringify!($field)) {
+                        None if default.is_some() => default,
+                        None => {
+                            problems.push($crate::error::Error::Missing { field: key });
+                            None
+                        }
+                        Some(value) => match <$ty as $crate::settings::Setting>::from_value(&key, &value) {
+                            Ok(v) => Some(v),
+                            Err(e) => {
+                                problems.push(e);
+                                None
+                            }
+                        },
+                    }
+                }; )*
+                match ($($field,)*) {
+                    ($(Some($field),)*) if problems.is_empty() => Ok($name { $($field,)* }),
+                    _ => Err(problems),
+                }
+            }
+
+            #[allow(unused_assignments)]
+            fn problems_at(&self, k: usize) -> Vec<$crate::error::Error> {
+                let mut out = Vec::new();
+                let mut at = 0;
+                $(
+                    out.extend($crate::settings::record_breach(&<Self as $crate::settings::Record>::INFO[at], k, &self.$field));
+                    at += 1;
+                )*
+                out
+            }
+        }
+    };
+}
+pub(crate) use record;
+
 /// Gathers settings structs into one: `composite!(Name { field, ... })`
 /// gives `set` (by path, to whichever field owns it), `values` (in field
 /// order) and `own_problems` (each field's problems, its own cross-field
@@ -473,6 +617,60 @@ mod tests {
         let problems: Vec<String> = s.problems().iter().map(|e| e.to_string()).collect();
         assert_eq!(problems, ["numerics.grading = 12.0: must be between 1 and 10"]);
         assert!(Params::default().validate().is_ok());
+    }
+
+    /// A record reads its fields under the file's keys: defaults fill absent
+    /// optional keys, every absent required key and wrong kind is reported,
+    /// and its bounds name `list[k].key` with the value and its unit,
+    /// whether it was read or built in Rust.
+    #[test]
+    fn records_read_and_report_under_the_files_keys() {
+        use crate::model::{KickRecord, SectionSpec, SpeedUnit};
+        let values = |pairs: Vec<(&'static str, Value)>| {
+            move |key: &str| pairs.iter().find(|(k, _)| *k == key).map(|(_, v)| v.clone())
+        };
+        let ok = values(vec![
+            ("length", Value::Float(30.0)),
+            ("od", Value::Float(0.1778)),
+            ("id", Value::Int(0)),
+            ("eccentricity_ratio", Value::Float(0.013)),
+        ]);
+        let s = SectionSpec::from_fields(3, &ok).unwrap();
+        assert_eq!((s.length, s.id, s.element_length), (30.0, 0.0, 5.0), "the default element length");
+        let bad = values(vec![
+            ("length", Value::Float(-1.0)),
+            ("id", Value::Text("thin".into())),
+            ("eccentricity_ratio", Value::Float(1.0)),
+        ]);
+        let problems: Vec<String> =
+            SectionSpec::from_fields(2, &bad).unwrap_err().iter().map(|e| e.to_string()).collect();
+        assert_eq!(problems, ["sections[2].od is missing", "sections[2].id = 'thin': must be a number"]);
+        let out_of_bounds = values(vec![
+            ("length", Value::Float(-1.0)),
+            ("od", Value::Float(0.1)),
+            ("id", Value::Float(0.0)),
+            ("eccentricity_ratio", Value::Float(1.0)),
+        ]);
+        let read = SectionSpec::from_fields(2, &out_of_bounds).unwrap();
+        let problems: Vec<String> = read.problems_at(2).iter().map(|e| e.to_string()).collect();
+        assert_eq!(
+            problems,
+            [
+                "sections[2].length = -1.0 m: must be positive",
+                "sections[2].eccentricity_ratio = 1.0: must lie in [0, 1)"
+            ]
+        );
+        assert_eq!(s.problems_at(3), []);
+        let built = SectionSpec { od: 0.0, ..s };
+        assert_eq!(built.problems_at(1)[0].to_string(), "sections[1].od = 0.0 m: must be positive");
+        let kick = KickRecord::from_fields(0, &values(vec![("t", Value::Float(2.0))])).unwrap();
+        assert_eq!((kick.to_bit, kick.speed_unit, kick.replace), (60.0, SpeedUnit::Rolling, false));
+        let e = KickRecord::from_fields(
+            1,
+            &values(vec![("t", Value::Float(2.0)), ("speed_unit", Value::Text("knots".into()))]),
+        );
+        assert!(e.unwrap_err()[0].to_string().contains("kicks[1].speed_unit"));
+        assert_eq!(KickRecord::INFO.len(), KickRecord::defaults().len());
     }
 
     /// The rules read as the messages say them, and hold where they say.

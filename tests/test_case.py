@@ -398,10 +398,10 @@ def test_the_core_names_a_bad_record_as_the_case_file_would():
     for change, expected in (
             (lambda g, p: g["sections"][1].pop("od"), "sections[1].od is missing"),
             (lambda g, p: g["sections"][0].update(odd=1.0), "sections[0].odd is not a key of sections"),
-            (lambda g, p: g["sections"][2].update(id="thin"), "sections[2].id must be a number"),
-            (lambda g, p: p.update(kicks=[{"t": 1.0}]), "kicks[0].from_bit is missing"),
+            (lambda g, p: g["sections"][2].update(id="thin"), "sections[2].id = 'thin' must be a number"),
+            (lambda g, p: p.update(kicks=[{"from_bit": 1.0}]), "kicks[0].t is missing"),
             (lambda g, p: p.update(schedule=[{"time": 6.0, "rpm": 60.0, "wob_kN": 50.0, "ramp": "slow"}]),
-             "schedule[0].ramp must be a number")):
+             "operating.schedule[0].ramp = 'slow' must be a number")):
         g, p = BASE.to_core()
         change(g, p)
         with pytest.raises(ValueError, match=re.escape(expected)):

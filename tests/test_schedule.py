@@ -84,9 +84,9 @@ def test_schedules_in_case_files_and_their_errors():
     message = str(e.value)
     assert "operating.schedule[0].rpm = -90" in message
     assert "operating.schedule[0].ramp = 1" in message and "must end by the next set point" in message
-    with pytest.raises(ValueError, match=r"operating.schedule\[0\].time = 0.5: must not come before the start-up"):
+    with pytest.raises(ValueError, match=r"operating.schedule\[0\].time = 0.5 must not come before the start-up"):
         replace(base_case(), schedule=(SetPoint(0.5, 90.0, 40.0),))
-    with pytest.raises(ValueError, match=r"operating.schedule\[1\].time = 2: must come after"):
+    with pytest.raises(ValueError, match=r"operating.schedule\[1\].time = 2 must come after"):
         replace(base_case(), schedule=(SetPoint(2.0, 90.0, 40.0, 0.0), SetPoint(2.0, 80.0, 40.0)))
     with pytest.raises(ValueError, match=r"operating.schedule\[0\] = 3 must be a SetPoint"):
         replace(base_case(), schedule=(3,))

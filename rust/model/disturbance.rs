@@ -15,8 +15,121 @@
 //! the string's clockwise spin (Ω_z > 0 about the down-hole d3).
 
 use crate::error::{check, Error};
+use crate::settings::{record, text_setting, Bounds, Extent};
 use nalgebra::{Matrix3, Vector3};
 use std::f64::consts::PI;
+
+/// Which way a kick or push is aimed, as a case file names it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Aim {
+    /// Tangential, counter-clockwise seen from above (against the spin).
+    Backward,
+    /// Tangential, clockwise seen from above (with the spin).
+    Forward,
+    /// Along the record's fixed `azimuth`.
+    Azimuth,
+}
+text_setting!(Aim { Backward => "backward", Forward => "forward", Azimuth => "azimuth" });
+
+/// What a kick's `speed` is measured in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SpeedUnit {
+    /// Multiples of each node's pure-rolling contact speed Ω r_o.
+    Rolling,
+    /// m/s.
+    MetresPerSecond,
+}
+text_setting!(SpeedUnit { Rolling => "rolling", MetresPerSecond => "m/s" });
+
+record! {
+    /// A kick as the case file's `[[disturbances]]` table of kind "kick"
+    /// writes it (azimuth in rad here: the file's degrees converted at the
+    /// user boundary).
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct KickRecord in "kicks" {
+        /// Time of the kick.
+        t: f64 = None, "s", Bounds::AtLeast(0.0);
+        /// Lower end of the span above the bit.
+        from_bit: f64 = Some(0.0), "m", Bounds::AtLeast(0.0);
+        /// Upper end of the span above the bit (above from_bit, the span starting inside the string).
+        to_bit: f64 = Some(60.0), "m", Bounds::Above(0.0);
+        /// "backward" or "forward" (tangential about the hole axis at each node's azimuth) or "azimuth" (along azimuth).
+        direction: Aim = Some(Aim::Backward), "text";
+        /// Size of the velocity, in speed_unit.
+        speed: f64 = Some(1.0), "", Bounds::AtLeast(0.0);
+        /// "rolling" (multiples of each node's pure-rolling contact speed Ω r_o, Ω the set speed at the kick) or "m/s".
+        speed_unit: SpeedUnit = Some(SpeedUnit::Rolling), "text";
+        /// Direction of an "azimuth" kick, and for whirl kicks the radial direction assumed at nodes still on the hole axis; from X towards Y.
+        azimuth: f64 = Some(0.0), "rad";
+        /// Replace the nodes' inertial lateral velocity instead of adding to it.
+        replace: bool = Some(false), "bool";
+    }
+}
+
+record! {
+    /// A push as the case file's `[[disturbances]]` table of kind "push"
+    /// writes it (azimuth in rad here).
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct PushRecord in "pushes" {
+        /// Start of the window.
+        t: f64 = None, "s", Bounds::AtLeast(0.0);
+        /// Force per unit length.
+        force: f64 = None, "N/m", Bounds::AtLeast(0.0);
+        /// Length of the window (inf: the rest of the run).
+        duration: Extent = Some(Extent(f64::INFINITY)), "s", Bounds::Above(0.0);
+        /// Lower end of the span above the bit.
+        from_bit: f64 = Some(0.0), "m", Bounds::AtLeast(0.0);
+        /// Upper end of the span above the bit (above from_bit, the span starting inside the string).
+        to_bit: f64 = Some(60.0), "m", Bounds::Above(0.0);
+        /// "azimuth" (fixed along azimuth), "backward" (revolving counter-clockwise seen from above at rate) or "forward" (clockwise).
+        direction: Aim = Some(Aim::Azimuth), "text";
+        /// Direction of the force at the start of the window, from X towards Y.
+        azimuth: f64 = Some(0.0), "rad";
+        /// Revolution rate of a revolving push (0 when fixed).
+        rate: f64 = Some(0.0), "Hz", Bounds::AtLeast(0.0);
+    }
+}
+
+impl KickRecord {
+    /// The kick this record describes.
+    pub fn kick(&self) -> Kick {
+        Kick {
+            t: self.t,
+            from_bit: [self.from_bit, self.to_bit],
+            direction: match self.direction {
+                Aim::Backward => KickDirection::Backward,
+                Aim::Forward => KickDirection::Forward,
+                Aim::Azimuth => KickDirection::Azimuth(self.azimuth),
+            },
+            speed: match self.speed_unit {
+                SpeedUnit::MetresPerSecond => KickSpeed::Absolute(self.speed),
+                SpeedUnit::Rolling => KickSpeed::RollingFraction(self.speed),
+            },
+            azimuth: self.azimuth,
+            replace: self.replace,
+        }
+    }
+}
+
+impl PushRecord {
+    /// The push this record describes (a revolving push turns backward,
+    /// counter-clockwise seen from above, at +rate).
+    pub fn push(&self) -> Push {
+        let sense = match self.direction {
+            Aim::Azimuth => 0.0,
+            Aim::Backward => 1.0,
+            Aim::Forward => -1.0,
+        };
+        Push {
+            t_start: self.t,
+            t_end: self.t + self.duration.0,
+            from_bit: [self.from_bit, self.to_bit],
+            force: self.force,
+            azimuth: self.azimuth,
+            rate: sense * self.rate,
+        }
+    }
+}
 
 /// Direction of a kick's velocity in the horizontal plane.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -103,44 +216,15 @@ fn check_span(name: &str, span: [f64; 2], length: f64) -> Result<(), Error> {
 }
 
 impl Disturbances {
-    /// Checks every value against a string of `length` m; the error names the field.
+    /// Checks the spans against a string of `length` m (the rules between
+    /// fields; each field's own bounds are its record's, [`KickRecord`],
+    /// [`PushRecord`]); the error names the field.
     pub fn validate(&self, length: f64) -> Result<(), Error> {
         for (k, kick) in self.kicks.iter().enumerate() {
-            let name = format!("kicks[{k}]");
-            check(&format!("{name}.t"), kick.t, kick.t.is_finite() && kick.t >= 0.0, "must be ≥ 0 s")?;
-            check_span(&name, kick.from_bit, length)?;
-            let (speed, what) = match kick.speed {
-                KickSpeed::Absolute(s) => (s, "speed"),
-                KickSpeed::RollingFraction(f) => (f, "speed"),
-            };
-            check(&format!("{name}.{what}"), speed, speed.is_finite() && speed >= 0.0, "must be ≥ 0")?;
-            check(&format!("{name}.azimuth"), kick.azimuth, kick.azimuth.is_finite(), "must be finite (rad)")?;
-            if let KickDirection::Azimuth(a) = kick.direction {
-                check(&format!("{name}.azimuth"), a, a.is_finite(), "must be finite (rad)")?;
-            }
+            check_span(&format!("kicks[{k}]"), kick.from_bit, length)?;
         }
         for (k, push) in self.pushes.iter().enumerate() {
-            let name = format!("pushes[{k}]");
-            check(
-                &format!("{name}.t"),
-                push.t_start,
-                push.t_start.is_finite() && push.t_start >= 0.0,
-                "must be ≥ 0 s",
-            )?;
-            // t_end may be +∞ (the rest of the run); check() refuses non-finite values.
-            if push.t_end.is_nan() || push.t_end <= push.t_start {
-                let rule = "must end later than it starts: duration > 0 s (may be infinite)";
-                return Err(Error::invalid(format!("{name}.duration"), push.t_end - push.t_start, rule));
-            }
-            check_span(&name, push.from_bit, length)?;
-            check(
-                &format!("{name}.force"),
-                push.force,
-                push.force.is_finite() && push.force >= 0.0,
-                "must be ≥ 0 N/m",
-            )?;
-            check(&format!("{name}.azimuth"), push.azimuth, push.azimuth.is_finite(), "must be finite (rad)")?;
-            check(&format!("{name}.rate"), push.rate, push.rate.is_finite(), "must be finite (rev/s)")?;
+            check_span(&format!("pushes[{k}]"), push.from_bit, length)?;
         }
         Ok(())
     }

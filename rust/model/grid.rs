@@ -4,7 +4,7 @@
 
 use super::hole::{HolePath, SurveyStation};
 use crate::error::{check, Error};
-use crate::settings::{settings, Bounds, Table};
+use crate::settings::{record, settings, Bounds, Record, Table};
 use std::f64::consts::PI;
 
 settings! {
@@ -27,36 +27,51 @@ settings! {
     }
 }
 
-/// One section of the string (top to bottom). Lengths in m.
-#[derive(Debug, Clone, PartialEq)]
-pub struct SectionSpec {
-    pub length: f64,
-    pub od: f64,
-    /// Inner diameter; 0 for a solid part (the bit).
-    pub id: f64,
-    /// Mass eccentricity as a fraction of the outer radius, e / r_o.
-    pub eccentricity_ratio: f64,
-    /// Target element length in the section, m.
-    pub element_length: f64,
+record! {
+    /// One section of the string (top to bottom): `[[sections]]` of a case file.
+    #[derive(Debug, Clone, PartialEq)]
+    pub struct SectionSpec in "sections" {
+        /// Length along the string.
+        length: f64 = None, "m", Bounds::Above(0.0);
+        /// Outer diameter.
+        od: f64 = None, "m", Bounds::Above(0.0);
+        /// Inner diameter (0 for a solid part, the bit).
+        id: f64 = None, "m", Bounds::AtLeast(0.0);
+        /// Mass eccentricity as a fraction of the outer radius, e / r_o (Table 1: 0.003 for drill pipe, 0.013 for the BHA).
+        eccentricity_ratio: f64 = None, "", Bounds::AtLeastBelow(0.0, 1.0);
+        /// Target element length of the grid in the section.
+        element_length: f64 = Some(5.0), "m", Bounds::Above(0.0);
+    }
 }
 
-/// A stabilizer: blades of diameter `od` over `length`, centred
-/// `center_from_bit` above the bit. Its stiffness and mass are the collar's.
-#[derive(Debug, Clone, PartialEq)]
-pub struct StabilizerSpec {
-    pub center_from_bit: f64,
-    pub length: f64,
-    pub od: f64,
+record! {
+    /// A stabilizer: blades of a larger diameter over part of a section,
+    /// `[[stabilizers]]` of a case file. Its stiffness and mass are the
+    /// section's: only the contact radius changes (model.md §2).
+    #[derive(Debug, Clone, PartialEq)]
+    pub struct StabilizerSpec in "stabilizers" {
+        /// Distance of the stabilizer's centre above the bit end of the string.
+        distance_from_bit: f64 = None, "m", Bounds::AtLeast(0.0);
+        /// Blade length.
+        length: f64 = None, "m", Bounds::Above(0.0);
+        /// Blade outer diameter (smaller than the hole where it sits).
+        od: f64 = None, "m", Bounds::Above(0.0);
+    }
 }
 
-/// A stretch of hole of its own diameter (a casing, a washout, an under-reamed
-/// section), between measured depths `top` and `bottom` along the undeformed
-/// string from the surface, m.
-#[derive(Debug, Clone, PartialEq)]
-pub struct HoleInterval {
-    pub top: f64,
-    pub bottom: f64,
-    pub diameter: f64,
+record! {
+    /// A stretch of hole of its own diameter (a casing, a washout, an
+    /// under-reamed section) between measured depths along the undeformed
+    /// string from the surface: `[well] hole` rows of a case file.
+    #[derive(Debug, Clone, PartialEq)]
+    pub struct HoleInterval in "hole" {
+        /// Measured depth of the interval's top.
+        top: f64 = None, "m", Bounds::AtLeast(0.0);
+        /// Measured depth of its bottom (below the top).
+        bottom: f64 = None, "m", Bounds::Above(0.0);
+        /// Hole diameter over the interval.
+        diameter: f64 = None, "m", Bounds::Above(0.0);
+    }
 }
 
 /// What the grid is built from.
@@ -159,7 +174,7 @@ impl Grid {
             .stabilizers
             .iter()
             .map(|st| {
-                let c = length - st.center_from_bit;
+                let c = length - st.distance_from_bit;
                 ((c - 0.5 * st.length).max(0.0), (c + 0.5 * st.length).min(length))
             })
             .collect();
@@ -293,7 +308,7 @@ impl Grid {
             let rc = *g.elem_r_contact.last().unwrap();
             if rc > rw {
                 let what = match spec.hole_intervals.iter().position(|h| mid > h.top && mid < h.bottom) {
-                    Some(h) => format!("hole_intervals[{h}].diameter"),
+                    Some(h) => format!("hole[{h}].diameter"),
                     None => "hole.diameter".to_string(),
                 };
                 return Err(Error::invalid(
@@ -361,27 +376,21 @@ fn validate(spec: &GridSpec) -> Result<(), Error> {
     if let Some(e) = spec.hole.problems().into_iter().chain(spec.refinement.problems()).next() {
         return Err(e);
     }
+    // Each field against its declared bounds, then the rules between fields.
+    let own = spec.sections.iter().enumerate().flat_map(|(k, s)| s.problems_at(k));
+    let own = own.chain(spec.stabilizers.iter().enumerate().flat_map(|(k, s)| s.problems_at(k)));
+    let own = own.chain(spec.hole_intervals.iter().enumerate().flat_map(|(k, h)| h.problems_at(k)));
+    if let Some(e) = own.into_iter().next() {
+        return Err(e);
+    }
     for (k, s) in spec.sections.iter().enumerate() {
-        let f = |name: &str| format!("sections[{k}].{name}");
-        check(&f("length"), s.length, s.length > 0.0, "must be positive (m)")?;
-        check(&f("od"), s.od, s.od > 0.0, "must be positive (m)")?;
-        check(&f("id"), s.id, s.id >= 0.0, "must be non-negative (m)")?;
-        check(&f("id"), s.id, s.id < s.od, &format!("must be smaller than od = {} m", s.od))?;
-        check(
-            &f("eccentricity_ratio"),
-            s.eccentricity_ratio,
-            (0.0..1.0).contains(&s.eccentricity_ratio),
-            "must be in [0, 1)",
-        )?;
-        check(&f("element_length"), s.element_length, s.element_length > 0.0, "must be positive (m)")?;
+        check(&format!("sections[{k}].id"), s.id, s.id < s.od, &format!("must be smaller than od = {} m", s.od))?;
     }
     let length: f64 = spec.sections.iter().map(|s| s.length).sum();
     let mut previous_bottom = f64::NEG_INFINITY;
     for (k, h) in spec.hole_intervals.iter().enumerate() {
-        let f = |name: &str| format!("hole_intervals[{k}].{name}");
-        check(&f("top"), h.top, h.top >= 0.0, "must be non-negative (m)")?;
+        let f = |name: &str| format!("hole[{k}].{name}");
         check(&f("bottom"), h.bottom, h.bottom > h.top, &format!("must exceed top = {} m", h.top))?;
-        check(&f("diameter"), h.diameter, h.diameter > 0.0, "must be positive (m)")?;
         check(
             &f("top"),
             h.top,
@@ -406,17 +415,10 @@ fn validate(spec: &GridSpec) -> Result<(), Error> {
     }
     for (k, st) in spec.stabilizers.iter().enumerate() {
         let f = |name: &str| format!("stabilizers[{k}].{name}");
-        check(&f("length"), st.length, st.length > 0.0, "must be positive (m)")?;
-        check(
-            &f("od"),
-            st.od,
-            st.od > 0.0,
-            "must be positive (m; the build checks it against the hole where it sits)",
-        )?;
         check(
             &f("distance_from_bit"),
-            st.center_from_bit,
-            st.center_from_bit - 0.5 * st.length >= 0.0 && st.center_from_bit + 0.5 * st.length <= length,
+            st.distance_from_bit,
+            st.distance_from_bit - 0.5 * st.length >= 0.0 && st.distance_from_bit + 0.5 * st.length <= length,
             &format!("puts the stabilizer (length {} m) outside the string of length {length} m", st.length),
         )?;
     }
@@ -452,7 +454,7 @@ mod tests {
     /// keep the collar's body radius (model.md §2).
     #[test]
     fn stabilizer_elements_take_its_contact_radius() {
-        let st = StabilizerSpec { center_from_bit: 15.0, length: 1.0, od: 0.239 };
+        let st = StabilizerSpec { distance_from_bit: 15.0, length: 1.0, od: 0.239 };
         let g = Grid::build(&table2(Some(st))).unwrap();
         let c = g.length() - 15.0;
         let mut covered = 0;
@@ -477,7 +479,7 @@ mod tests {
     #[test]
     fn no_sliver_elements_near_coincident_edges() {
         for centre in [0.76, 0.7501, 0.62501] {
-            let st = StabilizerSpec { center_from_bit: centre, length: 1.0, od: 0.239 };
+            let st = StabilizerSpec { distance_from_bit: centre, length: 1.0, od: 0.239 };
             let g = Grid::build(&table2(Some(st))).unwrap();
             let smallest = g.ds.iter().cloned().fold(f64::INFINITY, f64::min);
             assert!(smallest >= 0.25 * 0.25 - 1e-12, "centre {centre}: element {smallest}");
@@ -505,13 +507,13 @@ mod tests {
         }
         spec.hole_intervals = vec![HoleInterval { top: 9900.0, bottom: 9990.0, diameter: 0.15 }];
         let e = Grid::build(&spec).unwrap_err().to_string();
-        assert!(e.contains("hole_intervals[0].diameter") && e.contains("smaller than the string"), "{e}");
+        assert!(e.contains("hole[0].diameter") && e.contains("smaller than the string"), "{e}");
         spec.hole_intervals = vec![
             HoleInterval { top: 0.0, bottom: 500.0, diameter: 0.3 },
             HoleInterval { top: 400.0, bottom: 900.0, diameter: 0.3 },
         ];
         let e = Grid::build(&spec).unwrap_err().to_string();
-        assert!(e.contains("hole_intervals[1].top"), "{e}");
+        assert!(e.contains("hole[1].top"), "{e}");
     }
 
     /// Bad input is an error naming the field, never a panic.
@@ -521,7 +523,7 @@ mod tests {
         s.sections[2].id = 0.19;
         let e = Grid::build(&s).unwrap_err().to_string();
         assert!(e.contains("sections[2].id") && e.contains("0.19"), "{e}");
-        let s = table2(Some(StabilizerSpec { center_from_bit: 20000.0, length: 1.0, od: 0.2 }));
+        let s = table2(Some(StabilizerSpec { distance_from_bit: 20000.0, length: 1.0, od: 0.2 }));
         let e = Grid::build(&s).unwrap_err().to_string();
         assert!(e.contains("stabilizers[0].distance_from_bit"), "{e}");
         let mut s = table2(None);

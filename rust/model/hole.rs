@@ -14,15 +14,21 @@
 //! directions and push azimuths mean what they mean in a vertical hole.
 
 use crate::error::{check, Error};
+use crate::settings::{record, Bounds, Record};
 use nalgebra::{Matrix3, Vector3};
 
-/// One station of a directional survey: measured depth (m), inclination from
-/// vertical and azimuth from north, clockwise (rad).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SurveyStation {
-    pub md: f64,
-    pub inclination: f64,
-    pub azimuth: f64,
+record! {
+    /// One station of a directional survey (`[well] survey` rows of a case
+    /// file, whose angles are in degrees; the core's in rad).
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct SurveyStation in "survey" {
+        /// Measured depth along the hole axis.
+        md: f64 = None, "m", Bounds::AtLeast(0.0);
+        /// Inclination from the vertical.
+        inclination: f64 = None, "rad", Bounds::Between(0.0, std::f64::consts::PI);
+        /// Azimuth from north, clockwise seen from above.
+        azimuth: f64 = None, "rad";
+    }
 }
 
 /// The hole axis at one measured depth.
@@ -117,19 +123,14 @@ impl HolePath {
             return Err(Error::invalid("survey", 0, "must hold at least one station"));
         }
         for (k, s) in survey.iter().enumerate() {
-            let f = |name: &str| format!("survey[{k}].{name}");
-            check(&f("md"), s.md, s.md >= 0.0, "must be non-negative (m)")?;
+            if let Some(e) = s.problems_at(k).into_iter().next() {
+                return Err(e);
+            }
             if k > 0 {
                 let prev = survey[k - 1].md;
-                check(&f("md"), s.md, s.md > prev, &format!("must exceed the previous station's {prev} m"))?;
+                let rule = format!("must exceed the previous station's {prev} m");
+                check(&format!("survey[{k}].md"), s.md, s.md > prev, &rule)?;
             }
-            check(
-                &f("inclination"),
-                s.inclination,
-                (0.0..=std::f64::consts::PI).contains(&s.inclination),
-                "must lie in 0 … π rad",
-            )?;
-            check(&f("azimuth"), s.azimuth, s.azimuth.is_finite(), "must be finite (rad)")?;
         }
         let mut stations = survey.to_vec();
         if stations[0].md > 0.0 {

@@ -18,7 +18,7 @@ pub mod schedule;
 pub mod state;
 pub mod top_drive;
 
-pub use disturbance::{Disturbances, Kick, KickDirection, KickSpeed, Push};
+pub use disturbance::{Aim, Disturbances, Kick, KickDirection, KickRecord, KickSpeed, Push, PushRecord, SpeedUnit};
 pub use grid::{Grid, GridRefinement, GridSpec, Hole, HoleInterval, SectionSpec, StabilizerSpec};
 pub use hole::{HoleFrame, HolePath, SurveyStation};
 pub use params::{

@@ -12,19 +12,22 @@
 use crate::error::Error;
 use crate::model::boundary::ramp;
 use crate::model::params::Operating;
+use crate::settings::{record, Bounds, Record};
 
-/// One set point of a schedule.
-#[derive(Debug, Clone, Copy, PartialEq)]
-#[allow(non_snake_case)] // wob_kN: the key names its unit, as the case file does
-pub struct SetPoint {
-    /// When the change begins, s.
-    pub time: f64,
-    /// New top-drive speed, rpm.
-    pub rpm: f64,
-    /// New weight on bit, kN.
-    pub wob_kN: f64,
-    /// Time the change takes, s (0: a step).
-    pub ramp: f64,
+record! {
+    /// One set point of a schedule (`[[operating.schedule]]` of a case file).
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    #[allow(non_snake_case)] // wob_kN: the key names its unit, as the case file does
+    pub struct SetPoint in "operating.schedule" {
+        /// When the change begins (the first at or after the start-up ramp ends; increasing).
+        time: f64 = None, "s", Bounds::AtLeast(0.0);
+        /// New top-drive speed.
+        rpm: f64 = None, "rpm", Bounds::AtLeast(0.0);
+        /// New weight on bit.
+        wob_kN: f64 = None, "kN", Bounds::AtLeast(0.0);
+        /// Time the change takes along the start-up ramp's smooth curve (0: a step; over by the next set point).
+        ramp: f64 = Some(2.0), "s", Bounds::AtLeast(0.0);
+    }
 }
 
 /// The set points of a run, in time order.
@@ -53,13 +56,7 @@ impl Schedule {
         let mut out = Vec::new();
         let key = |k: usize, field: &str| format!("operating.schedule[{k}].{field}");
         for (k, p) in self.points.iter().enumerate() {
-            for (field, value, unit) in
-                [("time", p.time, "s"), ("rpm", p.rpm, "rpm"), ("wob_kN", p.wob_kN, "kN"), ("ramp", p.ramp, "s")]
-            {
-                if !(value.is_finite() && value >= 0.0) {
-                    out.push(Error::invalid(key(k, field), value, format!("must be a finite number ≥ 0 ({unit})")));
-                }
-            }
+            out.extend(p.problems_at(k));
             if k == 0 && p.time < t_ramp {
                 out.push(Error::invalid(
                     key(k, "time"),
