@@ -134,7 +134,8 @@ pub struct Info {
     /// SI unit (or the user unit of `operating.rpm` and `operating.wob_kN`);
     /// "" for dimensionless, "text", "bool" or "int".
     pub unit: &'static str,
-    /// "number", "integer", "bool", "text", "list" (of numbers) or "names".
+    /// "number", "extent" (a number that may be +∞), "integer", "bool",
+    /// "text", "list" (of numbers) or "names".
     pub kind: &'static str,
     pub bounds: Bounds,
     /// The values a text setting may take (empty otherwise).
@@ -289,7 +290,7 @@ impl Setting for Vec<String> {
 pub struct Extent(pub f64);
 
 impl Setting for Extent {
-    const KIND: &'static str = "number";
+    const KIND: &'static str = "extent";
     fn to_value(&self) -> Value {
         Value::Float(self.0)
     }

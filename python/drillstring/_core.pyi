@@ -13,6 +13,12 @@ def parameters() -> list[dict[str, Any]]:
     ``default``, ``lower``/``upper`` (and ``*_inclusive``), ``rule``, ``choices`` and ``doc``."""
     ...
 
+def records() -> dict[str, list[dict[str, Any]]]:
+    """The records of the case's lists (``sections``, ``stabilizers``, ``hole``, ``survey``,
+    ``kicks``, ``pushes``, ``schedule``): per field a row as in :func:`parameters`, ``path``
+    ``list[].key``, with ``required``."""
+    ...
+
 def check_parameters(params: dict[str, Any]) -> list[str]:
     """Every problem of the settings in ``params`` (keyed by case-file path), one message each."""
     ...

@@ -49,7 +49,7 @@ record! {
     pub struct KickRecord in "kicks" {
         /// Time of the kick.
         t: f64 = None, "s", Bounds::AtLeast(0.0);
-        /// Lower end of the span above the bit.
+        /// Lower end of the span above the bit (inside the string).
         from_bit: f64 = Some(0.0), "m", Bounds::AtLeast(0.0);
         /// Upper end of the span above the bit (above from_bit, the span starting inside the string).
         to_bit: f64 = Some(60.0), "m", Bounds::Above(0.0);
@@ -77,7 +77,7 @@ record! {
         force: f64 = None, "N/m", Bounds::AtLeast(0.0);
         /// Length of the window (inf: the rest of the run).
         duration: Extent = Some(Extent(f64::INFINITY)), "s", Bounds::Above(0.0);
-        /// Lower end of the span above the bit.
+        /// Lower end of the span above the bit (inside the string).
         from_bit: f64 = Some(0.0), "m", Bounds::AtLeast(0.0);
         /// Upper end of the span above the bit (above from_bit, the span starting inside the string).
         to_bit: f64 = Some(60.0), "m", Bounds::Above(0.0);
@@ -85,7 +85,7 @@ record! {
         direction: Aim = Some(Aim::Azimuth), "text";
         /// Direction of the force at the start of the window, from X towards Y.
         azimuth: f64 = Some(0.0), "rad";
-        /// Revolution rate of a revolving push (0 when fixed).
+        /// Revolution rate of a revolving push (positive when revolving, 0 when fixed).
         rate: f64 = Some(0.0), "Hz", Bounds::AtLeast(0.0);
     }
 }

@@ -31,11 +31,11 @@ record! {
     /// One section of the string (top to bottom): `[[sections]]` of a case file.
     #[derive(Debug, Clone, PartialEq)]
     pub struct SectionSpec in "sections" {
-        /// Length along the string.
+        /// Length along the string (the string's length is the sum).
         length: f64 = None, "m", Bounds::Above(0.0);
-        /// Outer diameter.
+        /// Outer diameter (at most the hole's; equal to it for a full-gauge bit).
         od: f64 = None, "m", Bounds::Above(0.0);
-        /// Inner diameter (0 for a solid part, the bit).
+        /// Inner diameter (below od; 0 for a solid part, the bit).
         id: f64 = None, "m", Bounds::AtLeast(0.0);
         /// Mass eccentricity as a fraction of the outer radius, e / r_o (Table 1: 0.003 for drill pipe, 0.013 for the BHA).
         eccentricity_ratio: f64 = None, "", Bounds::AtLeastBelow(0.0, 1.0);
@@ -50,11 +50,11 @@ record! {
     /// section's: only the contact radius changes (model.md §2).
     #[derive(Debug, Clone, PartialEq)]
     pub struct StabilizerSpec in "stabilizers" {
-        /// Distance of the stabilizer's centre above the bit end of the string.
+        /// Distance of the blades' centre above the bit end of the string (the blades inside one section, stabilizers not overlapping).
         distance_from_bit: f64 = None, "m", Bounds::AtLeast(0.0);
         /// Blade length.
         length: f64 = None, "m", Bounds::Above(0.0);
-        /// Blade outer diameter (smaller than the hole where it sits).
+        /// Blade outer diameter: larger than the section it sits on, smaller than the hole by at least 2 × contact.min_clearance.
         od: f64 = None, "m", Bounds::Above(0.0);
     }
 }

@@ -39,7 +39,7 @@ from typing import Any
 import numpy as np
 
 from .._core import bit_torque as core_bit_torque
-from .._core import check_parameters, operating_at, parameters
+from .._core import check_parameters, operating_at, parameters, records
 from ..formulas import (
     bending_stiffness,
     buoyed_weight_per_length,
@@ -73,6 +73,12 @@ SCHEMA: dict[str, dict[str, Any]] = {p["path"]: p for p in parameters()}
 ``lower``/``upper`` (and whether inclusive), ``rule``, ``choices`` and
 ``doc`` — as the core declares them (docs/core-interface.md)."""
 
+RECORDS: dict[str, list[dict[str, Any]]] = records()
+"""The records of the case's lists by the name the core's dicts give each
+(``sections``, ``stabilizers``, ``hole``, ``survey``, ``kicks``, ``pushes``,
+``schedule``): per field a row like :data:`SCHEMA`'s, with ``path``
+``list[].key``, ``required`` and ``default`` — as the core declares them."""
+
 MAX_ROTARY_RPM = 400.0
 """Top of the range of rotary drilling, rpm: a faster case gets a warning."""
 
@@ -82,26 +88,6 @@ SOLVER_SETTINGS = ("numerics.settle",)
 RENAMED: dict[str, str] = {"numerics.bit_torque_law": "bit.torque_law"}
 """Keys of earlier releases and the key that replaced each: giving the old one
 (in a file, with ``--set`` or as a keyword) is an error naming the new."""
-
-
-def _meta(kind: str, **extra: Any) -> dict[str, Any]:
-    return {"kind": kind, **extra}
-
-
-def _num(unit: str, default: Any = MISSING, integer: bool = False) -> Any:
-    """A numeric field of an item the schema does not hold (a section, a
-    stabilizer, a disturbance); its unit is used in validation messages."""
-    return field(default=default, metadata=_meta("integer" if integer else "number", unit=unit))
-
-
-def _choice(default: str, *choices: str) -> Any:
-    """A text field with a fixed set of values."""
-    return field(default=default, metadata=_meta("text", choices=choices))
-
-
-def _switch(default: bool) -> Any:
-    """A boolean dataclass field."""
-    return field(default=default, metadata=_meta("bool"))
 
 
 def _setting(path: str) -> Any:
@@ -162,6 +148,33 @@ def _group(table: str, name: str, summary: str) -> type:
     return cls
 
 
+def _record_class(list_name: str, table: str, name: str, summary: str, units: dict[str, str] | None = None,
+                  first: tuple[tuple[str, type, Any], ...] = (),
+                  namespace: dict[str, Any] | None = None) -> type:
+    """The frozen dataclass of a record of list ``list_name``, one field per
+    field the core declares (:data:`RECORDS`), in its order, with its default
+    (none where required) and its row as metadata; ``table`` is where a
+    case file writes it (``[[sections]]``); ``units`` gives the user
+    unit of a field the Python layer converts (degrees for the core's rad);
+    ``first`` fields only Python holds (name, type, field with its meaning
+    as metadata ``doc``)."""
+    units = units or {}
+    rows = [dict(r, unit=units.get(r["path"].split("[].", 1)[1], r["unit"])) for r in RECORDS[list_name]]
+    specs: list[tuple[str, Any, Any]] = list(first)
+    for r in rows:
+        key = r["path"].split("[].", 1)[1]
+        default = MISSING if r["required"] else r["default"]
+        specs.append((key, _RECORD_TYPES[r["kind"]], field(default=default, metadata=r)))
+    cls = make_dataclass(name, specs, frozen=True, namespace=namespace or {})
+    cls.__module__ = __name__
+    entries = [f"    {key}: {_described(dict(spec.metadata, path=f'{table} {key}'))}" for key, _, spec in specs]
+    cls.__doc__ = f"{summary}\n\nFields as the core declares them.\n\nAttributes:\n" + "\n".join(entries) + "\n"
+    return cls
+
+
+_RECORD_TYPES: dict[str, Any] = {**_PYTHON_TYPES, "extent": float}
+
+
 def _plain(value: Any) -> Any:
     """A field value as the core takes it: bool, int, float, str or a tuple of
     them (anything else is passed on for the core to refuse by name)."""
@@ -180,45 +193,15 @@ def _plain(value: Any) -> Any:
 # String geometry
 
 
-@dataclass(frozen=True)
-class Section:
-    """One uniform part of the string (drill pipe, collar, bit, ...).
+Section = _record_class(
+    "sections", "[[sections]]", "Section", "One uniform part of the string (drill pipe, collar, bit, ...).",
+    first=(("name", str, field(metadata={"kind": "text", "unit": "text", "doc": "Label used in messages and plots.",
+                                         "rule": ""})),))
 
-    Attributes:
-        name: label used in messages and plots.
-        length: length along the string, m.
-        od: outer diameter, m.
-        id: inner diameter, m (0 means a solid section).
-        eccentricity_ratio: mass eccentricity e / r_o, dimensionless
-            (Table 1: 0.003 for drill pipe, 0.013 for the BHA).
-        element_length: target element length of the grid in this section, m.
-    """
-
-    name: str
-    length: float = _num("m")
-    od: float = _num("m")
-    id: float = _num("m")
-    eccentricity_ratio: float = _num("")
-    element_length: float = _num("m", 5.0)
-
-
-@dataclass(frozen=True)
-class Stabilizer:
-    """A stabilizer: blades of a larger OD over part of a section.
-
-    Only the contact radius changes where a stabilizer sits; stiffness and
-    mass stay those of the section it sits on (model.md §2).
-
-    Attributes:
-        distance_from_bit: distance of the stabilizer centre above the bit
-            end of the string, m.
-        length: blade length, m.
-        od: blade outer diameter, m (must be smaller than the hole).
-    """
-
-    distance_from_bit: float = _num("m")
-    length: float = _num("m")
-    od: float = _num("m")
+Stabilizer = _record_class(
+    "stabilizers", "[[stabilizers]]", "Stabilizer", "A stabilizer: blades of a larger OD over part of a section.\n\n"
+    "Only the contact radius changes where a stabilizer sits; stiffness and mass stay those of the section it "
+    "sits on (model.md §2).")
 
 
 # --------------------------------------------------------------------------
@@ -243,106 +226,34 @@ SNAPSHOT_FIELDS: tuple[str, ...] = tuple(SCHEMA["run.snapshot_fields"]["choices"
 # --------------------------------------------------------------------------
 # Disturbances (docs/whirl.md)
 
-KICK_DIRECTIONS = ("backward", "forward", "azimuth")
-PUSH_DIRECTIONS = ("azimuth", "backward", "forward")
-SPEED_UNITS = ("rolling", "m/s")
 
 
-@dataclass(frozen=True)
-class Kick:
-    """At time ``t``, give the nodes of a span an inertial lateral velocity.
+Kick = _record_class(
+    "kicks", '[[disturbances]] kind = "kick",', "Kick", """At time ``t``, give the nodes of a span an inertial lateral velocity.
 
     Backward whirl is counter-clockwise seen from above, against the string's
     clockwise spin; forward whirl is clockwise. Only velocities change, so the
     state stays consistent (positions, attitudes and strains are untouched);
     the run lands an accepted step on ``t``, applies the kick and restarts its
     stepper there. The driven surface node and the bit (held on the axis) are
-    never kicked, nor are nodes without clearance.
+    never kicked, nor are nodes without clearance. In a deviated well,
+    directions and azimuths are in the hole's transported frame (e1, e2; X and
+    Y in a vertical hole) and "seen from above" is seen from up-hole. Azimuths
+    are in degrees from X towards Y (the core's records take rad).""",
+    units={"azimuth": "deg"}, namespace={"kind": "kick"})
 
-    Attributes:
-        t: time of the kick, s (≥ 0).
-        from_bit: lower end of the span, m above the bit.
-        to_bit: upper end of the span, m above the bit (> from_bit).
-        direction: ``"backward"`` or ``"forward"`` (tangential about the hole
-            axis at each node's azimuth), or ``"azimuth"`` (along the fixed
-            horizontal direction ``azimuth``). In a deviated well, directions
-            and azimuths are in the hole's transported frame (e1, e2; X and Y
-            in a vertical hole) and "seen from above" is seen from up-hole.
-        speed: size of the velocity, in ``speed_unit``.
-        speed_unit: ``"rolling"`` (multiples of the pure-rolling contact
-            speed Ω r_o, Ω the case's rotary speed and r_o each node's contact
-            radius: the centroid speed of pure-rolling whirl) or ``"m/s"``.
-        azimuth: degrees from X towards Y; the direction of an ``"azimuth"``
-            kick, and for whirl kicks the radial direction assumed at nodes
-            still on the hole axis (offset below 10⁻³ of their clearance).
-        replace: replace the nodes' inertial lateral velocity instead of
-            adding to it.
-    """
-
-    t: float = _num("s")
-    from_bit: float = _num("m", 0.0)
-    to_bit: float = _num("m", 60.0)
-    direction: str = _choice("backward", *KICK_DIRECTIONS)
-    speed: float = _num("", 1.0)
-    speed_unit: str = _choice("rolling", *SPEED_UNITS)
-    azimuth: float = _num("deg", 0.0)
-    replace: bool = _switch(False)
-
-    kind = "kick"
-
-
-@dataclass(frozen=True)
-class Push:
-    """A lateral force per length on a span during [t, t + duration), fixed
+Push = _record_class(
+    "pushes", '[[disturbances]] kind = "push",', "Push", """A lateral force per length on a span during [t, t + duration), fixed
     in azimuth or revolving, added to the loads like the buoyed weight.
+    Azimuths are in degrees from X towards Y (the core's records take rad).""",
+    units={"azimuth": "deg"}, namespace={"kind": "push"})
 
-    Attributes:
-        t: start of the window, s (≥ 0).
-        force: force per unit length, N/m (≥ 0).
-        duration: length of the window, s (> 0; ``inf`` for the rest of the run).
-        from_bit: lower end of the span, m above the bit.
-        to_bit: upper end of the span, m above the bit (> from_bit).
-        direction: ``"azimuth"`` (fixed along ``azimuth``), ``"backward"``
-            (revolving counter-clockwise seen from above at ``rate``) or
-            ``"forward"`` (clockwise).
-        azimuth: direction of the force at the start of the window, degrees
-            from X towards Y.
-        rate: revolution rate of a revolving push, Hz (> 0 when revolving,
-            0 when fixed).
-    """
-
-    t: float = _num("s")
-    force: float = _num("N/m")
-    duration: float = field(default=math.inf, metadata={"kind": "number", "unit": "s", "infinite": True})
-    from_bit: float = _num("m", 0.0)
-    to_bit: float = _num("m", 60.0)
-    direction: str = _choice("azimuth", *PUSH_DIRECTIONS)
-    azimuth: float = _num("deg", 0.0)
-    rate: float = _num("Hz", 0.0)
-
-    kind = "push"
-
-
-@dataclass(frozen=True)
-class SetPoint:
-    """A change of the operating point during a run: from ``time`` on, the
+SetPoint = _record_class(
+    "schedule", "[[operating.schedule]]", "SetPoint", """A change of the operating point during a run: from ``time`` on, the
     top-drive speed and the weight on bit move to ``rpm`` and ``wob_kN``
     along the start-up ramp's smooth curve, taking ``ramp`` seconds (0: a
     step). A case's ``schedule`` is a list of them; before the first the
-    case's own ``rpm`` and ``wob_kN`` hold (docs/model.md §4).
-
-    Attributes:
-        time: when the change begins, s (the first at or after the start-up
-            ramp ends; increasing; each ramp over by the next set point).
-        rpm: new top-drive speed, rev/min (≥ 0).
-        wob_kN: new weight on bit, kN (≥ 0).
-        ramp: how long the change takes, s (≥ 0).
-    """
-
-    time: float = _num("s")
-    rpm: float = _num("rpm")
-    wob_kN: float = _num("kN")
-    ramp: float = _num("s", 2.0)
+    case's own ``rpm`` and ``wob_kN`` hold (docs/model.md §4).""")
 
 
 def _schedule_to_core(items: tuple[SetPoint, ...]) -> list[dict[str, float]]:
@@ -356,7 +267,7 @@ def _validate_disturbance(item: Any, k: int, length: float | None, problems: lis
         problems.append(f"disturbances[{k}] = {item!r} must be a Kick or a Push")
         return
     f = _Fields(item, f"disturbances[{k}].", problems)
-    f.non_negative("t", "from_bit")
+    f.bounds()
     lower, upper = f.get("from_bit"), f.get("to_bit")
     if lower is not None and upper is not None and lower >= 0:
         if not upper > lower:
@@ -367,11 +278,7 @@ def _validate_disturbance(item: Any, k: int, length: float | None, problems: lis
             f.fail("to_bit", f"must not exceed the string's length {_fmt(length, 'm')}: the span must lie "
                              f"in the string (the default to_bit is 60 m)")
 
-    if isinstance(item, Kick):
-        f.non_negative("speed")
-    else:
-        f.non_negative("force", "rate")
-        f.positive("duration")
+    if isinstance(item, Push):
         rate = f.get("rate")
         if rate is not None and rate >= 0:
             if item.direction in ("backward", "forward") and not rate > 0:
@@ -696,14 +603,15 @@ class _Fields:
             elif kind == "text" and "choices" in f.metadata:
                 if value not in f.metadata["choices"]:
                     self.fail(f.name, f"must be one of {', '.join(map(repr, f.metadata['choices']))}")
-            elif kind in ("number", "integer"):
+            elif kind in ("number", "integer", "extent"):
                 self.units[f.name] = f.metadata["unit"]
+                infinite = kind == "extent"
                 if isinstance(value, bool) or not isinstance(value, numbers.Real):
                     self.fail(f.name, "must be a number")
                 elif kind == "integer" and not isinstance(value, numbers.Integral):
                     self.fail(f.name, "must be an integer")
-                elif not math.isfinite(value) and not (f.metadata.get("infinite") and value == math.inf):
-                    self.fail(f.name, "must be finite" + (" or inf" if f.metadata.get("infinite") else ""))
+                elif not math.isfinite(value) and not (infinite and value == math.inf):
+                    self.fail(f.name, "must be finite" + (" or inf" if infinite else ""))
                 else:
                     self.values[f.name] = float(value)
 
@@ -717,17 +625,17 @@ class _Fields:
         """The value of a good numeric field, None if it was rejected."""
         return self.values.get(name)
 
-    def positive(self, *names: str) -> None:
-        for name in names:
-            value = self.get(name)
-            if value is not None and not value > 0:
-                self.fail(name, "must be positive")
-
-    def non_negative(self, *names: str) -> None:
-        for name in names:
-            value = self.get(name)
-            if value is not None and value < 0:
-                self.fail(name, "must not be negative")
+    def bounds(self) -> None:
+        """Each good numeric field against the bounds the core declares for it
+        (:data:`RECORDS`), failing with the core's own wording of the rule."""
+        for f in fields(self.obj):
+            value, m = self.get(f.name), f.metadata
+            if value is None or "lower" not in m or value == math.inf:
+                continue
+            low_ok = value > m["lower"] or (m["lower_inclusive"] and value == m["lower"])
+            high_ok = value < m["upper"] or (m["upper_inclusive"] and value == m["upper"])
+            if not (low_ok and high_ok):
+                self.fail(f.name, m["rule"])
 
 
 _GROUPS: dict[str, type] = {
@@ -890,15 +798,12 @@ def _validate_sections(
         f = _Fields(section, f"sections[{i}].", problems)
         if not isinstance(section.name, str):
             f.fail("name", "must be a string")
-        f.positive("length", "od", "element_length")
-        f.non_negative("id", "eccentricity_ratio")
-        od, inner, ratio = f.get("od"), f.get("id"), f.get("eccentricity_ratio")
+        f.bounds()
+        od, inner = f.get("od"), f.get("id")
         if od is not None and inner is not None and inner >= 0 and od > 0 and inner >= od:
             f.fail("id", f"must be smaller than od = {_fmt(od, 'm')}")
         if od is not None and hole is not None and od > hole:
             f.fail("od", f"must not exceed hole.diameter = {_fmt(hole, 'm')}")
-        if ratio is not None and ratio >= 1:
-            f.fail("eccentricity_ratio", "must be smaller than 1 (e < r_o)")
         length = f.get("length")
         if length is None or not length > 0 or f.get("od") is None:
             usable = False
@@ -932,7 +837,7 @@ def _validate_stabilizers(
             problems.append(f"stabilizers[{j}] = {stabilizer!r} must be a Stabilizer")
             continue
         f = _Fields(stabilizer, f"stabilizers[{j}].", problems)
-        f.positive("length", "od")
+        f.bounds()
         d, length, od = f.get("distance_from_bit"), f.get("length"), f.get("od")
         if od is not None and hole is not None and od >= hole:
             f.fail("od", f"must be smaller than hole.diameter = {_fmt(hole, 'm')}")

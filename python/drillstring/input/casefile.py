@@ -177,8 +177,10 @@ def _field(cls: type, name: str) -> Any:
 
 
 def _kind(cls: type, name: str) -> str:
-    """"number", "integer", "bool", "list" (of numbers) or "text"."""
-    return _field(cls, name).metadata.get("kind", "text")
+    """"number", "integer", "bool", "list" (of numbers) or "text" (a number
+    that may be inf, the schema's "extent", is written as a number)."""
+    kind = _field(cls, name).metadata.get("kind", "text")
+    return "number" if kind == "extent" else kind
 
 
 def _unit(cls: type, name: str) -> str:
