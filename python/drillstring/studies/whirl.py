@@ -429,8 +429,8 @@ def collect_point(plan: PointPlan, settle: float, window: float, t_kick: float, 
 
 
 # A kick into rolling whirl needs the BHA turning: below this share of the
-# set speed at the kick (a velocity-weakening bit still stuck, say) the
-# probe says so.
+# set speed at the kick (a bit whose torque grows with the WOB still held
+# while the string winds up, say) the probe says so.
 _KICK_SPIN_SHARE = 0.25
 
 
@@ -444,8 +444,8 @@ def kick_spin_warning(probe: xr.Dataset) -> str | None:
     if not (math.isfinite(at) and math.isfinite(nominal) and nominal > 0 and at < _KICK_SPIN_SHARE * nominal):
         return None
     return (f"warning: at the kick ({probe.attrs['kick_time']:.4g} s) the bit turned at {at:.3g} rpm of the set "
-            f"{nominal:g} rpm: a collar that hardly turns cannot be kicked into rolling whirl (a stuck "
-            "velocity-weakening bit still winding the string up?); give a kick time after the bit has broken free")
+            f"{nominal:g} rpm: a collar that hardly turns cannot be kicked into rolling whirl (the string still "
+            "winding up to the bit's torque?); give a kick time after the bit has broken free")
 
 
 def format_probe(probe: xr.Dataset) -> str:
