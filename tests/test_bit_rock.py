@@ -154,3 +154,26 @@ def test_hook_load_needs_the_cutting_law_and_names_the_key():
     with pytest.raises(ValueError, match=r"bit\.axial_control.*needs bit\.torque_law = \"cutting\""):
         case = pendulum(60.0, 20.0)
         replace(case, bit=replace(case.bit, torque_law="velocity-weakening", axial_control="hook-load"))
+
+
+def test_report_gives_the_bit_its_wob_and_rate_of_penetration(tmp_path):
+    """A cutting-law run's report says what the bit carried and cut: the
+    WOB (the set one, held to 0.1 % with the hook load held on the steady
+    pendulum), the share of time off bottom and the rate of penetration
+    d·Ω/(2π) (the law's 9.4 m/h at 60 rpm and 20 kN over the half after the
+    5 s ramp, within 1 %: the bit speed's ripple), and plots
+    them."""
+    from drillstring.output.report import make_report
+
+    path = tmp_path / "hook.nc"
+    ds.simulate(pendulum(60.0, 20.0, "hook-load"), 10.0, path=path, probe_rate=200.0, snapshot_rate=5.0,
+                progress=False, threads=1)
+    make_report(path, tmp_path / "report")
+    text = (tmp_path / "report" / "report.md").read_text()
+    line = next(x for x in text.splitlines() if x.startswith("On the bit"))
+    wob = float(line.split("WOB ")[1].split(" kN")[0])
+    rop = float(line.split("rate of penetration ")[1].split(" m/h")[0])
+    _, depth = law(pendulum(60.0, 20.0), 20e3)
+    assert wob == pytest.approx(20.0, rel=1e-3) and "off bottom 0 %" in line
+    assert rop == pytest.approx(depth * 60.0 / 60.0 * 3600.0, rel=0.01)
+    assert (tmp_path / "report" / "bit_rock.png").stat().st_size > 0

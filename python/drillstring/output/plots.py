@@ -77,12 +77,15 @@ SERIES_UNITS: dict[str, tuple[float, str]] = {
     "surface_torque": (1e-3, "surface torque (kN·m)"),
     "hook_load": (1e-3, "hook load (kN)"),
     "bit_rpm": (1.0, "bit speed (rpm)"),
+    "wob": (1e-3, "WOB on the bit (kN)"),
+    "depth_of_cut": (1e3, "depth of cut (mm/rev)"),
 }
 # SI unit of each series as the result stores it.
 SI_UNITS: dict[str, str] = {
     "probe_x": "m", "probe_y": "m", "probe_vt": "m/s", "probe_ar": "m/s²", "probe_ar_sensor": "m/s²",
     "probe_sigma_b": "Pa", "probe_R": "", "probe_slip": "m/s", "probe_rpm": "rpm", "probe_axial_force": "N",
-    "probe_torque": "N·m", "surface_torque": "N·m", "hook_load": "N", "bit_rpm": "rpm",
+    "probe_torque": "N·m", "surface_torque": "N·m", "hook_load": "N", "bit_rpm": "rpm", "wob": "N",
+    "depth_of_cut": "m",
 }
 DEFAULT_SERIES = ("probe_x", "probe_y", "probe_R", "probe_slip")
 
@@ -495,7 +498,8 @@ def probe_series(result: Any, variables: Sequence[str] = DEFAULT_SERIES, *,
             ax.ticklabel_format(axis="y", useOffset=False)
             _at_least_span(ax, data.values[keep] * scale)
             ax.grid(alpha=0.3)
-        handles = [ax.get_legend_handles_labels() for ax in axes]
+        # One legend of the probes on top (a panel with its own keeps it).
+        handles = [ax.get_legend_handles_labels() for ax in axes if ax.get_legend() is None]
         first = next((h for h in handles if len(h[0]) > 1), None)
         if first is not None:
             axes[0].legend(*first, fontsize=8, loc="best")

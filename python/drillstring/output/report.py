@@ -433,6 +433,16 @@ def _write(doc: _Doc, ds: xr.Dataset, path: Path, out: Path, settle_arg: float |
     doc.p(f"Hook load at rest (static state, buoyed weight − WOB): {hook_rest / 1e3:.1f} kN.")
     _figure(doc, out, "surface.png", "Hook load, surface torque and bit speed.",
             lambda p: plots.probe_series(ds, ("hook_load", "surface_torque", "bit_rpm"), path=p))
+    if case.bit.torque_law == "cutting" and "wob" in ds:
+        # The rock's side: the WOB the bit carries (the set one unless the
+        # hook load is held) and what it cuts.
+        wob = ds["wob"].values[late] / 1e3
+        rop = float(np.mean(ds["depth_of_cut"].values[late] * ds["bit_rpm"].values[late] / 60.0)) * 3600.0
+        doc.p(f"On the bit, second half: WOB {_fmt(float(wob.mean()))} kN (min {_fmt(float(wob.min()))}, max "
+              f"{_fmt(float(wob.max()))}; off bottom {100 * float(np.mean(wob <= 0)):.0f} % of the time), rate of "
+              f"penetration {rop:.1f} m/h.")
+        _figure(doc, out, "bit_rock.png", "WOB on the bit and depth of cut (cutting law).",
+                lambda p: plots.probe_series(ds, ("wob", "depth_of_cut", "bit_rpm"), path=p))
 
     # -- whirl -----------------------------------------------------------
     doc.h(2, "Whirl")
