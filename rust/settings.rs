@@ -387,14 +387,9 @@ macro_rules! settings {
 
         impl $crate::settings::Table for $name {
             const INFO: &'static [$crate::settings::Info] = &[
-                $( $crate::settings::Info {
-                    path: concat!($table, ".", stringify!($field)),
-                    unit: $unit,
-                    kind: <$ty as $crate::settings::Setting>::KIND,
-                    bounds: $crate::settings::settings!(@bounds $($bounds)?),
-                    choices: <$ty as $crate::settings::Setting>::CHOICES,
-                    doc: concat!($($doc),*),
-                }, )*
+                $( $crate::settings::settings!(
+                    @info concat!($table, ".", stringify!($field)), $ty, $unit, [$($bounds)?], concat!($($doc),*)
+                ), )*
             ];
 
             fn set(&mut self, path: &str, value: &$crate::settings::Value) -> Result<bool, $crate::error::Error> {
@@ -427,6 +422,17 @@ macro_rules! settings {
     };
     (@bounds) => { $crate::settings::Bounds::Any };
     (@bounds $b:expr) => { $b };
+    // One row of a table's or a record's INFO.
+    (@info $path:expr, $ty:ty, $unit:literal, [$($bounds:expr)?], $doc:expr) => {
+        $crate::settings::Info {
+            path: $path,
+            unit: $unit,
+            kind: <$ty as $crate::settings::Setting>::KIND,
+            bounds: $crate::settings::settings!(@bounds $($bounds)?),
+            choices: <$ty as $crate::settings::Setting>::CHOICES,
+            doc: $doc,
+        }
+    };
 }
 pub(crate) use settings;
 
@@ -483,14 +489,9 @@ macro_rules! record {
         impl $crate::settings::Record for $name {
             const LIST: &'static str = $list;
             const INFO: &'static [$crate::settings::Info] = &[
-                $( $crate::settings::Info {
-                    path: concat!($list, "[].", stringify!($field)),
-                    unit: $unit,
-                    kind: <$ty as $crate::settings::Setting>::KIND,
-                    bounds: $crate::settings::settings!(@bounds $($bounds)?),
-                    choices: <$ty as $crate::settings::Setting>::CHOICES,
-                    doc: concat!($($doc),*),
-                }, )*
+                $( $crate::settings::settings!(
+                    @info concat!($list, "[].", stringify!($field)), $ty, $unit, [$($bounds)?], concat!($($doc),*)
+                ), )*
             ];
 
             fn defaults() -> Vec<Option<$crate::settings::Value>> {
