@@ -162,7 +162,7 @@ def test_report_gives_the_bit_its_wob_and_rate_of_penetration(tmp_path):
     pendulum), the share of time off bottom and the rate of penetration
     d·Ω/(2π) (the law's 9.4 m/h at 60 rpm and 20 kN over the half after the
     5 s ramp, within 1 %: the bit speed's ripple), and plots
-    them."""
+    them; so does the run summary."""
     from drillstring.output.report import make_report
 
     path = tmp_path / "hook.nc"
@@ -177,3 +177,10 @@ def test_report_gives_the_bit_its_wob_and_rate_of_penetration(tmp_path):
     assert wob == pytest.approx(20.0, rel=1e-3) and "off bottom 0 %" in line
     assert rop == pytest.approx(depth * 60.0 / 60.0 * 3600.0, rel=0.01)
     assert (tmp_path / "report" / "bit_rock.png").stat().st_size > 0
+    # The run summary says the same.
+    from drillstring.output.summary import summarize
+
+    with ds.open_result(path) as result:
+        summary = summarize(result)
+    assert summary["wob_kN"] == pytest.approx(wob, abs=0.01) and summary["off_bottom_share"] == 0.0
+    assert summary["rop_m_per_h"] == pytest.approx(rop, abs=0.05)

@@ -73,7 +73,9 @@ def summarize(result: xr.Dataset) -> dict[str, Any]:
 
     Returns a dict with ``hook_load_kN``, ``surface_torque_kNm`` (time means),
     ``bit_rpm`` (mean), ``stick_slip`` and ``stuck_share`` (the bit speed's
-    :func:`drillstring.metrics.stick_slip_severity`), per probe ``whirl`` and ``whirl_share`` (the
+    :func:`drillstring.metrics.stick_slip_severity`), for a cutting bit
+    ``wob_kN`` (the mean WOB on the bit), ``off_bottom_share`` and
+    ``rop_m_per_h`` (the mean of d·Ω/(2π), m/h), per probe ``whirl`` and ``whirl_share`` (the
     dominant mode of the whirl classifier over the windows of
     :func:`run_windows` and its share; from v_t and R alone,
     :func:`whirl_direction`, when the run is too short), ``contact_share``,
@@ -92,6 +94,12 @@ def summarize(result: xr.Dataset) -> dict[str, Any]:
     if late.sum() >= 2:
         bit = stick_slip_severity(result.bit_rpm.values[late], float(t[1] - t[0]))
         out["stick_slip"], out["stuck_share"] = bit.severity, bit.stuck_share
+    if "wob" in result and "depth_of_cut" in result and np.any(result.depth_of_cut.values[late] > 0):
+        # A cutting bit: what it carried and how fast it drilled.
+        wob = result.wob.values[late]
+        out["wob_kN"] = float(wob.mean() / 1e3)
+        out["off_bottom_share"] = float(np.mean(wob <= 0.0))
+        out["rop_m_per_h"] = float(np.mean(result.depth_of_cut.values[late] * result.bit_rpm.values[late]) * 60.0)
     settle, _, whirl_window = run_windows(result)
     classified = dominant_whirl(result, settle, whirl_window)
     for k, d in enumerate(result.probe.values):
@@ -134,6 +142,9 @@ def format_summary(summary: dict[str, Any], torsional_travel_time: float | None 
     if "stick_slip" in summary:
         lines.append(f"  stick–slip      {summary['stick_slip']:10.2f}      (max − min)/(2·mean) of the bit speed; "
                      f"bit stuck {summary['stuck_share']:.0%} of the time")
+    if "wob_kN" in summary:
+        lines.append(f"  WOB on the bit  {summary['wob_kN']:10.1f} kN   off bottom {summary['off_bottom_share']:.0%} "
+                     f"of the time; rate of penetration {summary['rop_m_per_h']:.1f} m/h")
     for d, p in summary["probes"].items():
         lines.append(
             f"  probe {d:g} m above bit: {p['whirl']}"
