@@ -112,9 +112,8 @@ pub fn cutting_on_rock(bit: &Bit, radius: f64, speed: f64, spin: f64, penetratio
 
 /// ∂T/∂Ω of the law's regularisation through zero spin, N·m·s: the stiff
 /// damper a barely turning bit feels (T_b r/ε, or W_b R_b μ/ε_b), for
-/// implicit treatment; 0 for the constant law. (The cutting law with the
-/// hook load held takes its torque from [`cutting_on_rock`]: `load.wob` is
-/// then the rock's.) The velocity-weakening slope
+/// implicit treatment; 0 for the constant law. (With the hook load held
+/// `load.wob` is the rock's, [`cutting_on_rock`].) The velocity-weakening slope
 /// dμ/dΩ is left out: it is slow and may be negative (it is what drives
 /// stick–slip), so it stays explicit.
 #[inline(always)]

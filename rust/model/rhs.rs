@@ -12,7 +12,7 @@
 
 use super::annulus::{lateral_added_mass, lateral_fluid_damping};
 use super::bit::{bit_torque, bit_torque_stiffness, cutting_on_rock, cutting_on_wob, BitLoad, RockReaction};
-use super::boundary::{ramp, smooth_sign};
+use super::boundary::ramp;
 use super::contact::{friction, wall_contact};
 pub use super::contact::{FrictionBranch, FrictionState, HeldFriction};
 use super::disturbance::{kick_velocity, kicked_body_velocity, Kick, Push};
@@ -574,6 +574,8 @@ impl Model {
         let top = self.top_is_free().then(|| y[node_offset(0) + V + 2]);
         let hook = self.top_is_free().then(|| self.hook_load_set(t));
         let rock = (hi > n && self.top_is_free()).then(|| self.bit_reaction(t, y));
+        // The WOB on the bit: the set one, or the rock's with the hook load held.
+        let wob_on_bit = rock.map_or(self.schedule.wob(&self.params.operating, t), |r| r.wob);
         let p = &self.params;
         let elem = &self.elem;
         let node = &self.node;
@@ -589,7 +591,6 @@ impl Model {
 
         // Pass 2: nodes (and copy κ̇, Γ̇ into dy).
         let (r, _) = ramp(t, p.numerics.t_ramp);
-        let wob = self.schedule.wob(&p.operating, t);
         self.push_now.clear();
         for (push, a, b) in &self.pushes {
             let f = push.force_at(t);
@@ -622,8 +623,7 @@ impl Model {
                         *d = NodeDiagnostics::default();
                     } else {
                         let left = &work[i - 1];
-                        let right =
-                            if i < n { work[i] } else { bit_end(y, left, p, &node[n], r, wob, n, rock.as_ref()) };
+                        let right = if i < n { work[i] } else { bit_end(y, left, p, &node[n], r, wob_on_bit, n) };
                         *d = node_pass(&node[i], p, &env, y, i, left, &right, i == n, out_node);
                         if let (true, Some(rock)) = (i == n, &rock) {
                             out_node[PENETRATION] = rock.penetration_rate;
@@ -704,29 +704,15 @@ fn element_pass(ec: &ElemConst, p: &Params, y: &[f64], j: usize, n: usize, omega
 
 /// The bit end as a fictitious element below node N (model.md §4): end traction
 /// F(L) = (·, ·, −W) (lateral part irrelevant, v_x = v_y = 0 is imposed) and
-/// end moment M(L) = (0, 0, −T): W the set WOB and T the bit torque law's
-/// ([`bit_torque`]), or both the rock's (`rock`: the hook load held); no
-/// couple terms.
+/// end moment M(L) = (0, 0, −T): W the WOB on the bit (the set one, or the
+/// rock's with the hook load held) and T the bit torque law's for it
+/// ([`bit_torque`]); no couple terms.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn bit_end(
-    y: &[f64],
-    last: &ElemWork,
-    p: &Params,
-    nc: &NodeConst,
-    ramp_value: f64,
-    wob: f64,
-    n: usize,
-    rock: Option<&RockReaction>,
-) -> ElemWork {
+fn bit_end(y: &[f64], last: &ElemWork, p: &Params, nc: &NodeConst, ramp_value: f64, wob: f64, n: usize) -> ElemWork {
     let load = bit_load(y, p, nc, ramp_value, wob, n);
-    let (wob, torque) = match rock {
-        Some(r) => (r.wob, r.torque * smooth_sign(load.spin, p.bit.stick_speed)),
-        None => (wob, bit_torque(&p.bit, &p.operating, &load)),
-    };
     ElemWork {
         force: Vector3::new(last.force.x, last.force.y, -wob),
-        moment: Vector3::new(0.0, 0.0, -torque),
+        moment: Vector3::new(0.0, 0.0, -bit_torque(&p.bit, &p.operating, &load)),
         ..ElemWork::default()
     }
 }
@@ -985,16 +971,10 @@ impl OdeSystem for Model {
         let n = self.n_elements();
         let nc = &self.node[n];
         let (r, _) = ramp(t, p.numerics.t_ramp);
-        let load = bit_load(y, p, nc, r, self.schedule.wob(&p.operating, t), n);
-        let rock = self.top_is_free().then(|| self.bit_reaction(t, y));
-        let stiffness = match &rock {
-            // The rock's torque T·tanh(Ω/ε_b): its slope through zero spin.
-            Some(rock) => {
-                let sech = 1.0 / (load.spin / p.bit.stick_speed).cosh();
-                rock.torque * sech * sech / p.bit.stick_speed
-            }
-            None => bit_torque_stiffness(&p.bit, &p.operating, &load),
-        };
+        // The law's slope through zero spin at the WOB on the bit (the rock's with the hook load held).
+        let wob = if self.top_is_free() { self.bit_reaction(t, y).wob } else { self.schedule.wob(&p.operating, t) };
+        let load = bit_load(y, p, nc, r, wob, n);
+        let stiffness = bit_torque_stiffness(&p.bit, &p.operating, &load);
         // A switch law's entry stays even at zero slope: the bit spin's error
         // is then judged unfiltered at every step (`stiff_diagonal_switches`).
         if stiffness == 0.0 && !self.stiff_diagonal_switches() {
