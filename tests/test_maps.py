@@ -215,7 +215,7 @@ def test_operating_map_of_points_with_their_own_changes(tmp_path):
     m = operating_map(collar_case(2.0), points=[(100.0, 0.0), (100.0, 0.0, {"contact.mu_d": 0.3})],
                       starts=("quiet",), kick_time=KICK, out=tmp_path / "pts", progress=False, workers=1)
     assert m.grms.dims == ("point", "start")
-    assert list(m.rpm.values) == [100.0, 100.0] and list(m.changes.values) == ["", "{'contact.mu_d': 0.3}"]
+    assert list(m.rpm.values) == [100.0, 100.0] and list(m.changes.values) == ["", "contact.mu_d = 0.3"]
     assert set(m["mode"].values.ravel()) == {"no contact"}
     with open_result(tmp_path / "pts" / "cells" / "p01_rpm100_wob0" / "quiet.nc") as r:
         assert r.drillstring.case.contact.mu_d == 0.3
@@ -227,6 +227,8 @@ def test_operating_map_of_points_with_their_own_changes(tmp_path):
         operating_map(collar_case(), points=[100.0])
     with pytest.raises(ValueError, match="lists a value twice"):
         operating_map(collar_case(), rpm=[60.0, 60.0], wob_kN=[0.0])
+    with pytest.raises(ValueError, match="confirm = True needs fidelity"):
+        operating_map(collar_case(), rpm=[60.0], wob_kN=[0.0], confirm=True)
 
 
 def test_map_command_line(tmp_path):

@@ -25,10 +25,14 @@ MIN_PIXEL_STD = 0.05
 
 @pytest.fixture(scope="module")
 def report(short_result, tmp_path_factory):
-    """(path of report.md, its text, the output directory) for the short run."""
-    out = tmp_path_factory.mktemp("report") / "short-report"
-    md = make_report(short_result, out)
-    return md, md.read_text(encoding="utf-8"), out
+    """(path of report.md, its text, the output directory) for the short run,
+    written where make_report puts it without out_dir: next to the result
+    (a copy, run1.nc), in its stem + "-report" (one render for all the tests
+    of this report)."""
+    copy = tmp_path_factory.mktemp("report") / "run1.nc"
+    shutil.copy(short_result, copy)
+    md = make_report(copy)
+    return md, md.read_text(encoding="utf-8"), md.parent
 
 
 def drillstring(*args: str) -> subprocess.CompletedProcess:
@@ -134,14 +138,13 @@ def test_report_html_has_the_same_content(report):
     assert "<h2>Whirl</h2>" in page and "100 rpm (f_rot = 1.667 Hz)" in page
 
 
-def test_report_default_directory_and_bad_files(short_result, tmp_path):
+def test_report_default_directory_and_bad_files(report, tmp_path):
     """Without out_dir the report goes next to the result, named after its
-    stem + "-report"; a missing file, a non-NetCDF file and a NetCDF file
-    that is not a drillstring result are ValueErrors naming the file."""
-    copy = tmp_path / "run1.nc"
-    shutil.copy(short_result, copy)
-    md = make_report(copy)
-    assert md == tmp_path / "run1-report" / "report.md" and md.is_file()
+    stem + "-report" (the fixture's report, made so); a missing file, a
+    non-NetCDF file and a NetCDF file that is not a drillstring result are
+    ValueErrors naming the file."""
+    md = report[0]
+    assert md.parent.name == "run1-report" and (md.parent.parent / "run1.nc").is_file() and md.is_file()
     with pytest.raises(ValueError, match="no-such.nc"):
         make_report(tmp_path / "no-such.nc")
     junk = tmp_path / "junk.nc"

@@ -280,6 +280,53 @@ def test_study_file_with_case_file_paths_and_starts(tmp_path):
         studies.load_study(tmp_path / "bad2.toml")
 
 
+def test_study_run_as_an_operating_map_stops_settled_starts_and_reports_the_map(tmp_path):
+    """until_settled=True: a study with starts runs as an operating map of
+    its points (the 30 m collar at 100 rpm, S7's stabilizer-free baseline
+    point, quiet start and backward kick at 1 s, half-second settling windows
+    as in test_maps, which settle it by 2.5 s there): the
+    kicked start settles in rolling whirl at the pure-rolling frequency
+    f_bw = f_rot r_o/(r_w − r_o) (3 %, the tolerance of test_maps) and stops
+    before its 4 s, the quiet start leaves the wall; the index rows carry the
+    map's values (exactly those of operating_map on the same points, whose
+    cells the study reuses untouched), and the report draws the map."""
+    from drillstring import formulas
+    from drillstring.studies.maps import operating_map
+    from drillstring.studies.settling import SettledStop
+    from drillstring.studies.study import operating_points
+    from drillstring.studies.study_report import study_report
+
+    collar = ds.Section("drill collar", 30.0, 0.1778, 0.0714, 0.013, 0.5)
+    base = ds.Case(sections=(collar, ds.presets.BIT), contact=ds.Contact(mu_d=0.2),
+                   numerics=ds.Numerics(t_ramp=0.5, threads=1),
+                   run=ds.Run(duration=4.0, probes=(15.0, 7.5), probe_rate=1000.0, snapshot_rate=10.0))
+    point = {"rpm": 100.0, "wob_kN": 0.0, "stabilizer": None}
+    study = studies.Study("on a map", base, variants=(point,)).with_starts(["quiet", "backward"], 1.0)
+    stop = SettledStop(origin=1.0, window=0.5, windows=2, transient=0.5)
+    with pytest.raises(ValueError, match="until_settled = True needs starts"):
+        studies.run_study(studies.Study("no starts", base), tmp_path / "n", until_settled=True, progress=False)
+    rows = studies.run_study(study, tmp_path / "s", workers=2, threads=1, progress=False, until_settled=stop)
+    quiet, kicked = rows
+    assert [r["status"] for r in rows] == ["complete", "complete"] and [r["start"] for r in rows] == [
+        "quiet", "backward"]
+    assert kicked["mode"] == "backward whirl (rolling)" and quiet["mode"] == "no contact"
+    f_bw = formulas.backward_whirl_frequency(100.0, collar.od, base.hole_diameter)
+    assert kicked["revolution_frequency_Hz"] == pytest.approx(f_bw, rel=0.03)
+    assert kicked["stopped_at_s"] < 4.0 and kicked["stop_reason"].startswith("settled")
+    assert (tmp_path / "s" / kicked["result_file"]).is_file() and kicked["fidelity"] == "full"
+    files = sorted((tmp_path / "s" / "cells").glob("*/*.nc"))
+    before = {f: os.stat(f).st_mtime_ns for f in files}
+    points, _ = operating_points(study)
+    m = operating_map(base, points=points, starts=("quiet", "backward"), kick_time=1.0, until_settled=stop,
+                      out=tmp_path / "s", progress=False, workers=1)
+    assert {f: os.stat(f).st_mtime_ns for f in files} == before
+    assert float(m.grms.sel(start="backward")[0]) == kicked["grms_max"]
+    assert str(m.changes.values[0]) == "stabilizer = none"
+    report = study_report(tmp_path / "s", case_reports=False).read_text()
+    assert "## Operating map" in report and (tmp_path / "s" / "operating_map.png").stat().st_size > 0
+    assert "backward whirl (rolling)" in report and "settled" in report
+
+
 def test_study_from_several_starts_marks_points_with_more_than_one_attractor(tmp_path):
     """A study run from the quiet start and a backward kick (30 m of collar
     at 100 rpm, as in test_whirl_probe): two cases per point, ids and index

@@ -530,8 +530,13 @@ def _study(args: argparse.Namespace) -> int:
     dask = args.dask
     _say(args, f"drillstring {__version__}: study {study.name}, {n} cases -> {out}"
                + (f" on Dask ({dask})" if dask else f" on {args.workers or 'default'} local workers"))
+    if (args.fidelity != "full" or args.confirm) and not args.settled:
+        raise ValueError("--fidelity and --confirm need --settled (they are the operating map's)")
+    if args.confirm and args.fidelity != "screen":
+        raise ValueError("--confirm needs --fidelity screen (it re-runs screened points at full fidelity)")
     rows = studies.run_study(study, out, workers=args.workers, dask=dask, threads=args.threads,
-                             progress=not args.quiet, force=args.force)
+                             progress=not args.quiet, force=args.force, until_settled=args.settled,
+                             fidelity=args.fidelity, confirm=args.confirm)
     failed = [r for r in rows if r["status"] != "complete"]
     _say(args, f"{len(rows) - len(failed)} of {len(rows)} cases complete; index in {out / studies.INDEX}")
     for r in failed:
@@ -715,6 +720,13 @@ def _parser() -> argparse.ArgumentParser:
                     "(docs/whirl.md); matrices and maps then show the worst start and mark points with more "
                     "than one attractor")
     st.add_argument("--kick-time", type=float, help="time of the kicked starts' kicks, s")
+    st.add_argument("--settled", action="store_true", help="with --starts, run the study as an operating map of "
+                    "its points: starts forked from each point's spin-up and stopped once settled, values over the "
+                    "settled interval (docs/maps.md); the report draws the map")
+    st.add_argument("--fidelity", choices=("full", "screen"), default="full",
+                    help="with --settled, screen: the regularised friction law (docs/maps.md)")
+    st.add_argument("--confirm", action="store_true",
+                    help="with --settled --fidelity screen, re-run at full fidelity the points that matter")
     st.add_argument("--workers", type=int, help="cases at once (default: half the cores)")
     st.add_argument("--threads", type=int, help="solver threads per case (default: cores / workers)")
     st.add_argument("--dask", metavar="ADDRESS|local", help="run on a Dask scheduler, or 'local' for a LocalCluster "

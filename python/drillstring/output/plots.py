@@ -1105,6 +1105,9 @@ def operating_map(result: xr.Dataset, *, grms_limit: float = GRMS_LIMIT, stick_s
     start, hatching where the stick–slip severity of a start passes
     ``stick_slip_limit``, and the safe window — the cells where every start
     stays below ``grms_limit`` (g) and ``stick_slip_limit`` — outlined.
+    Points that carry case changes of their own (a study's stabilizers) get
+    one panel per change set, on one colour scale; with one panel, the whirl
+    margins (if found) in a second.
 
     Args:
         result: the map's Dataset (grid or points).
@@ -1115,17 +1118,54 @@ def operating_map(result: xr.Dataset, *, grms_limit: float = GRMS_LIMIT, stick_s
     from matplotlib.colors import LogNorm
     from matplotlib.lines import Line2D
 
-    grid = "point" not in result.dims
     worst = result.worst_grms.values
-    stick = np.nanmax(result.stick_slip.values, axis=-1)
-    safe = (np.nanmax(result.grms.values, axis=-1) < grms_limit) & ~(stick > stick_slip_limit)
     finite = worst[np.isfinite(worst) & (worst > 0)]
     # One scale for every map, 0.01–10 g (widened if a value lies outside): maps compare.
     norm = LogNorm(vmin=min(0.01, float(finite.min()) if finite.size else 0.01),
                    vmax=max(10.0, float(finite.max()) if finite.size else 10.0))
-    with_margin = "whirl_margin" in result
-    fig = _figure((11.5 if with_margin else 6.4, 5.6))
-    ax, *rest = fig.subplots(1, 2 if with_margin else 1, squeeze=False)[0]
+    if "point" in result.dims and "changes" in result.coords:
+        labels = list(dict.fromkeys(str(c) for c in result.changes.values))
+        panels = [(label, result.isel(point=np.flatnonzero(result.changes.values == label))) for label in labels]
+    else:
+        panels = [("", result)]
+    with_margin = "whirl_margin" in result and len(panels) == 1
+    columns = 2 if with_margin else min(3, len(panels))
+    rows = -(-len(panels) // columns)
+    fig = _figure((11.5 if with_margin else 6.4 if columns == 1 else 4.6 * columns, 5.6 if rows == 1 else 4.3 * rows))
+    axes = fig.subplots(rows, columns, squeeze=False).ravel()
+    seen: dict[str, str] = {}
+    for ax, (label, part) in zip(axes, panels):
+        mesh, xs, ys = _map_panel(ax, part, norm, grms_limit, stick_slip_limit, seen)
+        if label:
+            ax.set_title(label, fontsize=8)
+    for ax in axes[len(panels) + int(with_margin):]:
+        ax.set_visible(False)
+    fig.colorbar(mesh, ax=list(axes[:len(panels)]), label="worst GRMS over the starts, g")
+    handles = [Line2D([], [], ls="", marker=m, mfc="white", mec="k", label=lab) for lab, m in seen.items()]
+    handles.append(Line2D([], [], ls="", marker="o", ms=12, mfc="none", mec="tab:blue", label="starts disagree"))
+    handles.append(Line2D([], [], color="tab:green", lw=2, label=f"safe: GRMS < {grms_limit:g} g, "
+                          f"stick–slip < {stick_slip_limit:g}"))
+    starts = ", ".join(str(s) for s in result.start.values)
+    fig.legend(handles=handles, fontsize=7, loc="outside lower center", ncol=3, frameon=False)
+    title = f"operating map (starts: {starts}; class of the worst start)"
+    if len(panels) == 1:
+        axes[0].set_title(title, fontsize=9)
+    else:
+        fig.suptitle(title, fontsize=10)
+    if with_margin:
+        _margin_panel(axes[1], result, xs, ys)
+        axes[1].set_xlim(axes[0].get_xlim())
+        axes[1].set_ylim(axes[0].get_ylim())
+    return _finish(fig, path, tight=True)
+
+
+def _map_panel(ax: Any, result: xr.Dataset, norm: Any, grms_limit: float, stick_slip_limit: float,
+               seen: dict[str, str]) -> tuple[Any, np.ndarray, np.ndarray]:
+    """One rpm–WOB panel of :func:`operating_map`: (colour mapping, rpm and WOB of its cells)."""
+    grid = "point" not in result.dims
+    worst = result.worst_grms.values
+    stick = np.nanmax(result.stick_slip.values, axis=-1)
+    safe = (np.nanmax(result.grms.values, axis=-1) < grms_limit) & ~(stick > stick_slip_limit)
     if grid:
         rpm, wob = result.rpm.values, result.wob_kN.values
         r, w = np.meshgrid(rpm, wob)
@@ -1150,9 +1190,12 @@ def operating_map(result: xr.Dataset, *, grms_limit: float = GRMS_LIMIT, stick_s
                 ax.add_patch(matplotlib.patches.Rectangle((x - 3, y - 4), 6, 8, fill=False, ec="tab:green", lw=2))
             if st > stick_slip_limit:
                 ax.scatter([x], [y], s=400, marker="s", facecolors="none", edgecolors="k", hatch="//", lw=0)
+        pad_x = max(5.0, 0.08 * float(np.ptp(xs)))
+        pad_y = max(5.0, 0.08 * float(np.ptp(ys)))
+        ax.set_xlim(float(xs.min()) - pad_x, float(xs.max()) + pad_x)
+        ax.set_ylim(float(ys.min()) - pad_y, float(ys.max()) + pad_y)
     modes = result.worst_mode.values.ravel()
     disagree = result.starts_disagree.values.ravel().astype(bool)
-    seen = {}
     for x, y, mode, ring in zip(xs, ys, modes, disagree):
         marker, label = _MODE_MARKERS.get(str(mode), ("x", str(mode)))
         ax.scatter([x], [y], marker=marker, s=60, c="white", edgecolors="k", linewidths=1.0, zorder=3)
@@ -1160,22 +1203,9 @@ def operating_map(result: xr.Dataset, *, grms_limit: float = GRMS_LIMIT, stick_s
         if ring:
             ax.scatter([x], [y], marker="o", s=260, facecolors="none", edgecolors="tab:blue", linewidths=1.8,
                        zorder=4)
-    fig.colorbar(mesh, ax=ax, label="worst GRMS over the starts, g")
-    handles = [Line2D([], [], ls="", marker=m, mfc="white", mec="k", label=lab) for lab, m in seen.items()]
-    handles.append(Line2D([], [], ls="", marker="o", ms=12, mfc="none", mec="tab:blue", label="starts disagree"))
-    handles.append(Line2D([], [], color="tab:green", lw=2, label=f"safe: GRMS < {grms_limit:g} g, "
-                          f"stick–slip < {stick_slip_limit:g}"))
-    ax.legend(handles=handles, fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=3,
-              frameon=False)
     ax.set_xlabel("rotary speed, rpm")
     ax.set_ylabel("weight on bit, kN")
-    starts = ", ".join(str(s) for s in result.start.values)
-    ax.set_title(f"operating map (starts: {starts}; class of the worst start)", fontsize=9)
-    if with_margin:
-        _margin_panel(rest[0], result, xs, ys)
-        rest[0].set_xlim(ax.get_xlim())
-        rest[0].set_ylim(ax.get_ylim())
-    return _finish(fig, path, tight=True)
+    return mesh, xs, ys
 
 
 def _outline(ax: Any, inside: np.ndarray, x_edges: np.ndarray, y_edges: np.ndarray) -> None:

@@ -275,9 +275,11 @@ class ResultFile:
             kw = {"track_order": False, "fs_strategy": "none"} if mode == "w" else {}
             if mode == "a" and os.path.exists(self.path):
                 settle_end_of_allocation(self.path)  # a kill inside a flush
-            if mode != "w":
-                check_readable(self.path)
-            self._f = _File(self._staged or self.path, mode, **kw)
+            if mode == "w":
+                self._f = _File(self._staged, mode, **kw)
+            else:
+                refuse_staging(self.path)
+                self._f = _open_existing(self.path, mode)
         except OSError as e:
             raise ValueError(f"{self.path}: cannot open as a result file ({e})") from None
         try:
@@ -603,11 +605,16 @@ def check_readable(path: str | os.PathLike[str]) -> None:
         ValueError: naming the file, what is wrong and what to do.
     """
     refuse_staging(path)
-    p = os.fspath(path)
+    _open_existing(os.fspath(path), "r").close()
+
+
+def _open_existing(path: str, mode: str) -> Any:
+    """An existing result file opened by h5netcdf (``mode`` "r" or "a"), a
+    damaged one or one that is not HDF5 refused with one clean message."""
     try:
-        _File(p, "r").close()
+        return _File(path, mode)
     except Exception as e:  # h5py and h5netcdf raise OSError, KeyError, RuntimeError, ... on a damaged file
-        raise ValueError(f"{p}: not a readable result file ({type(e).__name__}: {e}): the file is damaged, "
+        raise ValueError(f"{path}: not a readable result file ({type(e).__name__}: {e}): the file is damaged, "
                          "or was not written by drillstring") from None
 
 

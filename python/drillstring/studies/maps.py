@@ -28,10 +28,10 @@ import xarray as xr
 from ..input.arguments import check_case, optional_count, optional_positive_number, positive_number, raise_problems
 from ..input.case import Case
 from ..input.casefile import dumps_case
+from .changes import apply_changes, describe_changes
 from .engine import execute
 from .margin import MARGIN_HIGH, MARGIN_LOW, MARGIN_STEPS, MarginPlan
 from .settling import SettledStop
-from .study import apply_changes
 from .sweeps import DIRECTIONS, SweepPlan, branch_rows
 from .whirl import _plan, collect_point
 
@@ -91,7 +91,8 @@ def _points(points: Sequence[Any]) -> list[tuple[float, float, dict[str, Any]]]:
     return out
 
 
-def _cell_name(k: int | None, rpm: float, wob: float) -> str:
+def cell_name(k: int | None, rpm: float, wob: float) -> str:
+    """The folder name of a map's cell: ``rpm<r>_wob<w>``, ``p<k>_`` before it for the k-th of a list."""
     label = f"rpm{rpm:g}_wob{wob:g}"
     return label if k is None else f"p{k:02d}_{label}"
 
@@ -134,7 +135,7 @@ def operating_map(
         points: instead of a grid, a list of ``(rpm, wob_kN)`` or
             ``(rpm, wob_kN, changes)`` with ``changes`` a dict of case
             changes of that point (as in a study: ``{"stabilizer":
-            {"position": 15.0, "length": 1.0, "od": 0.239}}``,
+            {"distance_from_bit": 15.0, "length": 1.0, "od": 0.239}}``,
             ``{"contact.mu_d": 0.3}``).
         starts: the starts of every cell (names from
             :data:`drillstring.studies.whirl.START_KINDS`, or
@@ -213,6 +214,8 @@ def operating_map(
         raise ValueError(f"method = {method!r} must be \"points\" or \"sweep\"")
     if fidelity not in ("full", "screen"):
         raise ValueError(f"fidelity = {fidelity!r} must be \"full\" or \"screen\"")
+    if confirm and fidelity != "screen":
+        raise ValueError("confirm = True needs fidelity = \"screen\" (it re-runs screened cells at full fidelity)")
     if confirm and method != "points":
         raise ValueError("confirm = True needs method = \"points\" (a confirmed cell is re-run as a point)")
     if margin:
@@ -369,7 +372,7 @@ def _run_points(case: Case, cells: list[tuple], folder: Path, listed: bool, dura
     for k, r, w, changes in cells:
         cell_case = apply_changes(replace(case, rpm=r, wob_kN=w), changes) if changes else \
             replace(case, rpm=r, wob_kN=w)
-        plan, t_kick, span, cap = _plan(cell_case, folder / _cell_name(k, r, w), duration, starts, kick_time,
+        plan, t_kick, span, cap = _plan(cell_case, folder / cell_name(k, r, w), duration, starts, kick_time,
                                         kick_span, probes, forked, until_settled, "operating_map")
         plans.append(plan)
         facts.append((t_kick, span, cap))
@@ -441,7 +444,7 @@ def _assemble(rows: dict[tuple[float, float, int | None], dict[str, dict[str, An
         shape, dims = (len(cells), len(names)), ("point", "start")
         coords = {"point": np.arange(len(cells)), "start": names,
                   "rpm": ("point", [c[1] for c in cells]), "wob_kN": ("point", [c[2] for c in cells]),
-                  "changes": ("point", [repr(c[3]) if c[3] else "" for c in cells])}
+                  "changes": ("point", [describe_changes(c[3]) for c in cells])}
     data = {}
     for name, (unit, long_name) in MAP_VARIABLES.items():
         values = np.array([[rows[key][start][name] for start in names] for key in keys]).reshape(shape)

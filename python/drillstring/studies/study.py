@@ -42,92 +42,13 @@ from ..input import presets
 from ..input.arguments import optional_count, raise_problems
 from ..input.case import Case, Stabilizer
 from ..input.casefile import dumps_case, load_case
+from .changes import apply_changes
 from .runner import executor_for, file_status, refuse_foreign, run_case
+from .settling import SettledStop
 
 __all__ = ["Study", "apply_changes", "run_study", "run_case", "read_index", "load_study", "PRESETS", "preset"]
 
 INDEX = "index.csv"
-
-
-# ----------------------------------------------------------------------------
-# Changing a case by path
-
-
-def _set(obj: Any, changes: list[tuple[list[str | int], Any]]) -> Any:
-    """A copy of `obj` with each (path, value) applied (frozen dataclasses,
-    tuples). Each dataclass on the way is replaced once, with all its
-    changes, so that its validation sees them together (h_min and h_max,
-    say, whatever their order)."""
-    direct: dict[str | int, Any] = {}
-    nested: dict[str | int, list[tuple[list[str | int], Any]]] = {}
-    for path, value in changes:
-        if len(path) == 1:
-            direct[path[0]] = value
-        else:
-            nested.setdefault(path[0], []).append((path[1:], value))
-    heads = list(dict.fromkeys([*direct, *nested]))
-    if isinstance(obj, tuple):
-        items = list(obj)
-        for head in heads:
-            if not isinstance(head, int) or not -len(items) <= head < len(items):
-                raise ValueError(f"index [{head}] is out of range (there are {len(items)})")
-            item = direct.get(head, items[head])
-            items[head] = _set(item, nested[head]) if head in nested else item
-        return tuple(items)
-    names = [f.name for f in dataclasses.fields(obj)] if dataclasses.is_dataclass(obj) else []
-    for head in heads:
-        if head not in names:
-            raise ValueError(f"'{head}' is not a field of {type(obj).__name__} (fields: {', '.join(names)})")
-    updates = {}
-    for head in heads:
-        item = direct.get(head, getattr(obj, head))
-        updates[head] = _set(item, nested[head]) if head in nested else item
-    return dataclasses.replace(obj, **updates)
-
-
-def _parse_path(path: str) -> list[str | int]:
-    parts: list[str | int] = []
-    for token in path.split("."):
-        m = re.fullmatch(r"([A-Za-z_]\w*)((?:\[\d+\])*)", token)
-        if not m:
-            raise ValueError(f"'{path}' is not a field path (e.g. 'contact.mu_d', 'stabilizers[0].od')")
-        parts.append(m.group(1))
-        parts += [int(i) for i in re.findall(r"\[(\d+)\]", m.group(2))]
-    return parts
-
-
-def apply_changes(case: Case, changes: dict[str, Any]) -> Case:
-    """The case with each change applied, validated once at the end.
-
-    Args:
-        case: the base case.
-        changes: field path → value (units of the Case field: SI, rpm, kN);
-            the case-file names ``operating.rpm``, ``operating.wob_kN``,
-            ``operating.bit_torque`` and ``hole.diameter`` are accepted too.
-
-    Raises:
-        ValueError: naming the path that does not exist or the rule a value breaks.
-    """
-    from ..input.casefile import _CASE_TO_FILE
-
-    from_file = {file_path: name for name, file_path in _CASE_TO_FILE.items()}
-    parsed: list[tuple[list[str | int], Any]] = []
-    for path, value in changes.items():
-        try:
-            path = from_file.get(path, path)  # case-file paths: operating.rpm → rpm
-            if path == "stabilizer":
-                if isinstance(value, dict):
-                    value = Stabilizer(**value)
-                parsed.append((["stabilizers"], () if value is None else (value,)))
-            else:
-                parsed.append((_parse_path(path), value))
-        except (ValueError, TypeError) as e:
-            raise ValueError(f"change {path} = {value!r}: {e}") from None
-    try:
-        return _set(case, parsed)
-    except (ValueError, TypeError) as e:
-        shown = ", ".join(f"{k} = {v!r}" for k, v in changes.items())
-        raise ValueError(f"changes {shown}: {e}") from None
 
 
 def _slug(changes: dict[str, Any]) -> str:
@@ -382,6 +303,9 @@ def run_study(
     progress: bool = True,
     starts: Sequence[str] | None = None,
     force: bool = False,
+    until_settled: bool | SettledStop = False,
+    fidelity: str = "full",
+    confirm: bool = False,
 ) -> list[dict[str, Any]]:
     """Runs every case of `study` not yet finished into `out_dir`.
 
@@ -398,6 +322,17 @@ def run_study(
             (:meth:`Study.with_starts`; default the study's own).
         force: overwrite result files in ``out_dir`` that hold another
             case's results (without it they are refused, and left untouched).
+        until_settled: with starts, run the study as an operating map of its
+            points (:func:`drillstring.operating_map`, docs/maps.md): every
+            start stops once its motion has settled (or at the duration), and
+            its values are the map's, over the settled interval, instead of
+            the GRMS windows after 60 s of the paper's rule (a
+            :class:`~drillstring.studies.settling.SettledStop`: that criterion
+            instead of the default). The folder then holds ``cells/`` and
+            ``map.nc``; the study report draws the map.
+        fidelity, confirm: with ``until_settled``, the map's screening
+            fidelity and its confirmation at full fidelity of the points that
+            matter (:func:`drillstring.operating_map`).
 
     Returns:
         The index rows (also written to ``index.csv`` after every case).
@@ -428,6 +363,20 @@ def run_study(
         own = False
     from tqdm import tqdm
 
+    if until_settled:
+        if not study.starts:
+            raise ValueError("run_study: until_settled = True needs starts (the settled stop and the map's values "
+                             "are those of a whirl probe's starts): give starts, e.g. [\"quiet\", \"backward\"]")
+        try:
+            _run_points_on_map(study, out, cases, rows, executor, workers, threads, progress, force,
+                               until_settled, fidelity, confirm)
+        finally:
+            if own:
+                executor.shutdown(wait=True, cancel_futures=True)
+            for thing in closer or ():
+                thing.close()
+            _write_rows(out / INDEX, [rows[c] for c, _, _ in cases])
+        return [rows[c] for c, _, _ in cases]
     if study.starts:
         try:
             _run_points_with_starts(study, out, cases, rows, executor, workers, threads, progress)
@@ -507,6 +456,54 @@ def _run_points_with_starts(study: Study, out: Path, cases: list[tuple[str, dict
         _write_rows(out / INDEX, [rows[c] for c, _, _ in cases])
 
     execute(plans, executor, workers, threads, progress, force=True, desc=study.name, on_done=done)
+
+
+def operating_points(study: Study) -> tuple[list[tuple[float, float, dict[str, Any]]], dict[str, tuple[int, str]]]:
+    """A study's cases as the points of an operating map: ``(rpm, wob_kN,
+    other changes)`` per distinct point (rpm and WOB those of the point's
+    case, changed or the base's), and per case id its (point index, start)."""
+    points: list[tuple[float, float, dict[str, Any]]] = []
+    index: dict[tuple[float, float, str], int] = {}
+    where: dict[str, tuple[int, str]] = {}
+    for cid, changes, case in study.cases():
+        rest = {k: v for k, v in changes.items() if k not in ("start", "rpm", "wob_kN")}
+        key = (float(case.rpm), float(case.wob_kN), _slug(rest))
+        if key not in index:
+            index[key] = len(points)
+            points.append((key[0], key[1], rest))
+        where[cid] = (index[key], str(changes.get("start", "")))
+    return points, where
+
+
+def _run_points_on_map(study: Study, out: Path, cases: list[tuple[str, dict[str, Any], Case]],
+                       rows: dict[str, dict[str, Any]], executor: cf.Executor, workers: int, threads: int,
+                       progress: bool, force: bool, until_settled: bool | SettledStop, fidelity: str,
+                       confirm: bool) -> None:
+    """A study's points from its starts as an operating map (``until_settled``):
+    forked starts, each stopped once settled; the index rows take the map's
+    values. A failed start stops the map (finished starts are kept and reused
+    when the study is run again)."""
+    from .maps import cell_name, operating_map
+
+    points, where = operating_points(study)
+    base = study.base
+    if study.duration is not None:
+        base = dataclasses.replace(base, run=dataclasses.replace(base.run, duration=study.duration))
+    result = operating_map(base, points=points, starts=study.starts, kick_time=study.kick_time,
+                           until_settled=until_settled, fidelity=fidelity, confirm=confirm, executor=executor,
+                           workers=workers, threads=threads, out=out, progress=progress, force=force)
+    for cid, _, _ in cases:
+        k, start = where[cid]
+        value = result.isel(point=k).sel(start=start)
+        level = str(result.fidelity.values[k])
+        rpm, wob, _ = points[k]
+        rows[cid].update(
+            status="complete", error="", grms_max=float(value.grms), mode=str(value["mode"].values),
+            revolution_frequency_Hz=float(value.revolution_frequency), contact_share=float(value.contact_share),
+            stick_slip=float(value.stick_slip), stuck_share=float(value.stuck_share),
+            stopped_at_s=float(value.stopped_at), analysed_from_s=float(value.analysed_from),
+            stop_reason=str(value.stop_reason.values), fidelity=level,
+            result_file=f"{'cells' if level == 'full' else 'cells-screen'}/{cell_name(k, rpm, wob)}/{start}.nc")
 
 
 def _jsonable(value: Any) -> Any:

@@ -22,6 +22,11 @@ from .study import read_index
 
 __all__ = ["grms_matrix", "study_report"]
 
+MAP_COLUMNS = {"start": "start", "mode": "settled class", "grms_max": "GRMS (g)",
+               "revolution_frequency_Hz": "f_rev (Hz)", "contact_share": "contact", "stick_slip": "stick–slip",
+               "stopped_at_s": "stopped (s)", "stop_reason": "why", "fidelity": "fidelity"}
+"""The index columns of a study run as an operating map, with their headers."""
+
 
 def _meta(folder: Path) -> dict[str, Any]:
     path = folder / "study.json"
@@ -39,6 +44,8 @@ def _label(row: dict[str, Any]) -> str:
 def _attractor(row: dict[str, Any]) -> str:
     """What a finished case settled in: its whirl mode at the probe nearest
     10 m above the bit (where the paper reads whirl)."""
+    if "mode" in row:  # a study run as an operating map: the settled class at the BHA
+        return str(row["mode"])
     probes = [k[len("whirl_"):-1] for k in row if k.startswith("whirl_") and k.endswith("m")
               and not k.startswith("whirl_share")]
     if not probes:
@@ -131,24 +138,46 @@ def study_report(folder: str | os.PathLike[str], out: str | os.PathLike[str] | N
              f"{len(done)} of {len(rows)} cases complete"
              + (f"; failed: {', '.join(r['case_id'] for r in rows if r.get('status') == 'failed')}"
                 if any(r.get("status") == "failed" for r in rows) else ""), ""]
-    if done:
+    on_map = (folder / "map.nc").exists()
+    if on_map:
+        lines.append("Run as an operating map (docs/maps.md): every start forked from its point's spin-up and "
+                     "stopped once its motion had settled; GRMS is the largest windowed GRMS over the BHA probes "
+                     "in the settled interval, the class that of the probe of largest GRMS.")
+    elif done:
         s = done[0]
         lines.append(f"GRMS over {s.get('grms_window_s', float('nan')):.3g} s windows after "
                      f"{s.get('grms_settle_s', float('nan')):.3g} s of settling (largest window).")
     lines.append("")
     probes = sorted({k[len("grms_"):-1] for r in done for k in r if k.startswith("grms_") and k.endswith("m")
                      and k not in ("grms_max",)}, key=lambda t: float(t))
+    values = MAP_COLUMNS if on_map else ()
     changed = [k for k in rows[0] if k not in ("case_id", "status", "error") and _varied(rows, k)
-               and not any(k.startswith(p) for p in ("grms", "whirl", "contact", "max_", "hook", "surface",
-                                                     "bit_", "wall", "simulated", "steps"))]
-    header = ["case", *changed, "status", "GRMS max (g)", *[f"whirl {p} m" for p in probes],
-              "max σ_b (MPa)", "torque (kN·m)", "hook load (kN)", "wall (s)"]
-    body = [[r["case_id"], *[r.get(k, "") for k in changed], r.get("status", ""), r.get("grms_max", float("nan")),
-             *[f"{r.get(f'whirl_{p}m', '')} ({r.get(f'whirl_share_{p}m', float('nan')):.0%})"
-               if r.get("status") == "complete" else "" for p in probes],
-             r.get("max_sigma_b_MPa", float("nan")), r.get("surface_torque_kNm", float("nan")),
-             r.get("hook_load_kN", float("nan")), r.get("wall_time", float("nan"))] for r in rows]
+               and k not in values and not any(k.startswith(p) for p in (
+                   "grms", "whirl", "contact", "max_", "hook", "surface", "bit_", "wall", "simulated", "steps"))]
+    if on_map:
+        header = ["case", *changed, "status", *values.values()]
+        body = [[r["case_id"], *[r.get(k, "") for k in changed], r.get("status", ""),
+                 *[r.get(k, "") for k in values]] for r in rows]
+    else:
+        header = ["case", *changed, "status", "GRMS max (g)", *[f"whirl {p} m" for p in probes],
+                  "max σ_b (MPa)", "torque (kN·m)", "hook load (kN)", "wall (s)"]
+        body = [[r["case_id"], *[r.get(k, "") for k in changed], r.get("status", ""),
+                 r.get("grms_max", float("nan")),
+                 *[f"{r.get(f'whirl_{p}m', '')} ({r.get(f'whirl_share_{p}m', float('nan')):.0%})"
+                   if r.get("status") == "complete" else "" for p in probes],
+                 r.get("max_sigma_b_MPa", float("nan")), r.get("surface_torque_kNm", float("nan")),
+                 r.get("hook_load_kN", float("nan")), r.get("wall_time", float("nan"))] for r in rows]
     lines += ["## Cases", "", _markdown_table(header, body), ""]
+    if on_map:
+        import xarray as xr
+
+        from ..output.plots import operating_map
+
+        with xr.open_dataset(folder / "map.nc", engine="h5netcdf") as m:
+            operating_map(m.load(), path=out / "operating_map.png")
+        lines += ["## Operating map", "", "The worst start of every point (colour: its GRMS; marker: its class; "
+                  "a ring where the starts disagree; the safe window outlined), one panel per case change "
+                  "(stabilizer).", "", "![operating map](operating_map.png)", ""]
 
     if any(_label(r) != "none" for r in rows) and "rpm" in rows[0] and "wob_kN" in rows[0]:
         lines += ["## GRMS by operating point and stabilizer", ""]
@@ -171,7 +200,7 @@ def study_report(folder: str | os.PathLike[str], out: str | os.PathLike[str] | N
     if _varied(rows, "rpm") and _varied(rows, "wob_kN"):
         # The paper reads whirl 10 m above the bit: use the probe nearest that.
         near_10 = min(probes, key=lambda p: abs(float(p) - 10.0)) if probes else None
-        _regime_map(done, near_10, bool(starts)).savefig(out / "regime_map.png", dpi=110)
+        _regime_map(done, "mode" if on_map else near_10, bool(starts)).savefig(out / "regime_map.png", dpi=110)
         lines += ["## Regime map", "", "![rpm–WOB regime map](regime_map.png)", ""]
     for key, label, unit in (("stabilizers[0].distance_from_bit", "stabilizer centre above the bit", "m"),
                              ("stabilizers[0].od", "stabilizer OD", "m")):
@@ -183,7 +212,8 @@ def study_report(folder: str | os.PathLike[str], out: str | os.PathLike[str] | N
 
         lines += ["## Case reports", ""]
         for r in done:
-            page = make_report(folder / f"{r['case_id']}.nc", out / "cases" / str(r["case_id"]),
+            page = make_report(folder / (r.get("result_file") or f"{r['case_id']}.nc"),
+                               out / "cases" / str(r["case_id"]),
                                title=f"{meta.get('name', folder.name)}: {r['case_id']}")
             lines.append(f"- [{r['case_id']}]({page.relative_to(out).as_posix()})")
         lines.append("")
@@ -206,9 +236,11 @@ def _worst_per_point(rows: list[dict[str, Any]], key: str | None) -> list[tuple[
 
 
 def _regime_map(rows: list[dict[str, Any]], probe: str | None, starts: bool = False):
+    """Dominant whirl mode per operating point, at the probe ``probe`` m above
+    the bit (``"mode"``: the rows' own settled class at the BHA)."""
     fig = Figure(figsize=(6, 4.5))
     ax = fig.add_subplot()
-    key = f"whirl_{probe}m" if probe else None
+    key = "mode" if probe == "mode" else (f"whirl_{probe}m" if probe else None)
     points = _worst_per_point(rows, key)
     modes = sorted({str(r.get(key, "?")) for r, _ in points}) if key else ["?"]
     from matplotlib import colormaps
@@ -223,8 +255,8 @@ def _regime_map(rows: list[dict[str, Any]], probe: str | None, starts: bool = Fa
                    label="more than one attractor")
     ax.set_xlabel("rotary speed (rpm)")
     ax.set_ylabel("WOB (kN)")
-    ax.set_title(f"{'worst start: ' if starts else ''}dominant whirl mode"
-                 f"{f' {probe} m above the bit' if probe else ''}")
+    where = " at the BHA" if probe == "mode" else (f" {probe} m above the bit" if probe else "")
+    ax.set_title(f"{'worst start: ' if starts else ''}dominant whirl mode{where}")
     ax.legend(fontsize=8, loc="best")
     fig.tight_layout()
     return fig
