@@ -34,20 +34,29 @@ pub enum IntegrationError {
     /// The step-count limit was reached.
     #[error("the step-count limit {max_steps} was reached at t = {t:.9} s")]
     TooManySteps { t: f64, max_steps: u64 },
+    /// The step from `t` was given up on request (an interrupt while it ran
+    /// long): the state is that of the last accepted step, at `t`. Not a
+    /// failure: [`crate::simulation::Simulation::advance`] returns it as
+    /// [`crate::simulation::Stop::Abandoned`].
+    #[error("the step from t = {t:.9} s was given up on request; the state is the last accepted step's")]
+    Abandoned { t: f64 },
 }
 
 impl IntegrationError {
     /// Time at which the failure happened, s.
     pub fn time(&self) -> f64 {
         match self {
-            Self::NonFinite { t, .. } | Self::StepTooSmall { t, .. } | Self::TooManySteps { t, .. } => *t,
+            Self::NonFinite { t, .. }
+            | Self::StepTooSmall { t, .. }
+            | Self::TooManySteps { t, .. }
+            | Self::Abandoned { t } => *t,
         }
     }
     /// Where it happened, when known.
     pub fn location(&self) -> Option<&Location> {
         match self {
             Self::NonFinite { location, .. } | Self::StepTooSmall { location, .. } => Some(location),
-            Self::TooManySteps { .. } => None,
+            Self::TooManySteps { .. } | Self::Abandoned { .. } => None,
         }
     }
 }

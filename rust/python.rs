@@ -16,6 +16,7 @@ use numpy::{PyArray1, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods}
 use pyo3::exceptions::{PyKeyError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyInt, PyList, PyString, PyTuple};
+use std::sync::atomic::Ordering;
 use std::time::{Duration, Instant};
 
 pyo3::create_exception!(
@@ -27,6 +28,8 @@ pyo3::create_exception!(
 
 /// Wall-clock length of a chunk of integration between Ctrl-C checks.
 const CHUNK_WALL: Duration = Duration::from_millis(100);
+/// How often a running chunk looks for signals (see [`advance_watching_signals`]).
+const SIGNAL_POLL: Duration = Duration::from_millis(50);
 
 fn to_py_err(py: Python<'_>, e: Error) -> PyErr {
     match e {
@@ -46,6 +49,52 @@ fn integration_error(py: Python<'_>, e: IntegrationError) -> PyErr {
     let _ = value.setattr("node", node);
     let _ = value.setattr("field", field);
     err
+}
+
+/// One chunk of `Simulation::advance` (to `t_end`, s, or the wall-clock
+/// `deadline`) on a thread of its own while this thread, which Python runs
+/// its signal handlers on, looks for signals every [`SIGNAL_POLL`]: a signal
+/// (Ctrl-C, SIGTERM) sets the run's abandon flag, so that even one multirate
+/// step that crawls for minutes gives itself up, and its error is raised once
+/// the run has stopped at its last accepted step. At `give_up` (if any) a
+/// step still under way is given up the same way.
+fn advance_watching_signals(
+    py: Python<'_>,
+    sim: &mut Simulation,
+    t_end: f64,
+    deadline: Instant,
+    give_up: Option<Instant>,
+) -> PyResult<Stop> {
+    let flag = sim.abandon_flag();
+    let mut signal: Option<PyErr> = None;
+    let result = py.detach(|| {
+        std::thread::scope(|scope| {
+            let caller = std::thread::current();
+            let worker = scope.spawn(move || {
+                let result = sim.advance(t_end, Some(deadline));
+                caller.unpark();
+                result
+            });
+            while !worker.is_finished() {
+                std::thread::park_timeout(SIGNAL_POLL);
+                if worker.is_finished() {
+                    break;
+                }
+                if signal.is_none() {
+                    signal = Python::attach(|py| py.check_signals().err());
+                }
+                if signal.is_some() || give_up.is_some_and(|g| Instant::now() >= g) {
+                    flag.store(true, Ordering::Relaxed);
+                }
+            }
+            worker.join().expect("the simulation thread panicked")
+        })
+    });
+    let stop = result.map_err(|e| integration_error(py, e))?;
+    match signal {
+        Some(e) => Err(e),
+        None => Ok(stop),
+    }
 }
 
 fn item<'py>(d: &Bound<'py, PyDict>, key: &str) -> PyResult<Bound<'py, PyAny>> {
@@ -664,14 +713,16 @@ impl PySolver {
         PyArray1::from_vec(py, self.sim.sampler.probe_nodes.iter().map(|&i| s[i]).collect())
     }
 
-    /// Integrates to `t_end` (s), releasing the interpreter lock; Ctrl-C is
-    /// honoured between chunks of about 0.1 s of wall time. With
+    /// Integrates to `t_end` (s), releasing the interpreter lock; a signal
+    /// (Ctrl-C) stops it within about 0.05 s at its last accepted step, even
+    /// inside one long multirate step, and is raised. With
     /// `wall_seconds`, returns after about that much wall time at an accepted
     /// step (no step is shortened for it), or earlier once about 2·10⁶ sample
-    /// values are buffered, so memory stays bounded. Returns whether t_end
-    /// was reached.
-    #[pyo3(signature = (t_end, wall_seconds = None))]
-    fn advance(&mut self, py: Python<'_>, t_end: f64, wall_seconds: Option<f64>) -> PyResult<bool> {
+    /// values are buffered, so memory stays bounded; with `give_up_step` too,
+    /// a step still under way at that time is given up (the state stays at
+    /// the last accepted step). Returns whether t_end was reached.
+    #[pyo3(signature = (t_end, wall_seconds = None, give_up_step = false))]
+    fn advance(&mut self, py: Python<'_>, t_end: f64, wall_seconds: Option<f64>, give_up_step: bool) -> PyResult<bool> {
         if !t_end.is_finite() {
             return Err(PyValueError::new_err(format!("t_end = {t_end} s must be finite")));
         }
@@ -682,13 +733,13 @@ impl PySolver {
         };
         loop {
             let deadline = Instant::now() + CHUNK_WALL;
-            let sim = &mut self.sim;
-            let stop = py.detach(|| sim.advance(t_end, Some(deadline))).map_err(|e| integration_error(py, e))?;
+            let give_up = if give_up_step { give_back } else { None };
+            let stop = advance_watching_signals(py, &mut self.sim, t_end, deadline, give_up)?;
             py.check_signals()?;
             if stop == Stop::Reached {
                 return Ok(true);
             }
-            if give_back.is_some_and(|g| stop == Stop::BuffersFull || Instant::now() >= g) {
+            if give_back.is_some_and(|g| matches!(stop, Stop::BuffersFull | Stop::Abandoned) || Instant::now() >= g) {
                 return Ok(false);
             }
         }

@@ -9,6 +9,8 @@ use crate::model::{Disturbances, Grid, GridRefinement, GridSpec, Hole, Model, Pa
 use crate::sample::Sampler;
 use crate::settings::{breach, composite, info_of, settings, text_setting, Bounds, Info, Table, Value};
 use crate::settle::{settle, SettleReport, SettleSettings};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 use std::time::Instant;
 
 /// Samples (f64 values) `advance` buffers before it returns early, ≈ 16 MB.
@@ -23,6 +25,10 @@ pub enum Stop {
     Deadline,
     /// The sample buffers hold [`MAX_BUFFERED_VALUES`]: take them before going on.
     BuffersFull,
+    /// The abandon flag was set ([`Simulation::abandon_flag`]): the run
+    /// stopped at its last accepted step, between steps or by giving up the
+    /// step under way; the flag is cleared.
+    Abandoned,
 }
 
 /// Which time stepper a run uses.
@@ -224,6 +230,8 @@ pub struct Simulation {
     events_done: usize,
     /// What the static settle of a deviated well did (None: vertical hole).
     pub settle_report: Option<SettleReport>,
+    /// See [`Simulation::abandon_flag`].
+    abandon: Arc<AtomicBool>,
 }
 
 impl Simulation {
@@ -275,9 +283,11 @@ impl Simulation {
             }
             _ => None,
         };
+        let abandon = Arc::new(AtomicBool::new(false));
         let stepper = match (numerics.integrator, op) {
             (Scheme::Imex, Some(op)) => {
                 let mut ark = ArkImex::new(op, tol, limits);
+                ark.set_abandon_flag(abandon.clone());
                 ark.set_multirate(numerics.multirate.then(|| model.stations()).flatten());
                 Integrator::Imex(Box::new(ark))
             }
@@ -297,7 +307,17 @@ impl Simulation {
             disturbances,
             events_done: 0,
             settle_report,
+            abandon,
         })
+    }
+
+    /// A flag another thread may set to stop [`Self::advance`] at once: at
+    /// the next accepted step, or inside a multirate step that crawls (it is
+    /// given up, the state left at the last accepted step). `advance` then
+    /// returns [`Stop::Abandoned`] and clears it. What the bindings set on a
+    /// signal (Ctrl-C, SIGTERM) while a chunk runs.
+    pub fn abandon_flag(&self) -> Arc<AtomicBool> {
+        self.abandon.clone()
     }
 
     /// Threads in the pool.
@@ -413,6 +433,7 @@ impl Simulation {
             disturbances,
             events,
             events_done,
+            abandon,
             ..
         } = self;
         // A caller's hold (an experiment between runs) never leaks into a run:
@@ -428,7 +449,7 @@ impl Simulation {
             let mut stop = Stop::Reached;
             loop {
                 let target = events.get(*events_done).map_or(t_end, |&te| te.min(t_end));
-                integrate::advance(stepper, model, target, *max_steps, |st, m| {
+                let advanced = integrate::advance(stepper, model, target, *max_steps, |st, m| {
                     sampler.after_step(st, m);
                     steps += 1;
                     // Bounded memory: hand the samples over before the buffers grow
@@ -438,12 +459,21 @@ impl Simulation {
                         stop = Stop::BuffersFull;
                         return false;
                     }
+                    if abandon.load(Ordering::Relaxed) {
+                        stop = Stop::Abandoned;
+                        return false;
+                    }
                     if steps.is_multiple_of(16) && deadline.is_some_and(|d| Instant::now() >= d) {
                         stop = Stop::Deadline;
                         return false;
                     }
                     true
-                })?;
+                });
+                match advanced {
+                    // Given up inside a step: the stepper is at its last accepted one.
+                    Err(IntegrationError::Abandoned { .. }) => stop = Stop::Abandoned,
+                    other => other?,
+                }
                 let t = stepper.t();
                 if events.get(*events_done).is_some_and(|&te| te <= t) {
                     let mut y = stepper.y().to_vec();
@@ -458,6 +488,8 @@ impl Simulation {
                     break;
                 }
             }
+            // Whatever stopped the run, a request to stop it has been met.
+            abandon.store(false, Ordering::Relaxed);
             if stop == Stop::Reached {
                 // Only at t_end (not at wall-clock chunk ends), so the monitors
                 // do not depend on the machine's speed.

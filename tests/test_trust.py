@@ -276,3 +276,56 @@ def test_modes_above_the_buckling_load_say_what_they_are(tmp_path):
     assert p.returncode == 0, p.stderr
     assert p.stderr.count("warning: operating.wob_kN = 70 kN buckles the straight string") == 1
     assert "ModalWarning" not in p.stderr and ".py:" not in p.stderr
+
+
+_CRAWLING = """
+import dataclasses, os, signal, threading, time
+import numpy as np
+import drillstring as ds
+case = ds.presets.paper_bha()
+# Table 2 with its diameters in inches read as millimetres: a 5 mm pipe in a
+# 241 mm hole, whose multirate steps crawl on the wall (measured: one long
+# step did not end in a minute).
+case = dataclasses.replace(case, sections=tuple(dataclasses.replace(s, od=s.od / 25.4, id=s.id / 25.4)
+                                                for s in case.sections))
+solver = ds.Solver(case)
+st = solver.state()
+st["omega"][:, 2] = case.rotary_speed
+above = case.length - solver.s_nodes
+clearance = solver.node_properties()["clearance"]
+bow = (above > 1.0) & (above < 200.0)
+st["x"][bow, 0] = 1.05 * clearance[bow] * np.sin(np.pi * above[bow] / 200.0)
+solver.set_state(t=5.0, **st)
+threading.Timer(3.0, os.kill, (os.getpid(), signal.SIGINT)).start()  # Ctrl-C in 3 s
+started = time.perf_counter()
+try:
+    solver.advance(6.0)
+    print("reached")
+except KeyboardInterrupt:
+    late = time.perf_counter() - started - 3.0
+    x = solver.state()["x"]
+    print(f"interrupted {late:.2f} s after the signal at t = {solver.t}, state finite: {bool(np.isfinite(x).all())}")
+"""
+
+
+def test_a_signal_stops_even_a_step_that_crawls_and_info_does_not_hang(tmp_path):
+    """A step that crawls (the multirate windows of a 5 mm pipe pressed into
+    the wall take thousands of window steps inside one long step) does not
+    hold a signal: the run stops within a second of it (measured: 0.9 s with
+    Ctrl-C; the old core went on until killed, > 35 s), at an accepted step
+    with a finite state, and raises. And `drillstring info`'s cost estimate,
+    which ran into the same crawl and hung, gives the step up at its second
+    and ends (the test's 120 s timeout is the hang detector, not a speed
+    figure)."""
+    done = subprocess.run([sys.executable, "-c", _CRAWLING], capture_output=True, text=True, timeout=120,
+                          check=False)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.startswith("interrupted"), done.stdout
+    late = float(done.stdout.split()[1])
+    assert late < 5.0 and "state finite: True" in done.stdout, done.stdout
+    case = ds.presets.paper_bha()
+    case = replace(case, sections=tuple(replace(s, od=s.od / 25.4, id=s.id / 25.4) for s in case.sections))
+    ds.save_case(case, tmp_path / "inches.toml")
+    info = subprocess.run([sys.executable, "-m", "drillstring", "info", str(tmp_path / "inches.toml")],
+                          capture_output=True, text=True, timeout=120, check=False)
+    assert info.returncode == 0 and "cost estimate" in info.stdout, info.stdout + info.stderr

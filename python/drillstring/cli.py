@@ -491,17 +491,24 @@ def _cost_estimate(solver: Solver, case: Case) -> str:
     clearance = solver.node_properties()["clearance"]
     bow = (above_bit > 1.0) & (above_bit < 200.0) & (clearance > case.contact.min_clearance)
     st["x"][bow, 0] = 1.05 * clearance[bow] * np.sin(np.pi * above_bit[bow] / 200.0)
-    rates = []
-    for state in (free_state, st):
+    rates, stuck = [], []
+    for where, state in (("off the wall", free_state), ("with the BHA against it", st)):
         solver.set_state(t=t, **state)
         before = solver.stats
         t0 = time.perf_counter()
-        solver.advance(t + 1.0, wall_seconds=1.0)
+        # A step that crawls is given up at the second: the estimate is never a hang.
+        solver.advance(t + 1.0, wall_seconds=1.0, give_up_step=True)
         wall = time.perf_counter() - t0
         after = solver.stats
         steps = after["accepted"] - before["accepted"]
         simulated = solver.t - t
+        if steps == 0:
+            stuck.append(where)
         rates.append((simulated / max(steps, 1), wall / max(simulated, 1e-300)))
+    if stuck:
+        return (f"cost estimate for {case.run.duration:g} s with {case.numerics.integrator}: not one step "
+                f"{' nor '.join(stuck)} in a second of wall time: the run would crawl; check the case "
+                "(diameters in the hole's unit, materials, the operating point)")
     (h_free, cost_free), (h_wall, cost_wall) = rates
     hours = [case.run.duration * c / 3600 for c in (cost_free, cost_wall)]
     text = (f"cost estimate for {case.run.duration:g} s with {case.numerics.integrator}: mean step "

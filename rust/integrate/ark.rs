@@ -40,6 +40,8 @@ use super::vecops::{error_norm, first_nonfinite, max_scaled_error, n_chunks, sca
 use super::{OdeSystem, Stats, StepLimits, Stepper, Tolerances};
 use crate::error::IntegrationError;
 use std::ops::Range;
+use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
 
 /// Factorisations kept for reuse: two octaves of the ladder (rejections in
 /// wall contact move the step by several rungs at once).
@@ -76,6 +78,8 @@ pub struct ArkImex {
     /// Per component, the sum over accepted steps of the squared scaled
     /// error estimate (empty unless tracked; see [`Self::track_error_profile`]).
     error_profile: Vec<f64>,
+    /// See [`Self::set_abandon_flag`].
+    abandon: Arc<AtomicBool>,
 }
 
 impl ArkImex {
@@ -104,7 +108,20 @@ impl ArkImex {
             err_old: 1e-4,
             stats: Stats::default(),
             error_profile: Vec::new(),
+            abandon: Arc::new(AtomicBool::new(false)),
         }
+    }
+
+    /// A flag that, once set (by another thread: an interrupt), makes a
+    /// multirate step give itself up between two window steps with
+    /// [`IntegrationError::Abandoned`], the state left at the last accepted
+    /// step: a long step whose windows crawl would otherwise hold an
+    /// interrupt until it ends. The caller clears it.
+    pub fn set_abandon_flag(&mut self, flag: Arc<AtomicBool>) {
+        if let Some(mr) = self.multirate.as_deref_mut() {
+            mr.set_abandon_flag(flag.clone());
+        }
+        self.abandon = flag;
     }
 
     /// Starts (zeroed) or stops accumulating the error profile: per state
@@ -158,7 +175,7 @@ impl ArkImex {
     /// `len` components each (the last may be shorter), or off (None); see
     /// the `multirate` module.
     pub fn set_multirate(&mut self, layout: Option<(usize, usize)>) {
-        self.multirate = layout.map(|(n, len)| Box::new(Multirate::new(n, len, self.y.len())));
+        self.multirate = layout.map(|(n, len)| Box::new(Multirate::new(n, len, self.y.len(), self.abandon.clone())));
     }
 
     /// Starting step as in Hairer's `hinit`, for order 3, then on the ladder.

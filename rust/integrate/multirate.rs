@@ -38,6 +38,8 @@ use super::{OdeSystem, Stats, StepLimits, Tolerances};
 use crate::error::IntegrationError;
 use rayon::prelude::*;
 use std::ops::Range;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 
 /// Moves the entries of `entries` whose index lies in `span` to its front;
 /// returns how many.
@@ -144,11 +146,15 @@ pub struct Multirate {
     /// The windows' own error profile of the last refined step (if tracked).
     profile: Vec<f64>,
     err_parts: Vec<ErrorPart>,
+    /// Set from outside (an interrupt): give the long step up between two
+    /// window steps, leaving the state at the last accepted step.
+    abandon: Arc<AtomicBool>,
 }
 
 impl Multirate {
-    /// For a state of `stations` stations of `len` components (the last may be shorter), dimension `dim`.
-    pub fn new(stations: usize, len: usize, dim: usize) -> Multirate {
+    /// For a state of `stations` stations of `len` components (the last may
+    /// be shorter), dimension `dim`; `abandon` as in [`super::ArkImex::set_abandon_flag`].
+    pub fn new(stations: usize, len: usize, dim: usize, abandon: Arc<AtomicBool>) -> Multirate {
         let z = || vec![0.0; dim];
         Multirate {
             stations,
@@ -168,12 +174,18 @@ impl Multirate {
             ghost: z(),
             profile: z(),
             err_parts: vec![(0.0, 0.0, 0); n_chunks(dim)],
+            abandon,
         }
     }
 
     /// State indices of stations `st`.
     fn span(&self, st: Range<usize>, dim: usize) -> Range<usize> {
         st.start * self.len..(st.end * self.len).min(dim)
+    }
+
+    /// See [`super::ArkImex::set_abandon_flag`].
+    pub fn set_abandon_flag(&mut self, flag: Arc<AtomicBool>) {
+        self.abandon = flag;
     }
 
     /// Forgets the last step's windows (a restart, or a single-rate step).
@@ -397,7 +409,7 @@ impl Multirate {
         let h_long = t_end - t;
         let e_long = (share / budget).sqrt();
         let mut h = (0.9 * h_long / e_long.max(1e-10)).min(0.5 * h_long);
-        let Multirate { s, y: yf, y_new: yf_new, f_end, ghost, err_parts, ops, windows, profile, .. } = self;
+        let Multirate { s, y: yf, y_new: yf_new, f_end, ghost, err_parts, ops, windows, profile, abandon, .. } = self;
         if track {
             profile[span.clone()].fill(0.0);
         }
@@ -423,6 +435,11 @@ impl Multirate {
         let (mut tf, mut err_old, mut rejected_last) = (t, 1e-4, false);
         let (atol, rtol) = (&tol.atol, tol.rtol);
         while tf < t_end {
+            // A window can take thousands of steps inside one long step when
+            // its contact crawls: an interrupt must not wait for them all.
+            if abandon.load(Ordering::Relaxed) {
+                return Err(IntegrationError::Abandoned { t });
+            }
             let mut tail = [(0usize, 0.0f64); 8];
             let n_tail = sys.stiff_diagonal(tf, yf, &mut tail);
             let mut kept = tail;
@@ -617,7 +634,7 @@ mod tests {
         let dim = ns * len;
         let tol = Tolerances { rtol: 0.0, atol: vec![1.0; dim] };
         let (y, y_new) = (vec![0.0; dim], vec![0.0; dim]);
-        let mut mr = Multirate::new(ns, len, dim);
+        let mut mr = Multirate::new(ns, len, dim, Default::default());
         let with = |f: &dyn Fn(usize) -> f64| (0..dim).map(|i| f(i / len)).collect::<Vec<f64>>();
 
         // 20 stations at 10, the rest at 10⁻³: the rest holds 2·10⁻⁶ of its budget.

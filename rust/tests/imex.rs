@@ -473,6 +473,45 @@ fn largest_lateral_difference(y: &[f64], reference: &[f64]) -> f64 {
     worst
 }
 
+/// The abandon flag (set by the bindings on a signal) gives a multirate step
+/// up inside its windows: on the string pressed into the wall of the test
+/// below, whose first step is re-stepped in windows, the flagged step
+/// returns `Abandoned` at t = 0 with the state untouched, and once the flag
+/// is cleared the same step gives the unflagged step's state bit for bit
+/// (the step size was not changed by the step given up).
+#[test]
+fn an_abandoned_multirate_step_leaves_the_state_and_is_taken_again_the_same() {
+    use crate::error::IntegrationError;
+    use std::sync::atomic::{AtomicBool, Ordering};
+    use std::sync::Arc;
+    let p = {
+        let mut p = Params::default();
+        p.numerics.t_ramp = 0.0;
+        p
+    };
+    let mut m = Model::new(Grid::build(&short_spec(1000.0, 220.0)).unwrap(), p).unwrap();
+    let y0 = whirling_state(&m);
+    let stepper = |m: &mut Model, flag: &Arc<AtomicBool>| {
+        let mut st = ArkImex::new(m.linear_operator(), tight(m, 1.0), StepLimits::default());
+        st.set_abandon_flag(flag.clone());
+        st.set_multirate(m.stations());
+        st.reset(m, 0.0, &y0);
+        st
+    };
+    let free = Arc::new(AtomicBool::new(false));
+    let mut plain = stepper(&mut m, &free);
+    plain.step(&mut m, 0.01).unwrap();
+    assert!(plain.stats().window_steps > 0, "the first step must be re-stepped in windows");
+    let flag = Arc::new(AtomicBool::new(true));
+    let mut flagged = stepper(&mut m, &flag);
+    let given_up = flagged.step(&mut m, 0.01);
+    assert!(matches!(given_up, Err(IntegrationError::Abandoned { t }) if t == 0.0), "{given_up:?}");
+    assert!(flagged.t() == 0.0 && flagged.y() == y0.as_slice(), "the state must be the last accepted step's");
+    flag.store(false, Ordering::Relaxed);
+    flagged.step(&mut m, 0.01).unwrap();
+    assert!(flagged.t() == plain.t() && flagged.y() == plain.y(), "the step taken again must be the same");
+}
+
 /// Tolerances of the multirate tests: those of `imex_agrees_with_dormand_prince_on_the_model`, scaled.
 fn tight(m: &Model, scale: f64) -> Tolerances {
     Tolerances { rtol: 1e-7 * scale, atol: m.atol_vector([1e-8, 1e-7, 1e-10, 1e-9, 1e-10, 1e-12].map(|a| a * scale)) }

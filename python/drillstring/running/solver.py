@@ -370,16 +370,22 @@ class Solver:
         """Arc length of each probe node from the surface, m."""
         return np.asarray(self._core.probe_s, dtype=np.float64)
 
-    def advance(self, t_end: float, wall_seconds: float | None = None) -> bool:
+    def advance(self, t_end: float, wall_seconds: float | None = None, give_up_step: bool = False) -> bool:
         """Integrate from :attr:`t` to ``t_end`` (s), sampling on the way.
 
-        The interpreter lock is released while the core works; Ctrl-C raises
-        KeyboardInterrupt with the state left at an accepted step.
+        The interpreter lock is released while the core works; Ctrl-C (or
+        another signal whose handler raises) stops it within about 0.05 s,
+        even inside one long multirate step, and raises with the state left
+        at the last accepted step.
 
         Args:
             t_end: end time, s.
             wall_seconds: if given, return after about this much wall time
                 (s) at an accepted step, without shortening any step for it.
+            give_up_step: with ``wall_seconds``, give up a step still under
+                way at that time instead (the state stays at the last
+                accepted step, no time advanced by it): a bound on the wall
+                time even when one step crawls.
 
         With ``wall_seconds`` it also returns early, at an accepted step, once
         about 2·10⁶ sample values are buffered (collect them with
@@ -402,7 +408,7 @@ class Solver:
             raise ValueError(f"t_end = {t_end!r} s must not be before t = {t!r} s")
         if wall_seconds is not None and not (_is_number(wall_seconds) and wall_seconds > 0):
             raise ValueError(f"wall_seconds = {wall_seconds!r} s must be a positive number")
-        return bool(self._core.advance(float(t_end), wall_seconds))
+        return bool(self._core.advance(float(t_end), wall_seconds, bool(give_up_step)))
 
     def checkpoint(self) -> dict[str, Any]:
         """The run's full state at its current accepted step: the state
