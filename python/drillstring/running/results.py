@@ -262,6 +262,8 @@ class ResultFile:
         self._pending: dict[str, dict[str, np.ndarray]] = {}
         # Sequence number of the newest checkpoint on file (None: not looked up yet).
         self._cp_sequence: int | None = None
+        # Global attributes as set_attrs last wrote (or found) them.
+        self._written: dict[str, Any] = {}
         # A new file is made under this name and renamed to `path` once its
         # first checkpoint is on disk (or when closed): until then a kill
         # leaves no file at `path` — and an old file there stays — instead of
@@ -409,8 +411,15 @@ class ResultFile:
         would keep allocating heap blocks that a kill could catch referenced
         but not yet written."""
         for key, value in attrs.items():
-            if key not in self._f.attrs or _scalar(self._f.attrs[key]) != value:
+            # This file is the only writer of its attributes: what it wrote last
+            # is what they hold (reading each back cost a third of a call).
+            if key in self._written:
+                changed = self._written[key] != value
+            else:
+                changed = key not in self._f.attrs or _scalar(self._f.attrs[key]) != value
+            if changed:
                 self._f.attrs[key] = value
+            self._written[key] = value
         self.flush()
 
     def checkpoint(self, cp: dict[str, Any]) -> None:
