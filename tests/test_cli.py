@@ -93,7 +93,10 @@ def test_study_and_study_report(tmp_path):
     assert [r["status"] for r in rows] == ["complete", "complete"] and [r["rpm"] for r in rows] == [60.0, 100.0]
     out = drillstring("study-report", str(tmp_path / "s"))
     assert out.returncode == 0, out.stderr
-    assert "| rpm60 | 60 | complete" in (tmp_path / "s" / "study-report.md").read_text()
+    text = (tmp_path / "s" / "study-report.md").read_text()
+    assert "| rpm60 | 60 | complete" in text
+    # Each finished case's own report, linked from the study's.
+    assert "(cases/rpm100/report.md)" in text and (tmp_path / "s" / "cases" / "rpm100" / "report.html").exists()
     out = drillstring("study", "S9")
     assert out.returncode == 2 and "S9" in out.stderr
 

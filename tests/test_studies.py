@@ -198,17 +198,24 @@ def test_summary_matches_metrics_from_files(tmp_path):
 
 def test_smoke_versions_of_every_preset_run(tmp_path):
     """Each preset's smoke version (two cases per axis, 0.02 s each, on the
-    full 10 km string) runs end to end and completes every case."""
-    for key in studies.PRESETS:
-        study = studies.preset(key).smoke(0.01)
-        rows = studies.run_study(study, tmp_path / key, workers=2, threads=1, progress=False)
-        assert rows and all(r["status"] == "complete" for r in rows), (key, rows)
+    full 10 km string) runs end to end and completes every case (on one
+    pool: a caller's executor is used and left running)."""
+    import concurrent.futures as cf
+    import multiprocessing
+
+    with cf.ProcessPoolExecutor(2, mp_context=multiprocessing.get_context("spawn")) as pool:
+        for key in studies.PRESETS:
+            study = studies.preset(key).smoke(0.01)
+            rows = studies.run_study(study, tmp_path / key, executor=pool, threads=1, progress=False)
+            assert rows and all(r["status"] == "complete" for r in rows), (key, rows)
 
 
 def test_study_report_tables_and_figures(tmp_path):
     """An S7-like study (two operating points × none / two stabilizer
     positions of one OD): the report holds the index, the GRMS matrix whose
-    cells are the index's GRMS values, the regime map and the position curve."""
+    cells are the index's GRMS values, the regime map and the position curve
+    (the cases' own reports, linked from it, are checked in test_cli's
+    study-report test, which renders them anyway)."""
     from drillstring.studies.study_report import grms_matrix, study_report
 
     variants = tuple({"rpm": r, "wob_kN": w, "stabilizer": s}
@@ -222,11 +229,9 @@ def test_study_report_tables_and_figures(tmp_path):
     by_id = {r["case_id"]: r["grms_max"] for r in rows}
     assert table["values"][1, 2] == by_id["rpm100_wob_kN50_stabilizer20m-200mm"]
     assert table["values"][0, 0] == by_id["rpm60_wob_kN30_stabilizernone"]
-    report = study_report(tmp_path)
+    report = study_report(tmp_path, case_reports=False)
     text = report.read_text()
     assert "GRMS by operating point and stabilizer" in text and "rpm60_wob_kN30_stabilizernone" in text
-    assert "(cases/rpm100_wob_kN50_stabilizer20m-200mm/report.md)" in text
-    assert (tmp_path / "cases" / "rpm100_wob_kN50_stabilizer20m-200mm" / "report.html").exists()
     for name in ("grms_matrix_200mm.png", "regime_map.png"):
         assert (tmp_path / name).stat().st_size > 5000
 
