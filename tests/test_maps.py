@@ -43,6 +43,16 @@ def kicked(case: ds.Case) -> ds.Case:
                                             speed_unit="rolling"),))
 
 
+@pytest.fixture(scope="module")
+def pool():
+    """One process pool for the maps of this module (each map would start its own)."""
+    import concurrent.futures as cf
+    import multiprocessing
+
+    with cf.ProcessPoolExecutor(2, mp_context=multiprocessing.get_context("spawn")) as executor:
+        yield executor
+
+
 def quick_stop() -> SettledStop:
     """Half-second windows for the collar (its whirl settles within a
     second of the kick; the defaults are sized for a 10 km string)."""
@@ -172,7 +182,7 @@ def test_settled_stop_rejects_bad_settings():
         SettledStop(origin=0.0, window=0.0)
 
 
-def test_operating_map_finds_both_attractors_and_reuses_finished_cells(tmp_path):
+def test_operating_map_finds_both_attractors_and_reuses_finished_cells(pool, tmp_path):
     """Two speeds, one WOB, quiet and backward starts: the quiet start stays
     off the wall, the kicked one rolls at f_bw of its own speed (3 %); the
     starts disagree in every cell; every start stopped once settled, well
@@ -180,7 +190,7 @@ def test_operating_map_finds_both_attractors_and_reuses_finished_cells(tmp_path)
     reused untouched and the map is the same."""
     out = tmp_path / "map"
     kw = dict(rpm=[60.0, 100.0], wob_kN=[0.0], starts=("quiet", "backward"), kick_time=KICK, duration=4.0,
-              until_settled=quick_stop(), out=out, progress=False, workers=2, threads=1)
+              until_settled=quick_stop(), out=out, progress=False, executor=pool, threads=1)
     m = operating_map(collar_case(4.0), **kw)
     assert m.grms.dims == ("wob_kN", "rpm", "start") and m.sizes == {"wob_kN": 1, "rpm": 2, "start": 2}
     back, quiet = m.sel(start="backward", wob_kN=0.0), m.sel(start="quiet", wob_kN=0.0)
@@ -208,12 +218,12 @@ def test_operating_map_finds_both_attractors_and_reuses_finished_cells(tmp_path)
     xr.testing.assert_identical(again.drop_attrs(), m.drop_attrs())
 
 
-def test_operating_map_of_points_with_their_own_changes(tmp_path):
+def test_operating_map_of_points_with_their_own_changes(pool, tmp_path):
     """A list of points, one with a case change of its own (a rougher
     wall), quiet starts only: the map is on dims point × start and carries
     each point's rpm, WOB and changes; bad arguments name themselves."""
     m = operating_map(collar_case(2.0), points=[(100.0, 0.0), (100.0, 0.0, {"contact.mu_d": 0.3})],
-                      starts=("quiet",), kick_time=KICK, out=tmp_path / "pts", progress=False, workers=1)
+                      starts=("quiet",), kick_time=KICK, out=tmp_path / "pts", progress=False, executor=pool)
     assert m.grms.dims == ("point", "start")
     assert list(m.rpm.values) == [100.0, 100.0] and list(m.changes.values) == ["", "contact.mu_d = 0.3"]
     assert set(m["mode"].values.ravel()) == {"no contact"}
@@ -255,7 +265,7 @@ def test_map_command_line(tmp_path):
     assert bad.returncode == 2 and "--rpm '60,fast' must be comma-separated numbers" in bad.stderr
 
 
-def test_sweeps_up_and_down_show_the_hysteresis_of_the_collar(tmp_path):
+def test_sweeps_up_and_down_show_the_hysteresis_of_the_collar(pool, tmp_path):
     """Continuation sweeps over 10 and 60 rpm from the quiet and the kicked
     start. Measured on this collar: kicked at 60 rpm it rolls backwards
     (f_bw, 3 %); kicked at 10 rpm, or brought down to 10 rpm from that
@@ -269,7 +279,7 @@ def test_sweeps_up_and_down_show_the_hysteresis_of_the_collar(tmp_path):
     kind of state (an independent run of the cell)."""
     out = tmp_path / "sweep"
     kw = dict(rpm=[10.0, 60.0], wob_kN=[0.0], method="sweep", kick_time=KICK, duration=4.0,
-              until_settled=quick_stop(), out=out, progress=False, workers=2, threads=1)
+              until_settled=quick_stop(), out=out, progress=False, executor=pool, threads=1)
     m = operating_map(collar_case(4.0), **kw)
     assert list(m.start.values) == ["quiet up", "backward up", "quiet down", "backward down"]
     mode = {(float(r), str(s)): str(m["mode"].sel(wob_kN=0.0, rpm=r, start=s).values)
@@ -294,7 +304,7 @@ def test_sweeps_up_and_down_show_the_hysteresis_of_the_collar(tmp_path):
     xr.testing.assert_identical(again.drop_attrs(), m.drop_attrs())
 
 
-def test_whirl_margin_tells_how_easily_a_cell_whirls(tmp_path):
+def test_whirl_margin_tells_how_easily_a_cell_whirls(pool, tmp_path):
     """The smallest backward kick (a fraction of Ω r_o) that ends in
     sustained backward whirl, by bisection on a log scale from forked
     starts. Measured on the collar: at 100 rpm the full kick rolls, 0.01
@@ -304,7 +314,7 @@ def test_whirl_margin_tells_how_easily_a_cell_whirls(tmp_path):
     start is the trial at 1 (reused, not run twice)."""
     m = operating_map(collar_case(4.0), rpm=[30.0, 100.0], wob_kN=[0.0], kick_time=KICK, duration=4.0,
                       until_settled=quick_stop(), margin=True, margin_steps=2, out=tmp_path / "mg", progress=False,
-                      workers=2, threads=1)
+                      executor=pool, threads=1)
     at100 = m.sel(wob_kN=0.0, rpm=100.0)
     assert 0.1 <= float(at100.margin_low) < float(at100.margin_high) <= 1.0
     assert float(at100.whirl_margin) == float(at100.margin_high)
@@ -319,7 +329,7 @@ def test_whirl_margin_tells_how_easily_a_cell_whirls(tmp_path):
         operating_map(collar_case(), rpm=[30.0, 100.0], wob_kN=[0.0], method="sweep", margin=True)
 
 
-def test_screening_fidelity_keeps_the_class_and_the_grms_within_its_band(tmp_path):
+def test_screening_fidelity_keeps_the_class_and_the_grms_within_its_band(pool, tmp_path):
     """fidelity="screen" (the regularised friction law): the same class in
     every cell and start, the GRMS within 5 % of the full map's (measured on
     this collar: −2.2 % at 60 rpm, −0.8 % at 100 rpm; the band docs/maps.md
@@ -328,7 +338,7 @@ def test_screening_fidelity_keeps_the_class_and_the_grms_within_its_band(tmp_pat
     disagree — and takes their values; the map says which fidelity each
     cell's values come from."""
     kw = dict(rpm=[60.0, 100.0], wob_kN=[0.0], kick_time=KICK, duration=4.0, until_settled=quick_stop(),
-              out=tmp_path / "sc", progress=False, workers=2, threads=1)
+              out=tmp_path / "sc", progress=False, executor=pool, threads=1)
     full = operating_map(collar_case(4.0), **kw)
     screen = operating_map(collar_case(4.0), fidelity="screen", **kw)
     assert (screen["mode"].values == full["mode"].values).all()
