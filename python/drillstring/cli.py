@@ -30,7 +30,9 @@ import math
 import re
 import signal
 import sys
+import textwrap
 import time
+import warnings
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
@@ -46,6 +48,7 @@ from .input.casefile import dumps_case, load_case, with_settings
 from .output.summary import format_summary, summarize
 from .running.simulate import Terminated, resume, simulate
 from .running.solver import Solver
+from .text import metres, seconds
 
 DEFAULT_PRESET = "paper-bha"
 DEFAULT_DURATION = 60.0  # s: the BHA buckles, whirls and reaches the wall after ~10 s
@@ -69,6 +72,7 @@ def _case_of(args: argparse.Namespace) -> tuple[Case, str]:
     if args.case is not None and getattr(args, "preset", None) is not None:
         raise ValueError("give either CASE.toml or --preset, not both")
     if args.case is not None:
+        _check_case_file(args.case)
         case, name = load_case(args.case), Path(args.case).stem
     else:
         name = getattr(args, "preset", None) or DEFAULT_PRESET
@@ -101,6 +105,16 @@ def _case_of(args: argparse.Namespace) -> tuple[Case, str]:
         numerics = replace(numerics, t_ramp=ramp)
     # One replace, so that the new duration and ramp are validated together.
     return replace(case, numerics=numerics, run=run, **changes), name
+
+
+def _check_case_file(path: str) -> None:
+    """A clear error for a CASE argument that is no file; a preset's name
+    given as a file gets the option that means it."""
+    if Path(path).is_file():
+        return
+    what = "is a directory, not a case file" if Path(path).is_dir() else "no such case file"
+    hint = f"; the built-in case of that name is --preset {path}" if path in presets.PRESETS else ""
+    raise ValueError(f"CASE = {path!r}: {what}{hint} (drillstring presets lists the built-in cases)")
 
 
 def _probe(args: argparse.Namespace) -> int:
@@ -305,7 +319,14 @@ def _modes_of(args: argparse.Namespace, case: Case, modal: Any) -> int:
         return 0
     if args.buckling:
         load = modal.buckling_load(case)
-        print(f"the straight string, at rest, buckles at WOB ≈ {load:.2f} kN (no wall; docs/modal.md)")
+        print(f"the straight string, at rest, buckles at WOB ≈ {load:.1f} kN (the model's whole string, no wall; "
+              "docs/modal.md)")
+        first = case.critical_buckling()
+        if first is not None:
+            critical, source, index = first
+            print(f"Lubinski's load of sections[{index}] '{case.sections[index].name}' on its own: "
+                  f"{critical / 1e3:.1f} kN ({source}; what info and run warn at): the pipe above the section lets "
+                  "it tilt, so the whole string can buckle below it")
         return 0
     result = modal.modes(case, rpm=args.rpm, count=args.count, around_hz=around, state=args.state,
                          motion=args.motion)
@@ -314,13 +335,15 @@ def _modes_of(args: argparse.Namespace, case: Case, modal: Any) -> int:
 
 
 def _presets(args: argparse.Namespace) -> int:
-    lines = ["Built-in cases (drillstring run --preset NAME; drillstring case NAME prints one as a case file):", ""]
+    lines = ["Built-in cases (drillstring run --preset NAME; drillstring case --preset NAME prints one as a "
+             "case file):", ""]
     for key, factory in sorted(presets.PRESETS.items()):
         case = factory()
-        doc = (factory.__doc__ or "").strip().splitlines()[0]
-        lines.append(f"{key:<14}{doc}")
-        lines.append(f"{'':<14}{len(case.sections)} sections, {case.length:g} m, {case.rpm:g} rpm, "
-                     f"{case.wob_kN:g} kN, run {case.run.duration:g} s with a {case.numerics.t_ramp:g} s ramp")
+        lines += textwrap.wrap(presets.DESCRIPTIONS[key], width=100, initial_indent=f"{key:<14}",
+                               subsequent_indent=" " * 14)
+        lines.append(f"{'':<14}{len(case.sections)} sections, {metres(case.length)}, {case.rpm:g} rpm, "
+                     f"{case.wob_kN:g} kN, run {seconds(case.run.duration)} with a {seconds(case.numerics.t_ramp)} "
+                     "ramp")
     from . import studies  # the package
 
     lines += ["", "Studies (drillstring study ID):", ""]
@@ -343,8 +366,24 @@ def _print_case(args: argparse.Namespace) -> int:
 
 
 def _resume(args: argparse.Namespace) -> int:
-    if not Path(args.file).is_file():
+    path = Path(args.file)
+    if path.is_dir():
+        raise ValueError(f"FILE = {args.file!r}: is a directory, not a result file")
+    if not path.is_file():
         raise ValueError(f"FILE = {args.file!r}: no such result file")
+    from .running.results import ResultFile, refuse_staging
+
+    refuse_staging(path)
+    try:
+        with ResultFile(path, None, (), {}, mode="r") as f:
+            stored = f.attrs()
+    except (ValueError, OSError, KeyError):
+        stored = {}  # resume() itself says what is wrong with the file
+    if args.duration is None and stored.get("status") == "complete":
+        # Nothing asked for is left to do: not an error.
+        _say(args, f"drillstring: {args.file} is complete at t = {seconds(float(stored['simulated_time']))}: "
+                   "nothing to resume (--duration T extends it to T s)")
+        return 0
     _say(args, f"drillstring {__version__}: resuming {args.file}")
     result = resume(args.file, duration=args.duration, progress=not args.quiet, threads=args.threads)
     _report(args, result, result.drillstring.case)
@@ -370,7 +409,7 @@ def _info(args: argparse.Namespace) -> int:
     g = case.physics.g if case.physics.gravity else 0.0
     buoyancy = formulas.buoyancy_factor(case.fluid.density, case.material.rho)
     lines = [f"{args.case or name}: {len(case.sections)} sections, {len(case.stabilizers)} stabilizers, "
-             f"length {case.length:.2f} m, hole {hole * 1e3:.1f} mm"
+             f"length {metres(case.length)}, hole {hole * 1e3:.1f} mm"
              + "".join(f"; {d * 1e3:.1f} mm from {a:g} to {b:g} m" for a, b, d in case.well.hole)]
     # The grid of every case; a deviated one is not settled for this (1–2 min
     # for a 10 km string): its hook load at rest is then the frictionless one
@@ -468,7 +507,7 @@ def _well_lines(case: Case) -> list[str]:
     summary = traj.summary()
     kind = "vertical hole" if case.well.is_vertical else f"survey of {traj.md.size} stations"
     td = formulas.soft_string_torque_drag_of_case(case)
-    return [f"well: {kind}, TD {summary['total_depth']:.1f} m MD, TVD {summary['tvd']:.1f} m, "
+    return [f"well: {kind}, TD {metres(summary['total_depth'])} MD, TVD {metres(summary['tvd'])}, "
             f"horizontal displacement {summary['horizontal_displacement']:.1f} m, "
             f"max inclination {summary['max_inclination']:.1f}°, "
             f"max dogleg {summary['max_dogleg_severity']:.2f}°/30 m",
@@ -756,6 +795,11 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _show_warning(message: Warning | str, category: type[Warning], filename: str, lineno: int,
+                  file: Any = None, line: str | None = None) -> None:
+    print(f"drillstring: warning: {message}", file=sys.stderr if file is None else file)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``drillstring`` console script. Returns the exit code."""
     parser = _parser()
@@ -765,7 +809,10 @@ def main(argv: list[str] | None = None) -> int:
         parser.print_help()
         return 2
     try:
-        return args.func(args)
+        with warnings.catch_warnings():
+            # A warning reads like the command's other messages: no source path and line.
+            warnings.showwarning = _show_warning
+            return args.func(args)
     except (ValueError, OSError) as e:
         print(f"drillstring: error: {e}", file=sys.stderr)
         return 2

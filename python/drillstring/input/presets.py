@@ -184,3 +184,16 @@ PRESETS: dict[str, Callable[..., Case]] = {
     "s-well": s_well,
 }
 """Preset name (as used on the command line) → factory."""
+
+DESCRIPTIONS: dict[str, str] = {
+    "paper-bha": "The paper's Table 2 string (studies S2–S7): two drill pipes over 220 m of collar and the bit, "
+                 "in a vertical 241.3 mm hole.",
+    "uniform-pipe": "Study S1: 10 000 m of 127/109 mm drill pipe over the Table 2 bit, vertical hole.",
+    "short-string": "A short string for fast tests and teaching: 300 m of drill pipe #2 over 100 m of collar "
+                    "over the bit.",
+    "j-well": "The Table 2 string in a build-and-hold well: vertical to 3000 m, built at 0.9°/30 m to 30° "
+              "at 4000 m, then held to TD.",
+    "s-well": "The Table 2 string in an S-shaped well: built to 30° at 3000 m, held to 6000 m, back to "
+              "vertical at 7500 m.",
+}
+"""One plain sentence per preset, for the command line's ``presets`` list."""

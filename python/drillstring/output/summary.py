@@ -12,6 +12,7 @@ import numpy as np
 import xarray as xr
 
 from ..analysis.metrics import CONTACT_R, MIN_CONTACT_SHARE, grms_windows, stick_slip_severity
+from ..text import in_g, seconds
 
 
 def whirl_direction(vt: np.ndarray, r: np.ndarray) -> str:
@@ -80,7 +81,9 @@ def summarize(result: xr.Dataset) -> dict[str, Any]:
     :func:`run_windows` and its share; from v_t and R alone,
     :func:`whirl_direction`, when the run is too short), ``contact_share``,
     ``max_R``, ``max_ar`` (m/s²) and ``max_sigma_b_MPa``, and the largest
-    snapshot a_r and σ_b along the string with their distance above the bit (m).
+    snapshot a_r and σ_b along the string with their distance above the bit (m);
+    ``probe_rate_hz`` and ``snapshot_rate_hz``, the samplings they come from
+    (the snapshots, far sparser, can miss a peak a probe sees).
     """
     t = result.time_probe.values
     late = t >= t[0] + 0.5 * (t[-1] - t[0])
@@ -90,6 +93,8 @@ def summarize(result: xr.Dataset) -> dict[str, Any]:
         "surface_torque_kNm": float(result.surface_torque.values[late].mean() / 1e3),
         "bit_rpm": float(result.bit_rpm.values[late].mean()) + 0.0,
         "probes": {},
+        "probe_rate_hz": _rate(t),
+        "snapshot_rate_hz": _rate(result.time.values) if "time" in result.coords else float("nan"),
     }
     if late.sum() >= 2:
         bit = stick_slip_severity(result.bit_rpm.values[late], float(t[1] - t[0]))
@@ -125,6 +130,15 @@ def summarize(result: xr.Dataset) -> dict[str, Any]:
     return out
 
 
+def _rate(t: np.ndarray) -> float:
+    """Sampling rate of a time coordinate, Hz (NaN with fewer than two samples)."""
+    return float(1.0 / np.median(np.diff(t))) if t.size > 1 else float("nan")
+
+
+def _hz(rate: float) -> str:
+    return f"{rate:.0f} Hz" if rate == rate else "no"
+
+
 def format_summary(summary: dict[str, Any], torsional_travel_time: float | None = None) -> str:
     """Human-readable text of :func:`summarize`'s dict.
 
@@ -134,7 +148,7 @@ def format_summary(summary: dict[str, Any], torsional_travel_time: float | None 
             says the rotation has not reached the bit yet.
     """
     lines = [
-        f"second half of a {summary['duration_s']:.3g} s run:",
+        f"second half of a {seconds(summary['duration_s'])} run:",
         f"  hook load       {summary['hook_load_kN']:10.1f} kN",
         f"  surface torque  {summary['surface_torque_kNm']:10.3f} kN·m",
         f"  bit speed       {summary['bit_rpm']:10.1f} rpm",
@@ -145,17 +159,21 @@ def format_summary(summary: dict[str, Any], torsional_travel_time: float | None 
     if "wob_kN" in summary:
         lines.append(f"  WOB on the bit  {summary['wob_kN']:10.1f} kN   off bottom {summary['off_bottom_share']:.0%} "
                      f"of the time; rate of penetration {summary['rop_m_per_h']:.1f} m/h")
+    # Each figure says the sampling it comes from: a probe's peaks (1 kHz)
+    # and the snapshots' (20 Hz) differ, and accelerations are in g as GRMS is.
+    probe_rate = _hz(summary.get("probe_rate_hz", float("nan")))
     for d, p in summary["probes"].items():
         lines.append(
-            f"  probe {d:g} m above bit: {p['whirl']}"
+            f"  probe {d:g} m above bit ({probe_rate} samples): {p['whirl']}"
             + (f" ({p['whirl_share']:.0%} of windows)" if p["whirl_share"] == p["whirl_share"] else "")
             + f", max R {p['max_R']:.3f}, "
-            f"max a_r {p['max_ar']:.3g} m/s², max σ_b {p['max_sigma_b_MPa']:.3g} MPa"
+            f"max a_r {in_g(p['max_ar'])}, max σ_b {p['max_sigma_b_MPa']:.3g} MPa"
         )
     if "max_ar" in summary:
-        lines.append(f"  largest a_r along the string  {summary['max_ar']:.3g} m/s² "
+        snaps = _hz(summary.get("snapshot_rate_hz", float("nan")))
+        lines.append(f"  largest a_r along the string ({snaps} snapshots)  {in_g(summary['max_ar'])} "
                      f"at {summary['max_ar_above_bit_m']:.1f} m above the bit")
-        lines.append(f"  largest σ_b along the string  {summary['max_sigma_b_MPa']:.3g} MPa "
+        lines.append(f"  largest σ_b along the string ({snaps} snapshots)  {summary['max_sigma_b_MPa']:.3g} MPa "
                      f"at {summary['max_sigma_b_MPa_above_bit_m']:.1f} m above the bit")
     if torsional_travel_time is not None and summary["duration_s"] < torsional_travel_time:
         lines.append(

@@ -38,6 +38,7 @@ from .._version import __version__
 from ..input.arguments import check_case, optional_count, positive_number, raise_problems
 from ..input.case import Case
 from ..input.casefile import dumps_case, loads_case
+from .progress import LOG_EVERY, stderr_is_terminal
 from .results import MemoryResult, ResultFile, open_result, refuse_staging
 from .solver import Solver, check_sampling
 from .superblock import settle_end_of_allocation
@@ -81,8 +82,6 @@ class Monitor(Protocol):
 _CHUNK_WALL = 1.0
 # Default wall time between checkpoints of a result file, s.
 CHECKPOINT_EVERY = 60.0
-# Wall time between progress lines when stderr is not a terminal, s.
-_LOG_EVERY = 30.0
 _STATS = ("accepted", "rejected", "rejected_nonfinite", "rhs_evals", "factorizations", "solves",
           "max_quat_drift", "max_compat_residual")
 
@@ -110,15 +109,13 @@ def _check_arguments(
 
 def _progress_bar(duration: float, enabled: bool) -> tqdm:
     """A bar counting simulated seconds; off when disabled or stderr is no terminal."""
-    stderr = sys.stderr
-    interactive = stderr is not None and hasattr(stderr, "isatty") and stderr.isatty()
     return tqdm(
         total=duration,
         desc="drillstring",
         unit="s",
         bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.3f}/{total:.3f} s "
         "[{elapsed}<{remaining}{postfix}]",
-        disable=not (enabled and interactive),
+        disable=not (enabled and stderr_is_terminal()),
         leave=True,
     )
 
@@ -250,8 +247,9 @@ def resume(
 
     Args:
         path: a result file written by :func:`simulate` with ``path``.
-        duration: new total simulated time, s (default: the file's target);
-            must exceed the checkpoint's time.
+        duration: new total simulated time, s (default: the file's target;
+            a run that has reached it is returned as it is); must exceed
+            the checkpoint's time.
         progress: progress bar as in :func:`simulate`.
         threads: worker threads (default: as stored in the file).
         monitor: may end the run early (see :class:`Monitor`); it is given
@@ -274,10 +272,12 @@ def resume(
         stored_file.close()
     case = loads_case(stored["case_toml"], source=os.fspath(path))
     target = float(stored["duration"]) if duration is None else float(duration)
-    if duration is None and stored.get("status") != "complete" and math.isfinite(target) and cp["t"] >= target:
-        # Killed between its final checkpoint and its status update: it is done.
-        with ResultFile(path, None, (), {"status": "complete", "simulated_time": float(cp["t"])}, mode="a"):
-            pass
+    if duration is None and math.isfinite(target) and cp["t"] >= target:
+        # Nothing left to run: a finished run, or one killed between its
+        # final checkpoint and its status update (then it is marked done).
+        if stored.get("status") != "complete":
+            with ResultFile(path, None, (), {"status": "complete", "simulated_time": float(cp["t"])}, mode="a"):
+                pass
         return open_result(path)
     if not (math.isfinite(target) and target > cp["t"]):
         raise ValueError(
@@ -449,7 +449,7 @@ def _drive(solver: Solver, sink: Any, t_final: float, progress: bool,
     t0 = solver.t
     start_stats = solver.stats
     bar = _progress_bar(t_final - t0, progress)
-    # Batch jobs and CI logs: no bar, a line every _LOG_EVERY s of wall time.
+    # Batch jobs and CI logs: no bar, a line every LOG_EVERY s of wall time.
     log = progress and bar.disable
     checks = _check_times(monitor, t0, t_final)
     target = next(checks)
@@ -494,7 +494,7 @@ def _drive(solver: Solver, sink: Any, t_final: float, progress: bool,
                 rejected = 100 * (1 - steps / max(tries, 1))
                 bar.update(solver.t - t0 - bar.n)
                 bar.set_postfix_str(f"mean step {mean_h:.2g} s, {rejected:.1f}% rejected")
-                if log and (done or now - last_log >= _LOG_EVERY):
+                if log and (done or now - last_log >= LOG_EVERY):
                     last_log = now
                     print(f"drillstring: t = {solver.t:.3f} of {t_final:g} s, wall {now - started:.0f} s, "
                           f"mean step {mean_h:.2g} s, {rejected:.1f}% rejected", file=sys.stderr, flush=True)

@@ -26,6 +26,7 @@ from typing import Any
 
 from ..input.case import Case
 from ..input.casefile import dumps_case, loads_case
+from ..running.progress import job_progress
 from .runner import executor_for, file_status, refuse_foreign
 from .settling import SettledStop
 
@@ -163,9 +164,7 @@ def execute(plans: Sequence[Any], executor: cf.Executor | None = None, workers: 
         files += plan.files()
     refuse_foreign(files, force)
 
-    from tqdm import tqdm
-
-    bar = tqdm(total=n_jobs, desc=desc, unit=plans[0].unit if plans else "job", disable=not progress)
+    bar = job_progress(n_jobs, desc, plans[0].unit if plans else "job", progress)
     own = executor is None and workers > 1
     if own:
         executor, _ = executor_for(workers, None)

@@ -42,6 +42,7 @@ from ..input import presets
 from ..input.arguments import optional_count, raise_problems
 from ..input.case import Case, Stabilizer
 from ..input.casefile import dumps_case, load_case
+from ..running.progress import job_progress
 from .changes import apply_changes
 from .runner import executor_for, file_status, refuse_foreign, run_case
 from .settling import SettledStop
@@ -361,8 +362,6 @@ def run_study(
         own = True
     else:
         own = False
-    from tqdm import tqdm
-
     if until_settled:
         if not study.starts:
             raise ValueError("run_study: until_settled = True needs starts (the settled stop and the map's values "
@@ -390,8 +389,7 @@ def run_study(
     todo = [(cid, case) for cid, _, case in cases
             if not (rows[cid].get("status") == "complete"
                     and file_status(str(out / f"{cid}.nc"), dumps_case(case)) == "complete")]
-    bar = tqdm(total=len(cases), initial=len(cases) - len(todo), desc=study.name, unit="case",
-               disable=not progress)
+    bar = job_progress(len(cases), study.name, "case", progress, initial=len(cases) - len(todo))
     interrupted = False
     try:
         futures = {executor.submit(run_case, dumps_case(case), str(out / f"{cid}.nc"), threads): cid

@@ -34,6 +34,7 @@ from ..analysis import metrics
 from ..input.arguments import check_case, optional_count, optional_positive_number, positive_number, raise_problems
 from ..input.case import Case, Kick, Push
 from ..input.casefile import dumps_case
+from ..text import seconds
 from .engine import PointPlan, execute, fork_time
 from .settling import SettledStop, default_window
 
@@ -48,6 +49,7 @@ into forward whirl (both at the pure-rolling speed Ω r_o)."""
 _KICK_FROM_BIT = 0.5  # m
 # Orbit samples kept per start and probe for the figure.
 _ORBIT_SAMPLES = 2000
+_FINAL_WINDOW = 5.0  # s: the last seconds of a start, classified on their own ("ends in")
 
 
 def default_kick_time(case: Case) -> float:
@@ -144,7 +146,7 @@ def _moving_mean(x: np.ndarray, n: int) -> np.ndarray:
 
 
 def analyse_start(result: xr.Dataset, settle: float, window: float = 10.0,
-                  swing_window: float = 1.0, final_window: float = 5.0) -> dict[str, np.ndarray]:
+                  swing_window: float = 1.0, final_window: float = _FINAL_WINDOW) -> dict[str, np.ndarray]:
     """The settled motion of one run, per probe, over [settle, end].
 
     Args:
@@ -391,7 +393,9 @@ def collect_point(plan: PointPlan, settle: float, window: float, t_kick: float, 
             before = (tp >= t_kick - 0.5) & (tp < t_kick)
             if math.isnan(kick_rpm) and before.any():
                 kick_rpm = float(np.mean(r.bit_rpm.values[before]))
-            per_start.append((reached, begin, str(r.attrs.get("stop_reason", "")), bit.severity, bit.stuck_share))
+            final_from = max(begin, float(tp[-1]) - _FINAL_WINDOW)  # analyse_start's final_mode interval
+            per_start.append((reached, begin, str(r.attrs.get("stop_reason", "")), bit.severity, bit.stuck_share,
+                              final_from))
     n = min(o[0].shape[0] for o in orbits)
     names = [name for name, _ in plan.starts]
     data = {k: (("start", "probe"), np.array([row[k] for row in rows], dtype=float))
@@ -410,6 +414,7 @@ def collect_point(plan: PointPlan, settle: float, window: float, t_kick: float, 
     result["stop_reason"] = ("start", [p[2] for p in per_start])
     result["stick_slip"] = ("start", [p[3] for p in per_start], {"units": "1"})
     result["stuck_share"] = ("start", [p[4] for p in per_start], {"units": "1"})
+    result["final_from"] = ("start", [p[5] for p in per_start], {"units": "s"})
     units = {"grms": "g", "dominant_frequency": "Hz", "revolution_frequency": "Hz", "rolling_frequency": "Hz",
              "whirl_frequency_min": "Hz", "whirl_frequency_max": "Hz", "rpm_min": "rpm", "rpm_max": "rpm",
              "contact_share": "1", "slip_ratio": "1", "orbit_x": "m", "orbit_y": "m", "grms_max": "g"}
@@ -450,10 +455,11 @@ def kick_spin_warning(probe: xr.Dataset) -> str | None:
 
 def format_probe(probe: xr.Dataset) -> str:
     """A short table of a :func:`whirl_probe` result, one line per start and probe."""
-    lines = [f"whirl probe: {probe.attrs['duration']:g} s per start, kicks at {probe.attrs['kick_time']:g} s on "
+    lines = [f"whirl probe: {seconds(probe.attrs['duration'])} per start, kicks at "
+             f"{seconds(probe.attrs['kick_time'])} on "
              f"{probe.attrs['kick_span'][0]:g}–{probe.attrs['kick_span'][1]:g} m above the bit, "
-             f"analysed from {probe.attrs['settle']:g} s",
-             f"{'start':<10}{'probe m':>8}  {'mode':<28}{'ends in (last 5 s)':<28}{'GRMS g':>8}{'f_dom Hz':>9}"
+             f"analysed from {seconds(probe.attrs['settle'])}",
+             f"{'start':<10}{'probe m':>8}  {'mode':<28}{'ends in (see below)':<28}{'GRMS g':>8}{'f_dom Hz':>9}"
              f"{'f_rev Hz':>9}{'f_roll Hz':>10}{'contact':>8}{'rpm range':>12}"]
     for s, start in enumerate(probe.start.values):
         for k, p in enumerate(probe.probe.values):
@@ -462,6 +468,11 @@ def format_probe(probe: xr.Dataset) -> str:
                          f"{v['dominant_frequency']:>9.2f}"
                          f"{v['revolution_frequency']:>9.2f}{v['rolling_frequency']:>10.2f}"
                          f"{v['contact_share']:>8.2f}{v['rpm_min']:>6.0f}–{v['rpm_max']:<5.0f}")
+    if "final_from" in probe:  # the interval each start's "ends in" class covers
+        lines.append(f"ends in: the class over each start's last {seconds(_FINAL_WINDOW)} (or its analysed "
+                     "interval, if shorter): " + ", ".join(
+                         f"{start} {seconds(probe.final_from.values[s]).removesuffix(' s')}–"
+                         f"{seconds(probe.simulated_time.values[s])}" for s, start in enumerate(probe.start.values)))
     lines.append("stick–slip of the bit (severity, share of the time stuck): " + ", ".join(
         f"{start} {probe.stick_slip.values[s]:.2f} ({probe.stuck_share.values[s]:.0%} stuck)"
         for s, start in enumerate(probe.start.values)))
