@@ -236,13 +236,18 @@ def test_file_with_the_earlier_single_checkpoint_still_resumes(tmp_path):
 
 def test_finished_run_extends_to_a_longer_duration(tmp_path):
     """resume --duration continues a complete run; the extension carries on
-    from the final state (time grid continuous, no repeated samples)."""
+    from the final state (time grid continuous, no repeated samples); without
+    a duration a complete run is returned as it is, and a duration it has
+    passed is refused."""
     path = tmp_path / "r.nc"
     case = small_case(0.06)
     ds.simulate(case, 0.06, probes=(3.0,), probe_rate=1000.0, snapshot_rate=100.0, path=path,
                 progress=False).close()
+    same = ds.resume(path, progress=False)  # nothing left to run: the result as it is
+    assert same.attrs["status"] == "complete" and abs(float(same.time_probe.values[-1]) - 0.06) < 1e-12
+    same.close()
     with pytest.raises(ValueError, match="must exceed"):
-        ds.resume(path, progress=False)
+        ds.resume(path, duration=0.05, progress=False)
     result = ds.resume(path, duration=0.1, progress=False)
     t = result.time_probe.values
     assert t[0] == 0.0 and abs(t[-1] - 0.1) < 1e-12 and np.all(np.diff(t) > 0)

@@ -9,6 +9,7 @@ import sys
 from dataclasses import replace
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 import drillstring as ds
@@ -97,6 +98,63 @@ def test_every_damaged_file_gets_the_clean_message(result, tmp_path):
             check_readable(path)
         with pytest.raises(ValueError, match=rf"{path.name}: "):
             ds.resume(path, progress=False)
+
+
+def _values(path: Path) -> dict[str, np.ndarray]:
+    """Every variable of a result file, read with h5py without its filters' checks."""
+    import h5py
+
+    out: dict[str, np.ndarray] = {}
+    with h5py.File(path, "r") as f:
+        f.visititems(lambda name, obj: out.__setitem__(name, obj[()]) if isinstance(obj, h5py.Dataset) else None)
+    return out
+
+
+def test_changed_bytes_inside_the_data_are_caught(result, tmp_path):
+    """Bytes overwritten where the file still opens (inside a data chunk,
+    not its metadata) used to go unnoticed by report: every chunk now has a
+    Fletcher-32 checksum, and ResultFile.verify (run by resume and report)
+    reads them all. Over copies with 16 bytes of 0xA5 at an offset that
+    still open: each one either fails verify naming the file, or holds
+    values equal to the original's (the bytes fell in unused space) — never
+    changed numbers read in silence; and some do fail (the damage hit data:
+    a chunk, its index entry, its filter settings). 400 offsets drawn with a
+    fixed seed, to keep the test's time bounded."""
+    from drillstring.running.results import ResultFile
+
+    data = result.read_bytes()
+    original = _values(result)
+    caught = 0
+    path, kept = tmp_path / "d.nc", tmp_path / "damaged.nc"
+    for off in sorted(np.random.default_rng(7).choice(len(data) - 16, 400, replace=False)):
+        path.write_bytes(data[:off] + b"\xa5" * 16 + data[off + 16:])
+        try:
+            _File(path, "r").close()
+        except Exception:
+            continue  # metadata damage: test_every_damaged_file_gets_the_clean_message
+        try:
+            with ResultFile(path, None, (), {}, mode="r") as f:
+                f.verify()
+        except ValueError as e:
+            assert str(e).startswith(f"{path}: "), e  # damaged, or no checkpoint left to read
+            caught += 1
+            if "damaged: " in str(e) and not kept.exists():  # the command line says it too, exit 2
+                kept.write_bytes(path.read_bytes())
+            continue
+        try:
+            now = _values(path)
+        except Exception:
+            continue  # h5py's own reading fails: not silent either
+        # A torn checkpoint slot is the one thing allowed to differ: it has
+        # its own CRC, and the other slot is used (module docstring of results).
+        assert now.keys() == original.keys() and all(
+            np.array_equal(now[k], original[k], equal_nan=True) for k in now if not k.startswith("checkpoint/")), off
+    assert caught >= 3
+    for command in ("report", "resume"):
+        out = subprocess.run([sys.executable, "-m", "drillstring", command, str(kept)], capture_output=True,
+                             text=True, timeout=120, cwd=tmp_path)
+        assert out.returncode == 2 and "Traceback" not in out.stderr, out.stderr
+        assert out.stderr.startswith(f"drillstring: error: {kept}: damaged: "), out.stderr
 
 
 def test_staging_and_damaged_files_on_the_command_line(result, tmp_path):

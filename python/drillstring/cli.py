@@ -380,6 +380,8 @@ def _resume(args: argparse.Namespace) -> int:
     except (ValueError, OSError, KeyError):
         stored = {}  # resume() itself says what is wrong with the file
     if args.duration is None and stored.get("status") == "complete":
+        with ResultFile(path, None, (), {}, mode="r") as f:
+            f.verify()  # a finished file is checked as one to resume would be
         # Nothing asked for is left to do: not an error.
         _say(args, f"drillstring: {args.file} is complete at t = {seconds(float(stored['simulated_time']))}: "
                    "nothing to resume (--duration T extends it to T s)")

@@ -214,6 +214,7 @@ def _open(path: Path) -> xr.Dataset:
     if not path.is_file():
         raise ValueError(f"RESULT = {os.fspath(path)!r}: no such result file")
     try:
+        _verify(path)  # before xarray: its dimension lookup can crawl over a damaged file
         ds = open_result(path)  # a staging or damaged file: open_result's own message
     except ValueError:
         raise
@@ -229,6 +230,21 @@ def _open(path: Path) -> xr.Dataset:
         raise ValueError(f"{os.fspath(path)}: the result holds {ds.sizes['time_probe']} probe sample(s); "
                          "a report needs a run with samples")
     return ds
+
+
+def _verify(path: Path) -> None:
+    """Every value the report reads passes its chunk checksums
+    (:meth:`ResultFile.verify`); a file with no checkpoint (not written by
+    a run) is left to the checks that follow."""
+    from ..running.results import ResultFile, check_readable
+
+    check_readable(path)
+    with ResultFile(path, None, (), {}, mode="r") as f:
+        try:
+            cp = f.read_checkpoint()
+        except (ValueError, KeyError, OSError, RuntimeError):
+            return
+        f.verify(cp)
 
 
 # --------------------------------------------------------------------------

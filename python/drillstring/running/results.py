@@ -64,11 +64,13 @@ samples, about 2.6 MB of snapshots).
 
 from __future__ import annotations
 
+import math
 import os
 import zlib
 from typing import Any
 
 import h5netcdf
+import h5py
 import numpy as np
 import xarray as xr
 
@@ -157,7 +159,9 @@ def _stored(name: str, values: Any) -> np.ndarray:
 
 # zlib level: 4 gives nearly all of level 9's ratio on these series at a
 # fraction of its time; shuffle groups the bytes of each float first.
-_COMPRESSION = {"compression": "gzip", "compression_opts": 4, "shuffle": True}
+# Fletcher-32 gives every chunk a checksum HDF5 checks on each read
+# (ResultFile.verify reads them all for resume and report).
+_COMPRESSION = {"compression": "gzip", "compression_opts": 4, "shuffle": True, "fletcher32": True}
 # Rows per chunk along time: probe and surface series (2 s at 1 kHz) ...
 _SERIES_CHUNK = 2048
 # The two checkpoint slots, written alternately (see ResultFile.checkpoint).
@@ -305,7 +309,7 @@ class ResultFile:
         f.dimensions["probe"] = len(probes)
         coords = _coords(solver, probes)
         for name, (dim, values, attrs) in coords.items():
-            v = f.create_variable(name, (dim,), data=values)
+            v = f.create_variable(name, (dim,), data=values, fletcher32=True)
             v.attrs.update(attrs)
         # CF: the non-dimension coordinates, so that xarray reads them as coordinates.
         f.attrs["coordinates"] = " ".join(n for n, (dim, _, _) in coords.items() if n != dim)
@@ -519,6 +523,49 @@ class ResultFile:
         cp["started"] = bool(cp["started"])
         return cp
 
+    def verify(self, cp: dict[str, Any] | None = None) -> None:
+        """Reads every stored value a resume or a report relies on — the
+        samples up to checkpoint ``cp`` (default: the newest) and every
+        fixed variable — so that the checksums HDF5 keeps per chunk
+        (Fletcher-32, on files from this release on; zlib's Adler-32 inside
+        every compressed chunk in any case) catch bytes changed on disk.
+        Samples after the checkpoint (a killed run's tail, which resume
+        writes again) are not read.
+
+        Raises:
+            ValueError: naming the file and the variable that fails.
+        """
+        where = "the checkpoint"
+        try:
+            cp = self.read_checkpoint() if cp is None else cp
+            counts = {"time_probe": int(cp["n_probe_samples"]), "time": int(cp["n_snapshots"])}
+            datasets: list[tuple[str, Any]] = []
+            # Through h5py, not h5netcdf: a damaged dimension-scale attribute
+            # can keep HDF5's dimension lookup busy for a minute.
+            self._f._h5file.visititems(lambda name, obj: datasets.append((name, obj))
+                                       if isinstance(obj, h5py.Dataset) else None)
+            for name, h5ds in datasets:
+                where = name
+                if name in _TIME_KEYS:
+                    rows = counts[name]
+                elif name in PROBE_VARS or name in SURFACE_VARS or name in SNAPSHOT_VARS:
+                    rows = counts[_dims(name)[0]]
+                else:  # fixed: coordinates, node and element data, checkpoint slots
+                    rows = h5ds.shape[0] if h5ds.shape else None
+                _check_chunks(h5ds, rows, os.path.getsize(self.path))
+                if rows is None:
+                    h5ds[()]
+                    continue
+                step = max(1, int(h5ds.chunks[0])) if h5ds.chunks else max(rows, 1)
+                for first in range(0, rows, step):  # chunk by chunk: bounded memory
+                    h5ds[first:min(rows, first + step)]
+        except ValueError:
+            raise
+        except Exception as e:  # h5py: OSError "filter returned failure", RuntimeError on a header, ...
+            raise ValueError(f"{self.path}: damaged: {where} cannot be read ({type(e).__name__}: {e}); bytes "
+                             "of the file were changed on disk: run the case again, or restore the file from "
+                             "a copy") from None
+
     def truncate(self, cp: dict[str, Any]) -> None:
         """Drops the samples written after checkpoint `cp` (a killed run's tail)."""
         for dim, count in (("time_probe", cp["n_probe_samples"]), ("time", cp["n_snapshots"])):
@@ -565,6 +612,38 @@ class ResultFile:
                 self._f.close()
                 self._f = None
                 self._publish()
+
+
+_SHUFFLE, _DEFLATE, _FLETCHER32 = 2, 1, 3  # HDF5's filter ids (H5Z_FILTER_*)
+
+
+def _check_chunks(h5ds: Any, rows: int | None, file_size: int) -> None:
+    """Every chunk holding the first ``rows`` rows is on disk: a damaged
+    chunk index reads as "not written", and HDF5 would then give the fill
+    value (zeros) for its rows without a word.
+
+    Raises:
+        OSError: naming the first chunk missing.
+    """
+    chunks = h5ds.chunks
+    if chunks is None or not rows:
+        return
+    # The filters must be the ones written (a damaged shuffle element size
+    # garbles every value after the checksum has passed).
+    plist = h5ds.id.get_create_plist()
+    for k in range(plist.get_nfilters()):
+        code, _, values, _ = plist.get_filter(k)
+        if code == _SHUFFLE and tuple(values) != (h5ds.dtype.itemsize,) or code == _DEFLATE and not (
+                len(values) == 1 and 0 <= values[0] <= 9) or code not in (_SHUFFLE, _DEFLATE, _FLETCHER32):
+            raise OSError(f"its filter pipeline is damaged (filter {code} with {tuple(values)})")
+    import itertools
+
+    starts = [range(0, rows, chunks[0])] + [range(0, n, c) for n, c in zip(h5ds.shape[1:], chunks[1:])]
+    if math.prod(len(r) for r in starts) > file_size:  # a damaged shape: more chunks than the file has bytes
+        raise OSError(f"its shape {h5ds.shape} cannot be stored in a file of {file_size} bytes")
+    for corner in itertools.product(*starts):
+        if h5ds.id.get_chunk_info_by_coord(corner).byte_offset is None:
+            raise OSError(f"its chunk at {corner} is missing from the chunk index")
 
 
 def _scalar(value: Any) -> Any:

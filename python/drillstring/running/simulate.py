@@ -265,6 +265,7 @@ def resume(
         stored = stored_file.attrs()
         cp = stored_file.read_checkpoint()
         probes = stored_file.probes()
+        stored_file.verify(cp)
     except (KeyError, RuntimeError, OSError) as e:  # HDF5's errors on a torn file
         raise ValueError(f"{os.fspath(path)}: cannot be read ({e}); a run killed before its first checkpoint "
                          "was on disk leaves nothing to resume: run the case again") from None
