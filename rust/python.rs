@@ -16,7 +16,6 @@ use numpy::{PyArray1, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods}
 use pyo3::exceptions::{PyKeyError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyInt, PyList, PyString, PyTuple};
-use std::sync::atomic::Ordering;
 use std::time::{Duration, Instant};
 
 pyo3::create_exception!(
@@ -52,12 +51,17 @@ fn integration_error(py: Python<'_>, e: IntegrationError) -> PyErr {
 }
 
 /// One chunk of `Simulation::advance` (to `t_end`, s, or the wall-clock
-/// `deadline`) on a thread of its own while this thread, which Python runs
-/// its signal handlers on, looks for signals every [`SIGNAL_POLL`]: a signal
-/// (Ctrl-C, SIGTERM) sets the run's abandon flag, so that even one multirate
-/// step that crawls for minutes gives itself up, and its error is raised once
-/// the run has stopped at its last accepted step. At `give_up` (if any) a
-/// step still under way is given up the same way.
+/// `deadline`) while this thread, which Python runs its signal handlers on,
+/// looks for signals every [`SIGNAL_POLL`]. Most calls (a short advance) end
+/// within one poll interval: they run here, with no thread to start and
+/// wake (under a loaded machine that cost ≈ 20 ms a call, 10× a loop of
+/// 1 ms advances), a step still under way at the interval's end given up
+/// and taken again, bit for bit, below. The rest runs on a thread of its
+/// own while this one polls: a signal (Ctrl-C, SIGTERM) requests the run's
+/// abandon, so that even one multirate step that crawls for minutes gives
+/// itself up, and its error is raised once the run has stopped at its last
+/// accepted step. At `give_up` (if any) a step still under way is given up
+/// the same way.
 fn advance_watching_signals(
     py: Python<'_>,
     sim: &mut Simulation,
@@ -65,7 +69,21 @@ fn advance_watching_signals(
     deadline: Instant,
     give_up: Option<Instant>,
 ) -> PyResult<Stop> {
-    let flag = sim.abandon_flag();
+    let abandon = sim.abandon_flag();
+    let quick = Instant::now() + SIGNAL_POLL;
+    abandon.due_at(Some(give_up.map_or(quick, |g| g.min(quick))));
+    let first = py.detach(|| sim.advance(t_end, Some(deadline.min(quick))));
+    abandon.due_at(give_up);
+    let stop = first.map_err(|e| integration_error(py, e))?;
+    let now = Instant::now();
+    if give_up.is_some_and(|g| now >= g) {
+        return Ok(Stop::Abandoned);
+    }
+    match stop {
+        Stop::Deadline | Stop::Abandoned if now < deadline => py.check_signals()?,
+        Stop::Abandoned => return Ok(Stop::Deadline), // given up only at the poll's end
+        other => return Ok(other),
+    }
     let mut signal: Option<PyErr> = None;
     let result = py.detach(|| {
         std::thread::scope(|scope| {
@@ -83,13 +101,14 @@ fn advance_watching_signals(
                 if signal.is_none() {
                     signal = Python::attach(|py| py.check_signals().err());
                 }
-                if signal.is_some() || give_up.is_some_and(|g| Instant::now() >= g) {
-                    flag.store(true, Ordering::Relaxed);
+                if signal.is_some() {
+                    abandon.request();
                 }
             }
             worker.join().expect("the simulation thread panicked")
         })
     });
+    abandon.due_at(None);
     let stop = result.map_err(|e| integration_error(py, e))?;
     match signal {
         Some(e) => Err(e),

@@ -3,14 +3,13 @@
 
 use crate::error::{check, Error, IntegrationError};
 use crate::integrate::{
-    self, ArkImex, DormandPrince, Integrator, OdeSystem, Stats, StepLimits, Stepper, StepperCheckpoint, Tolerances,
+    self, Abandon, ArkImex, DormandPrince, Integrator, OdeSystem, Stats, StepLimits, Stepper, StepperCheckpoint,
+    Tolerances,
 };
 use crate::model::{Disturbances, Grid, GridRefinement, GridSpec, Hole, Model, Params, Schedule};
 use crate::sample::Sampler;
 use crate::settings::{breach, composite, info_of, settings, text_setting, Bounds, Info, Table, Value};
 use crate::settle::{settle, SettleReport, SettleSettings};
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
 use std::time::Instant;
 
 /// Samples (f64 values) `advance` buffers before it returns early, ≈ 16 MB.
@@ -231,7 +230,7 @@ pub struct Simulation {
     /// What the static settle of a deviated well did (None: vertical hole).
     pub settle_report: Option<SettleReport>,
     /// See [`Simulation::abandon_flag`].
-    abandon: Arc<AtomicBool>,
+    abandon: Abandon,
 }
 
 impl Simulation {
@@ -283,7 +282,7 @@ impl Simulation {
             }
             _ => None,
         };
-        let abandon = Arc::new(AtomicBool::new(false));
+        let abandon = Abandon::default();
         let stepper = match (numerics.integrator, op) {
             (Scheme::Imex, Some(op)) => {
                 let mut ark = ArkImex::new(op, tol, limits);
@@ -316,7 +315,7 @@ impl Simulation {
     /// given up, the state left at the last accepted step). `advance` then
     /// returns [`Stop::Abandoned`] and clears it. What the bindings set on a
     /// signal (Ctrl-C, SIGTERM) while a chunk runs.
-    pub fn abandon_flag(&self) -> Arc<AtomicBool> {
+    pub fn abandon_flag(&self) -> Abandon {
         self.abandon.clone()
     }
 
@@ -459,7 +458,7 @@ impl Simulation {
                         stop = Stop::BuffersFull;
                         return false;
                     }
-                    if abandon.load(Ordering::Relaxed) {
+                    if abandon.requested() {
                         stop = Stop::Abandoned;
                         return false;
                     }
@@ -489,7 +488,7 @@ impl Simulation {
                 }
             }
             // Whatever stopped the run, a request to stop it has been met.
-            abandon.store(false, Ordering::Relaxed);
+            abandon.clear();
             if stop == Stop::Reached {
                 // Only at t_end (not at wall-clock chunk ends), so the monitors
                 // do not depend on the machine's speed.

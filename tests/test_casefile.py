@@ -427,7 +427,7 @@ def test_buckling_warning_at_70_kN_and_not_at_30_kN():
     (warning,) = presets.paper_bha(wob_kN=70.0).warnings()
     assert warning.startswith(
         "operating.wob_kN = 70 kN exceeds the critical buckling load of sections[2] 'drill collar' (")
-    assert "kN, Lubinski 1950, the section on its own): expect buckling–whirl competition" in warning
+    assert "kN, Lubinski 1950): expect buckling–whirl competition" in warning
     critical = float(re.search(r"\((\d+\.\d) kN", warning)[1])
     assert 50.0 < critical < 52.0
     assert presets.paper_bha(wob_kN=30.0).warnings() == []

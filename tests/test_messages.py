@@ -171,12 +171,15 @@ def test_warnings_print_without_their_source_line(tmp_path):
 
 
 def test_the_two_buckling_loads_name_each_other():
-    """info warns at Lubinski's load of the collar (50.8 kN) and points to
-    the model's own; modes --buckling gives the model's (31.0 kN,
-    docs/modal.md) and Lubinski's, saying which is which."""
-    info = paper_info()
+    """info warns at Lubinski's load of the collar (50.8 kN for the 7-inch
+    collar) and points to the model's own; modes --buckling gives the
+    model's (39.8 kN for the short string: 300 m of pipe above the collar let
+    it tilt; 31.0 kN for Table 2, docs/modal.md) and Lubinski's, saying which
+    is which. The short string keeps the test quick."""
+    info = drillstring("info", "--preset", "short-string", "--duration", "2", "--threads", "1")
     assert "50.8 kN, Lubinski 1950" in info.stdout and "drillstring modes --buckling" in info.stdout
-    out = drillstring("modes", "--preset", "paper-bha", "--buckling")
+    out = drillstring("modes", "--preset", "short-string", "--buckling")
     assert out.returncode == 0, out.stderr
     clean(out)
-    assert "31.0 kN" in out.stdout and "Lubinski's load of sections[2] 'drill collar' on its own: 50.8 kN" in out.stdout
+    assert "buckles at WOB ≈ 39.8 kN (the model's whole string" in out.stdout
+    assert "Lubinski's load of sections[1] 'drill collar' on its own: 50.8 kN" in out.stdout

@@ -37,11 +37,10 @@ use super::dopri5::StepperCheckpoint;
 use super::multirate::Multirate;
 use super::tableau::{hermite, on_ladder, Stages, CONTROL, GAMMA, NONFINITE_SHRINK};
 use super::vecops::{error_norm, first_nonfinite, max_scaled_error, n_chunks, scaled_rms, ErrorPart};
+use super::Abandon;
 use super::{OdeSystem, Stats, StepLimits, Stepper, Tolerances};
 use crate::error::IntegrationError;
 use std::ops::Range;
-use std::sync::atomic::AtomicBool;
-use std::sync::Arc;
 
 /// Factorisations kept for reuse: two octaves of the ladder (rejections in
 /// wall contact move the step by several rungs at once).
@@ -79,7 +78,7 @@ pub struct ArkImex {
     /// error estimate (empty unless tracked; see [`Self::track_error_profile`]).
     error_profile: Vec<f64>,
     /// See [`Self::set_abandon_flag`].
-    abandon: Arc<AtomicBool>,
+    abandon: Abandon,
 }
 
 impl ArkImex {
@@ -108,7 +107,7 @@ impl ArkImex {
             err_old: 1e-4,
             stats: Stats::default(),
             error_profile: Vec::new(),
-            abandon: Arc::new(AtomicBool::new(false)),
+            abandon: Abandon::default(),
         }
     }
 
@@ -117,7 +116,7 @@ impl ArkImex {
     /// [`IntegrationError::Abandoned`], the state left at the last accepted
     /// step: a long step whose windows crawl would otherwise hold an
     /// interrupt until it ends. The caller clears it.
-    pub fn set_abandon_flag(&mut self, flag: Arc<AtomicBool>) {
+    pub fn set_abandon_flag(&mut self, flag: Abandon) {
         if let Some(mr) = self.multirate.as_deref_mut() {
             mr.set_abandon_flag(flag.clone());
         }

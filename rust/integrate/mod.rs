@@ -7,6 +7,7 @@
 //! `multirate`; the method's tableau and trial step: `tableau`).
 //! [`Integrator`] is either, chosen at run time.
 
+mod abandon;
 mod ark;
 mod chains;
 mod control;
@@ -15,6 +16,7 @@ mod multirate;
 mod tableau;
 mod vecops;
 
+pub use abandon::Abandon;
 pub use ark::ArkImex;
 pub use chains::{Chain, ChainOperator, FactorCache, Factorization, SingularBlock, ABSENT};
 pub use dopri5::{DormandPrince, StepperCheckpoint};

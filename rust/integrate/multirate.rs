@@ -34,12 +34,11 @@ use super::chains::{ChainOperator, FactorCache};
 use super::control::Trial;
 use super::tableau::{hermite, on_ladder, Stages, CONTROL, GAMMA, NONFINITE_SHRINK};
 use super::vecops::{error_norm, first_nonfinite, max_scaled_error, n_chunks, ErrorPart};
+use super::Abandon;
 use super::{OdeSystem, Stats, StepLimits, Tolerances};
 use crate::error::IntegrationError;
 use rayon::prelude::*;
 use std::ops::Range;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
 
 /// Moves the entries of `entries` whose index lies in `span` to its front;
 /// returns how many.
@@ -148,13 +147,13 @@ pub struct Multirate {
     err_parts: Vec<ErrorPart>,
     /// Set from outside (an interrupt): give the long step up between two
     /// window steps, leaving the state at the last accepted step.
-    abandon: Arc<AtomicBool>,
+    abandon: Abandon,
 }
 
 impl Multirate {
     /// For a state of `stations` stations of `len` components (the last may
     /// be shorter), dimension `dim`; `abandon` as in [`super::ArkImex::set_abandon_flag`].
-    pub fn new(stations: usize, len: usize, dim: usize, abandon: Arc<AtomicBool>) -> Multirate {
+    pub fn new(stations: usize, len: usize, dim: usize, abandon: Abandon) -> Multirate {
         let z = || vec![0.0; dim];
         Multirate {
             stations,
@@ -184,7 +183,7 @@ impl Multirate {
     }
 
     /// See [`super::ArkImex::set_abandon_flag`].
-    pub fn set_abandon_flag(&mut self, flag: Arc<AtomicBool>) {
+    pub fn set_abandon_flag(&mut self, flag: Abandon) {
         self.abandon = flag;
     }
 
@@ -437,7 +436,7 @@ impl Multirate {
         while tf < t_end {
             // A window can take thousands of steps inside one long step when
             // its contact crawls: an interrupt must not wait for them all.
-            if abandon.load(Ordering::Relaxed) {
+            if abandon.requested() {
                 return Err(IntegrationError::Abandoned { t });
             }
             let mut tail = [(0usize, 0.0f64); 8];

@@ -482,8 +482,7 @@ fn largest_lateral_difference(y: &[f64], reference: &[f64]) -> f64 {
 #[test]
 fn an_abandoned_multirate_step_leaves_the_state_and_is_taken_again_the_same() {
     use crate::error::IntegrationError;
-    use std::sync::atomic::{AtomicBool, Ordering};
-    use std::sync::Arc;
+    use crate::integrate::Abandon;
     let p = {
         let mut p = Params::default();
         p.numerics.t_ramp = 0.0;
@@ -491,23 +490,24 @@ fn an_abandoned_multirate_step_leaves_the_state_and_is_taken_again_the_same() {
     };
     let mut m = Model::new(Grid::build(&short_spec(1000.0, 220.0)).unwrap(), p).unwrap();
     let y0 = whirling_state(&m);
-    let stepper = |m: &mut Model, flag: &Arc<AtomicBool>| {
+    let stepper = |m: &mut Model, flag: &Abandon| {
         let mut st = ArkImex::new(m.linear_operator(), tight(m, 1.0), StepLimits::default());
         st.set_abandon_flag(flag.clone());
         st.set_multirate(m.stations());
         st.reset(m, 0.0, &y0);
         st
     };
-    let free = Arc::new(AtomicBool::new(false));
+    let free = Abandon::default();
     let mut plain = stepper(&mut m, &free);
     plain.step(&mut m, 0.01).unwrap();
     assert!(plain.stats().window_steps > 0, "the first step must be re-stepped in windows");
-    let flag = Arc::new(AtomicBool::new(true));
+    let flag = Abandon::default();
+    flag.request();
     let mut flagged = stepper(&mut m, &flag);
     let given_up = flagged.step(&mut m, 0.01);
     assert!(matches!(given_up, Err(IntegrationError::Abandoned { t }) if t == 0.0), "{given_up:?}");
     assert!(flagged.t() == 0.0 && flagged.y() == y0.as_slice(), "the state must be the last accepted step's");
-    flag.store(false, Ordering::Relaxed);
+    flag.clear();
     flagged.step(&mut m, 0.01).unwrap();
     assert!(flagged.t() == plain.t() && flagged.y() == plain.y(), "the step taken again must be the same");
 }

@@ -445,10 +445,10 @@ class Case:
             critical, source, index = buckling
             messages.append(
                 f"operating.wob_kN = {self.wob_kN:g} kN exceeds the critical buckling load of "
-                f"sections[{index}] '{self.sections[index].name}' ({critical / 1e3:.1f} kN, {source}, the "
-                f"section on its own): expect buckling–whirl competition; the whole straight string buckles at "
-                f"its own load, lower where the pipe above lets the section tilt (drillstring modes --buckling; "
-                f"docs/modal.md)"
+                f"sections[{index}] '{self.sections[index].name}' ({critical / 1e3:.1f} kN, {source}): "
+                f"expect buckling–whirl competition (that load is the section's on its own; the model's "
+                f"straight string buckles at its own load, lower where the pipe above lets the section tilt: "
+                f"drillstring modes --buckling, docs/modal.md)"
             )
         return messages
 
