@@ -241,6 +241,26 @@ def test_operating_map_of_points_with_their_own_changes(pool, tmp_path):
         operating_map(collar_case(), rpm=[60.0], wob_kN=[0.0], confirm=True)
 
 
+def test_a_map_of_another_case_is_not_written_over(tmp_path):
+    """operating_map refuses a folder whose map.nc holds another case's map
+    (issue 30: nothing lost), before running anything, leaving it
+    byte-identical; the same case's map.nc is no obstacle (its cells are
+    reused and the map made again)."""
+    from drillstring.input.casefile import dumps_case
+    from drillstring.studies.maps import _refuse_foreign_map
+
+    other = xr.Dataset({"mode": ("rpm", ["no contact"])}, coords={"rpm": [60.0]},
+                       attrs={"case_toml": dumps_case(collar_case(rpm=60.0))})
+    path = tmp_path / "map.nc"
+    other.to_netcdf(path, engine="h5netcdf")
+    before = path.read_bytes()
+    with pytest.raises(ValueError, match="map.nc: holds the map of another case"):
+        operating_map(collar_case(), rpm=[100.0], wob_kN=[0.0], out=tmp_path, progress=False)
+    assert path.read_bytes() == before and sorted(p.name for p in tmp_path.iterdir()) == ["map.nc"]
+    _refuse_foreign_map(path, collar_case(rpm=60.0), force=False)  # the same case: no error
+    _refuse_foreign_map(path, collar_case(), force=True)
+
+
 def test_map_command_line(tmp_path):
     """`drillstring map CASE --rpm ... --wob ... --figure` prints the table,
     keeps the cells' files and map.nc, and draws the map (quiet starts only:

@@ -226,6 +226,8 @@ def operating_map(
             raise ValueError(f"margin_range = {margin_range!r} must be (low, high) with 0 < low < high")
         if int(margin_steps) != margin_steps or margin_steps < 0:
             raise ValueError(f"margin_steps = {margin_steps!r} must be an integer ≥ 0")
+    if out is not None:
+        _refuse_foreign_map(Path(out) / "map.nc", case, force)
     temporary = tempfile.TemporaryDirectory(prefix="drillstring-map-") if out is None else None
     try:
         folder = Path(temporary.name if temporary else out)
@@ -279,6 +281,21 @@ def operating_map(
     finally:
         if temporary is not None:
             temporary.cleanup()
+
+
+def _refuse_foreign_map(path: Path, case: Case, force: bool) -> None:
+    """A ``map.nc`` of another case is not written over unless ``force``
+    (the same case's is: its cells are reused and the map made again)."""
+    if not path.exists():
+        return
+    try:
+        with xr.open_dataset(path, engine="h5netcdf") as old:
+            same = old.attrs.get("case_toml") == dumps_case(case)
+    except (OSError, ValueError, KeyError):
+        same = False
+    if not same and not force:
+        raise ValueError(f"{path}: holds the map of another case; left untouched: choose another out folder, "
+                         "or give force=True (--force) to overwrite it")
 
 
 def _add_margins(result: xr.Dataset, margins: list[Any], cells: list[tuple], grid: bool) -> None:
