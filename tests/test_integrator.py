@@ -78,10 +78,14 @@ def test_identical_results_with_one_and_two_threads(integrator):
     """Each node and element is computed from the state alone, in fixed chunks,
     reductions are summed in a fixed order and the IMEX block solves run
     chain by chain: the results (state, step counts and samples) are
-    bit-identical for 1 and 2 threads, with either stepper."""
+    bit-identical for 1 and 2 threads, with either stepper. (Not the count
+    of factorizations: a step given up at the end of the bindings' first
+    50 ms and taken again — the same step, bit for bit — may have filled the
+    factorization cache differently, so later steps find or make theirs.)"""
     s1, st1, p1 = run_threads(1, integrator)
     s2, st2, p2 = run_threads(2, integrator)
-    assert st1 == st2
+    assert {k: v for k, v in st1.items() if k != "factorizations"} == {
+        k: v for k, v in st2.items() if k != "factorizations"}
     for k in s1:
         assert np.array_equal(s1[k], s2[k]), k
     for k in p1:

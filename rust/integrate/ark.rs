@@ -225,6 +225,20 @@ impl ArkImex {
 
     /// [`Stepper::step`] with the branches held (see there).
     fn attempt<S: OdeSystem>(&mut self, sys: &mut S, t_stop: f64) -> Result<(), IntegrationError> {
+        // What a step given up (Abandoned) must leave as it found: the step
+        // size its rejected trials shrank and the counters, so that the step
+        // taken again is the same step, bit for bit, whenever it was given
+        // up. (The last accepted step's dense output is not read again: its
+        // samples were taken when it was accepted.)
+        let (h_start, stats_start) = (self.h, self.stats);
+        let result = self.attempt_from_here(sys, t_stop);
+        if let Err(IntegrationError::Abandoned { .. }) = result {
+            (self.h, self.stats) = (h_start, stats_start);
+        }
+        result
+    }
+
+    fn attempt_from_here<S: OdeSystem>(&mut self, sys: &mut S, t_stop: f64) -> Result<(), IntegrationError> {
         let mut rejected_last = false;
         // Stiff diagonal terms at the chain ends, frozen at the step's start.
         let mut tail = [(0usize, 0.0f64); MAX_TAIL];
