@@ -512,6 +512,65 @@ fn an_abandoned_multirate_step_leaves_the_state_and_is_taken_again_the_same() {
     assert!(flagged.t() == plain.t() && flagged.y() == plain.y(), "the step taken again must be the same");
 }
 
+/// A step given up at any moment — before its first trial, between two
+/// window steps after rejected trials — is taken again as the same step:
+/// the state, the step size it proposes next and the counters after the
+/// step equal those of a step never given up, bit for bit. The moment is a
+/// wall-clock instant (what the bindings use: the end of their first 50 ms),
+/// swept over the plain steps' own duration, so that some fall inside a
+/// step; at least one must, or the test has not tested anything.
+#[test]
+fn a_step_given_up_at_any_instant_is_taken_again_the_same() {
+    use crate::error::IntegrationError;
+    use crate::integrate::Abandon;
+    use std::time::Instant;
+    let p = {
+        let mut p = Params::default();
+        p.numerics.t_ramp = 0.0;
+        p
+    };
+    let mut m = Model::new(Grid::build(&short_spec(1000.0, 220.0)).unwrap(), p).unwrap();
+    let y0 = whirling_state(&m);
+    let stepper = |m: &mut Model, flag: &Abandon| {
+        let mut st = ArkImex::new(m.linear_operator(), tight(m, 1.0), StepLimits::default());
+        st.set_abandon_flag(flag.clone());
+        st.set_multirate(m.stations());
+        st.reset(m, 0.0, &y0);
+        st
+    };
+    const STEPS: usize = 4;
+    let never = Abandon::default();
+    let mut plain = stepper(&mut m, &never);
+    let started = Instant::now();
+    for _ in 0..STEPS {
+        plain.step(&mut m, 1.0).unwrap();
+    }
+    let took = started.elapsed();
+    assert!(plain.stats().window_steps > 0, "the steps must be re-stepped in windows");
+    let mut given_up = 0;
+    for k in 1..=12u32 {
+        let flag = Abandon::default();
+        let mut st = stepper(&mut m, &flag);
+        flag.due_at(Some(Instant::now() + took.mul_f64(f64::from(k) / 13.0)));
+        let mut done = 0;
+        while done < STEPS {
+            match st.step(&mut m, 1.0) {
+                Ok(()) => done += 1,
+                Err(IntegrationError::Abandoned { .. }) => {
+                    given_up += 1;
+                    flag.due_at(None);
+                }
+                Err(e) => panic!("{e}"),
+            }
+        }
+        assert!(st.t() == plain.t() && st.y() == plain.y(), "given up at {k}/13 of the steps' time");
+        assert_eq!(st.next_step_size(), plain.next_step_size());
+        assert_eq!(st.stats().accepted, plain.stats().accepted);
+        assert_eq!(st.stats().window_steps, plain.stats().window_steps);
+    }
+    assert!(given_up > 0, "no step was given up in {took:?} × k/13: the sweep missed every step");
+}
+
 /// Tolerances of the multirate tests: those of `imex_agrees_with_dormand_prince_on_the_model`, scaled.
 fn tight(m: &Model, scale: f64) -> Tolerances {
     Tolerances { rtol: 1e-7 * scale, atol: m.atol_vector([1e-8, 1e-7, 1e-10, 1e-9, 1e-10, 1e-12].map(|a| a * scale)) }
