@@ -47,7 +47,19 @@ def main() -> None:
     parser.add_argument("--from", dest="start", type=float, default=15.0, help="start of the WOB and ROP means, s")
     parser.add_argument("--settle", type=float, default=17.55, help="start of the probe's analysed interval, s")
     parser.add_argument("--probe", type=float, default=10.0, help="probe for class and GRMS, m above the bit")
+    parser.add_argument("--only", default=None,
+                        help="one file stem per folder instead of quiet and backward (e.g. trunk: a map "
+                             "cell's spin-up up to the kick)")
     args = parser.parse_args()
+    if args.only is not None:
+        print(f"| folder | {args.only}: bit speed, severity, stuck | WOB, off bottom, ROP | ends in | GRMS g |")
+        print("|---|---|---|---|---|")
+        for folder in args.folders:
+            q = start_row(os.path.join(folder, f"{args.only}.nc"), args.start, args.settle, args.probe)
+            print(f"| {os.path.basename(folder.rstrip('/'))} | {q['bit'][0]:.0f}–{q['bit'][1]:.0f} rpm, "
+                  f"{q['severity']:.2f}, {q['stuck']:.0%} | {q['wob_kN']:.1f} kN, {q['off_bottom']:.0%}, "
+                  f"{q['rop']:.0f} m/h | {q['ends_in']} | {q['grms']:.2f} |")
+        return
     print("| folder | quiet: bit speed, severity | quiet: WOB, ROP | kick: ends in | GRMS g "
           "| kick: bit speed, severity, stuck | kick: WOB, off bottom, ROP |")
     print("|---|---|---|---|---|---|---|")
