@@ -473,6 +473,25 @@ fn largest_lateral_difference(y: &[f64], reference: &[f64]) -> f64 {
     worst
 }
 
+/// The string pressed into the wall of the abandon tests (1000 m of pipe
+/// over 220 m of collar, no ramp), and its state.
+fn pressed_string() -> (Model, Vec<f64>) {
+    let mut p = Params::default();
+    p.numerics.t_ramp = 0.0;
+    let m = Model::new(Grid::build(&short_spec(1000.0, 220.0)).unwrap(), p).unwrap();
+    let y0 = whirling_state(&m);
+    (m, y0)
+}
+
+/// A multirate IMEX stepper at `y0` that gives its step up on `flag`.
+fn multirate_stepper(m: &mut Model, y0: &[f64], flag: &crate::integrate::Abandon) -> ArkImex {
+    let mut st = ArkImex::new(m.linear_operator(), tight(m, 1.0), StepLimits::default());
+    st.set_abandon_flag(flag.clone());
+    st.set_multirate(m.stations());
+    st.reset(m, 0.0, y0);
+    st
+}
+
 /// The abandon flag (set by the bindings on a signal) gives a multirate step
 /// up inside its windows: on the string pressed into the wall of the test
 /// below, whose first step is re-stepped in windows, the flagged step
@@ -483,20 +502,8 @@ fn largest_lateral_difference(y: &[f64], reference: &[f64]) -> f64 {
 fn an_abandoned_multirate_step_leaves_the_state_and_is_taken_again_the_same() {
     use crate::error::IntegrationError;
     use crate::integrate::Abandon;
-    let p = {
-        let mut p = Params::default();
-        p.numerics.t_ramp = 0.0;
-        p
-    };
-    let mut m = Model::new(Grid::build(&short_spec(1000.0, 220.0)).unwrap(), p).unwrap();
-    let y0 = whirling_state(&m);
-    let stepper = |m: &mut Model, flag: &Abandon| {
-        let mut st = ArkImex::new(m.linear_operator(), tight(m, 1.0), StepLimits::default());
-        st.set_abandon_flag(flag.clone());
-        st.set_multirate(m.stations());
-        st.reset(m, 0.0, &y0);
-        st
-    };
+    let (mut m, y0) = pressed_string();
+    let stepper = |m: &mut Model, flag: &Abandon| multirate_stepper(m, &y0, flag);
     let free = Abandon::default();
     let mut plain = stepper(&mut m, &free);
     plain.step(&mut m, 0.01).unwrap();
@@ -524,20 +531,8 @@ fn a_step_given_up_at_any_instant_is_taken_again_the_same() {
     use crate::error::IntegrationError;
     use crate::integrate::Abandon;
     use std::time::Instant;
-    let p = {
-        let mut p = Params::default();
-        p.numerics.t_ramp = 0.0;
-        p
-    };
-    let mut m = Model::new(Grid::build(&short_spec(1000.0, 220.0)).unwrap(), p).unwrap();
-    let y0 = whirling_state(&m);
-    let stepper = |m: &mut Model, flag: &Abandon| {
-        let mut st = ArkImex::new(m.linear_operator(), tight(m, 1.0), StepLimits::default());
-        st.set_abandon_flag(flag.clone());
-        st.set_multirate(m.stations());
-        st.reset(m, 0.0, &y0);
-        st
-    };
+    let (mut m, y0) = pressed_string();
+    let stepper = |m: &mut Model, flag: &Abandon| multirate_stepper(m, &y0, flag);
     const STEPS: usize = 4;
     let never = Abandon::default();
     let mut plain = stepper(&mut m, &never);
