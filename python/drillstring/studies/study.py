@@ -52,6 +52,14 @@ __all__ = ["Study", "apply_changes", "run_study", "run_case", "read_index", "loa
 INDEX = "index.csv"
 
 
+def _release(executor: Any, own: bool, closer: Any) -> None:
+    """Shuts down a pool this call started and closes what came with it (a Dask cluster)."""
+    if own:
+        executor.shutdown(wait=True, cancel_futures=True)
+    for thing in closer or ():
+        thing.close()
+
+
 def _slug(changes: dict[str, Any]) -> str:
     """A file-name-safe id of a change set, e.g. ``rpm100_wob_kN70``."""
     if not changes:
@@ -370,20 +378,14 @@ def run_study(
             _run_points_on_map(study, out, cases, rows, executor, workers, threads, progress, force,
                                until_settled, fidelity, confirm)
         finally:
-            if own:
-                executor.shutdown(wait=True, cancel_futures=True)
-            for thing in closer or ():
-                thing.close()
+            _release(executor, own, closer)
             _write_rows(out / INDEX, [rows[c] for c, _, _ in cases])
         return [rows[c] for c, _, _ in cases]
     if study.starts:
         try:
             _run_points_with_starts(study, out, cases, rows, executor, workers, threads, progress)
         finally:
-            if own:
-                executor.shutdown(wait=True, cancel_futures=True)
-            for thing in closer or ():
-                thing.close()
+            _release(executor, own, closer)
         _write_rows(out / INDEX, [rows[c] for c, _, _ in cases])
         return [rows[c] for c, _, _ in cases]
     todo = [(cid, case) for cid, _, case in cases
