@@ -210,12 +210,42 @@ def test_operating_map_finds_both_attractors_and_reuses_finished_cells(pool, tmp
     assert (out / "map.nc").is_file()
     text = format_map(m)
     assert "backward whirl (rolling)" in text and "the starts disagree" in text
+    # The kicks met the collar turning at its set speed (the ramp ended at 0.5 s): no warning.
+    np.testing.assert_allclose(back.bit_rpm_at_kick.values, [60.0, 100.0], rtol=0.02)
+    assert np.isnan(quiet.bit_rpm_at_kick.values).all() and "warning" not in text
     ds.plots.operating_map(m, path=tmp_path / "map.png")
     assert (tmp_path / "map.png").stat().st_size > 0
     before = {f: os.stat(f).st_mtime_ns for f in files}
     again = operating_map(collar_case(4.0), **kw)
     assert {f: os.stat(f).st_mtime_ns for f in files} == before
     xr.testing.assert_identical(again.drop_attrs(), m.drop_attrs())
+
+
+def test_a_kick_that_meets_a_standing_bha_is_flagged(tmp_path):
+    """The top drive slowed to 1 rpm over 0.5–0.6 s and back up to 100 rpm
+    over 1.3–1.5 s (set points), the kick at 1.2 s: it meets the collar
+    turning at about 1 rpm, and a BHA that hardly turns cannot be kicked
+    into rolling whirl. The map records the bit's mean speed over the half
+    second before the kick (the trunk's own samples), when the quiet start's
+    bit next turns at a quarter of the set speed (the set point's ramp
+    passes 1/4 of the way at 36 % of its 0.2 s, 1.37 s; 0.1 s of slack for
+    the collar's twist) and warns (docs/whirl.md, "The kick time, not the
+    WOB"). The kicked start then does not end in rolling whirl."""
+    from drillstring.input.case import SetPoint
+
+    case = replace(collar_case(2.0), schedule=(SetPoint(0.5, 1.0, 0.0, 0.1), SetPoint(1.3, 100.0, 0.0, 0.2)))
+    m = operating_map(case, points=[(100.0, 0.0)], starts=("quiet", "backward"), kick_time=1.2, duration=2.0,
+                      until_settled=False, out=tmp_path / "map", progress=False, workers=1, threads=1)
+    at = float(m.bit_rpm_at_kick.sel(start="backward").values[0])
+    with open_result(tmp_path / "map" / "cells" / "p00_rpm100_wob0" / "trunk.nc") as r:
+        before = (r.time_probe.values >= 1.2 - 0.5) & (r.time_probe.values < 1.2)
+        assert at == pytest.approx(float(r.bit_rpm.values[before].mean()), rel=1e-12)
+    assert at == pytest.approx(1.0, abs=0.5)
+    assert float(m.bit_turning_from.sel(start="quiet").values[0]) == pytest.approx(1.37, abs=0.1)
+    text = format_map(m)
+    assert "warning: the kicks met the bit at" in text and "--kick-time" in text, text
+    # Kicked at 1 s after the ramp instead, the same collar rolls (the module's first map test).
+    assert str(m["mode"].sel(start="backward").values[0]) == "no contact"
 
 
 def test_operating_map_of_points_with_their_own_changes(pool, tmp_path):

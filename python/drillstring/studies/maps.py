@@ -28,12 +28,13 @@ import xarray as xr
 from ..input.arguments import check_case, optional_count, optional_positive_number, positive_number, raise_problems
 from ..input.case import Case
 from ..input.casefile import dumps_case
+from ..text import seconds
 from .changes import apply_changes, describe_changes
 from .engine import execute
 from .margin import MARGIN_HIGH, MARGIN_LOW, MARGIN_STEPS, MarginPlan
 from .settling import SettledStop
 from .sweeps import DIRECTIONS, SweepPlan, branch_rows
-from .whirl import _plan, collect_point
+from .whirl import _plan, collect_point, kick_met_standing_bit
 
 __all__ = ["operating_map", "format_map", "cells_to_confirm", "screen_case", "MAP_VARIABLES", "SCREEN_SETTINGS"]
 
@@ -54,6 +55,9 @@ MAP_VARIABLES = {
     "simulated_time": ("s", "simulated time the start spent on this cell, its shared spin-up not counted"),
     "analysed_from": ("s", "start of the settled interval analysed"),
     "stop_reason": ("1", "why the start stopped: settled (and how), or its duration reached"),
+    "bit_rpm_at_kick": ("rpm", "bit speed over the half second before the start's kick (NaN: no kick, or a sweep)"),
+    "bit_turning_from": ("s", "first time from the kick on that the quiet start's bit turns at a quarter of the "
+                              "set speed (NaN: never, no quiet start, or a sweep)"),
 }
 
 
@@ -445,7 +449,10 @@ def _rows_of_probe(probe: xr.Dataset) -> list[dict[str, Any]]:
              "stuck_share": float(probe["stuck_share"].values[s]) if "stuck_share" in probe else float("nan"),
              "stopped_at": float(probe.simulated_time.values[s]),
              "simulated_time": float(probe.simulated_time.values[s]) - shared,
-             "stop_reason": str(probe.stop_reason.values[s])} for s, k in enumerate(worst)]
+             "stop_reason": str(probe.stop_reason.values[s]),
+             "bit_rpm_at_kick": float("nan") if str(probe.start.values[s]) == "quiet" else
+             float(probe.attrs["bit_rpm_at_kick"]),
+             "bit_turning_from": float(probe.attrs["bit_turning_from"])} for s, k in enumerate(worst)]
 
 
 def _assemble(rows: dict[tuple[float, float, int | None], dict[str, dict[str, Any]]], names: list[str],
@@ -503,4 +510,20 @@ def format_map(result: xr.Dataset) -> str:
                          f"(bracket {float(cell.margin_low):.3g}–{float(cell.margin_high):.3g})")
         if int(cell.starts_disagree):
             lines.append(f"{'':>14}  -> the starts disagree: the answer depends on how the string is started")
+        standing = _standing_kicks(cell)
+        if standing:
+            lines.append(f"{'':>14}  -> warning: {standing}")
     return "\n".join(lines)
+
+
+def _standing_kicks(cell: xr.Dataset) -> str:
+    """The warning for a cell whose kicks met a bit that hardly turned, or ''."""
+    if "bit_rpm_at_kick" not in cell:
+        return ""
+    at = [float(v) for v in cell.bit_rpm_at_kick.values if math.isfinite(float(v))]
+    if not at or not kick_met_standing_bit(at[0], float(cell.rpm)):
+        return ""
+    turning = float(cell.bit_turning_from.values[0])
+    hint = f"; the quiet start's bit turns from {seconds(turning)}" if math.isfinite(turning) else ""
+    return (f"the kicks met the bit at {at[0]:.2g} rpm: a BHA that hardly turns cannot be kicked into whirl, so "
+            f"these kicked starts do not say whether it whirls once turning (kick later, --kick-time{hint})")

@@ -183,7 +183,9 @@ def branch_rows(path: str, window: float) -> list[dict[str, Any]]:
             inside = np.flatnonzero((t >= d["begin"]) & (t <= d["end"] + 1e-9))
             part = r.isel(time_probe=slice(int(inside[0]), int(inside[-1]) + 1))
             row = start_row(part, d["analysed_from"], window)
+            # A dwell starts from the previous cell's state, not from a kick of its own.
             row.update(rpm=d["rpm"], wob_kN=d["wob_kN"], stop_reason=d["stop_reason"], stopped_at=d["end"],
-                       simulated_time=d["end"] - d["begin"])
+                       simulated_time=d["end"] - d["begin"], bit_rpm_at_kick=float("nan"),
+                       bit_turning_from=float("nan"))
             rows.append(row)
     return rows

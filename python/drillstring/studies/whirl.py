@@ -39,7 +39,7 @@ from .engine import PointPlan, execute, fork_time
 from .settling import SettledStop, default_window
 
 __all__ = ["START_KINDS", "default_kick_time", "default_kick_span", "default_probes", "start_cases", "whirl_probe",
-           "analyse_start", "collect_point", "bit_stick_slip", "format_probe"]
+           "analyse_start", "collect_point", "bit_stick_slip", "format_probe", "kick_met_standing_bit"]
 
 START_KINDS = ("quiet", "backward", "forward")
 """Built-in starts: no disturbance, the BHA kicked into backward rolling, and
@@ -378,6 +378,7 @@ def collect_point(plan: PointPlan, settle: float, window: float, t_kick: float, 
 
     rows, orbits, probe_coord, per_start = [], [], None, []
     kick_rpm = float("nan")  # the bit's mean speed over the half second before the kick (a shared trunk)
+    turning_from = float("nan")  # when the quiet start's bit first turns at a quarter of the set speed
     simulated = float(plan.fork_time) if plan.fork_time is not None else 0.0
     for name, _ in plan.starts:
         with open_result(plan.path(name)) as r:
@@ -393,6 +394,9 @@ def collect_point(plan: PointPlan, settle: float, window: float, t_kick: float, 
             before = (tp >= t_kick - 0.5) & (tp < t_kick)
             if math.isnan(kick_rpm) and before.any():
                 kick_rpm = float(np.mean(r.bit_rpm.values[before]))
+            if name == "quiet":
+                turning = np.flatnonzero((tp >= t_kick) & (r.bit_rpm.values >= _KICK_SPIN_SHARE * plan.base.rpm))
+                turning_from = float(tp[turning[0]]) if turning.size else float("nan")
             final_from = max(begin, float(tp[-1]) - _FINAL_WINDOW)  # analyse_start's final_mode interval
             per_start.append((reached, begin, str(r.attrs.get("stop_reason", "")), bit.severity, bit.stuck_share,
                               final_from))
@@ -429,14 +433,23 @@ def collect_point(plan: PointPlan, settle: float, window: float, t_kick: float, 
                         kick_time=t_kick, kick_span=list(span), settle=settle, duration=duration,
                         fork_time=float("nan") if plan.fork_time is None else float(plan.fork_time),
                         simulated_time=simulated, case_toml=dumps_case(plan.base),
-                        bit_rpm_at_kick=kick_rpm, set_rpm=float(plan.base.rpm))
+                        bit_rpm_at_kick=kick_rpm, bit_turning_from=turning_from, set_rpm=float(plan.base.rpm))
     return result
 
 
 # A kick into rolling whirl needs the BHA turning: below this share of the
 # set speed at the kick (a bit whose torque grows with the WOB still held
-# while the string winds up, say) the probe says so.
+# while the string winds up, say) the probe and the map say so.
 _KICK_SPIN_SHARE = 0.25
+
+
+def kick_met_standing_bit(bit_rpm_at_kick: float, set_rpm: float) -> bool:
+    """Whether a kick met a BHA that hardly turned: the bit below a quarter
+    of the set speed (rpm, both) over the half second before the kick. Such
+    a kick cannot start rolling whirl, so its start says nothing about
+    whether the BHA whirls once it turns (docs/whirl.md, "The kick time, not
+    the WOB")."""
+    return bool(math.isfinite(bit_rpm_at_kick) and set_rpm > 0 and bit_rpm_at_kick < _KICK_SPIN_SHARE * set_rpm)
 
 
 def kick_spin_warning(probe: xr.Dataset) -> str | None:
@@ -446,11 +459,19 @@ def kick_spin_warning(probe: xr.Dataset) -> str | None:
     if all(str(start) == "quiet" for start in probe.start.values):
         return None
     at, nominal = float(probe.attrs.get("bit_rpm_at_kick", np.nan)), float(probe.attrs.get("set_rpm", np.nan))
-    if not (math.isfinite(at) and math.isfinite(nominal) and nominal > 0 and at < _KICK_SPIN_SHARE * nominal):
+    if not kick_met_standing_bit(at, nominal):
         return None
     return (f"warning: at the kick ({probe.attrs['kick_time']:.4g} s) the bit turned at {at:.3g} rpm of the set "
             f"{nominal:g} rpm: a collar that hardly turns cannot be kicked into rolling whirl (the string still "
-            "winding up to the bit's torque?); give a kick time after the bit has broken free")
+            "winding up to the bit's torque?); give a kick time after the bit has broken free"
+            + _turning_hint(float(probe.attrs.get("bit_turning_from", np.nan)), nominal))
+
+
+def _turning_hint(turning_from: float, set_rpm: float) -> str:
+    """When the quiet start's bit turned at a quarter of the set speed, as the end of a warning."""
+    if not math.isfinite(turning_from):
+        return ""
+    return f" (the quiet start's bit turns at {_KICK_SPIN_SHARE * set_rpm:.3g} rpm from {seconds(turning_from)})"
 
 
 def format_probe(probe: xr.Dataset) -> str:
