@@ -27,6 +27,17 @@ def test_help(command):
     assert out.returncode == 0 and "usage: drillstring" in out.stdout
 
 
+def test_the_package_imports_without_its_heavy_analysis_libraries():
+    """`import drillstring` (every command line start, every worker of a
+    pool) leaves scipy.signal, scipy.sparse and matplotlib to the functions
+    that use them: scipy.signal alone was 1.3 of its 2 s. Checked by what
+    is imported, not by a time."""
+    code = ("import sys, drillstring; print(' '.join(m for m in ('scipy.signal', 'scipy.sparse', 'matplotlib') "
+            "if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0 and out.stdout.strip() == "", out.stdout + out.stderr
+
+
 def test_info_describes_the_paper_case():
     """info prints grid size, weights, hook load, neutral point, buckling
     loads, backward-whirl frequencies and a cost estimate; the hook load at

@@ -36,7 +36,6 @@ from dataclasses import dataclass
 from typing import Any, Union
 
 import numpy as np
-import scipy.signal
 import xarray as xr
 
 from ..formulas import G
@@ -508,6 +507,8 @@ def esd(signal: Any, dt: float) -> tuple[np.ndarray, np.ndarray]:
         raise ValueError(f"signal has shape {x.shape}; esd takes one series of at least 2 samples")
     if not np.all(np.isfinite(x)):
         raise ValueError("signal holds NaN or infinite values")
+    import scipy.signal  # here, not at import: it is most of `import drillstring`'s time (1.3 of 2 s)
+
     f, psd = scipy.signal.periodogram(x, fs=1.0 / dt, window="hann", detrend="constant",
                                       scaling="density", return_onesided=True)
     return f, psd * (x.size * dt)
@@ -534,6 +535,8 @@ def dominant_frequency(signal: Any, dt: float, fmin: float = 0.0) -> float:
     inside = (f > 0) & (f >= fmin)
     if not inside.any():
         raise ValueError(f"fmin = {fmin:g} Hz is above the Nyquist frequency {f[-1]:g} Hz")
+    import scipy.signal
+
     peaks, _ = scipy.signal.find_peaks(e)
     peaks = peaks[inside[peaks]]
     if peaks.size:
