@@ -80,8 +80,11 @@ fn advance_watching_signals(
         return Ok(Stop::Abandoned);
     }
     match stop {
-        Stop::Deadline | Stop::Abandoned if now < deadline => py.check_signals()?,
-        Stop::Abandoned => return Ok(Stop::Deadline), // given up only at the poll's end
+        Stop::Deadline if now < deadline => py.check_signals()?,
+        // Given up at the poll's instant, however late it was noticed: the
+        // step must be finished on the worker, or a machine so loaded that
+        // every step outlasts the chunk would retake the same step forever.
+        Stop::Abandoned => py.check_signals()?,
         other => return Ok(other),
     }
     let mut signal: Option<PyErr> = None;
@@ -109,6 +112,11 @@ fn advance_watching_signals(
         })
     });
     abandon.due_at(None);
+    if signal.is_some() {
+        // A request made just after the run cleared its flag on finishing
+        // would stop the next call at its first step.
+        abandon.clear();
+    }
     let stop = result.map_err(|e| integration_error(py, e))?;
     match signal {
         Some(e) => Err(e),

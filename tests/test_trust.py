@@ -354,6 +354,9 @@ clearance = solver.node_properties()["clearance"]
 bow = (above > 1.0) & (above < 200.0)
 st["x"][bow, 0] = 1.05 * clearance[bow] * np.sin(np.pi * above[bow] / 200.0)
 solver.set_state(t=5.0, **st)
+# A suite started in the background inherits an ignored SIGINT: Python then
+# installs no KeyboardInterrupt handler, and the Ctrl-C below would be dropped.
+signal.signal(signal.SIGINT, signal.default_int_handler)
 threading.Timer(3.0, os.kill, (os.getpid(), signal.SIGINT)).start()  # Ctrl-C in 3 s
 started = time.perf_counter()
 try:
