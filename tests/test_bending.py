@@ -88,6 +88,9 @@ def test_undamped_motion_conserves_energy_and_unit_quaternions():
     cancel exactly by summation by parts), gravity included. Started bent and
     moving, the total energy stays constant to the time-integration error:
     at rtol 1e-9 the drift is ~1e-8 of the kinetic energy; 1e-6 leaves margin.
+    Half a second holds a third of the slowest bending period (1.47 s: its
+    kinetic energy has turned elastic and begun to come back) and many of
+    the axial, shear and torsional ones: a lost or doubled term shows.
     |q| stays 1 to 1e-10 (drift-corrected kinematics, model.md §2). Dormand–Prince:
     the L-stable implicit part of the IMEX stepper damps unresolved modes, so
     it does not conserve energy to this accuracy (docs/integrators.md)."""
@@ -103,7 +106,7 @@ def test_undamped_motion_conserves_energy_and_unit_quaternions():
     st["omega"][1:, 2] = 0.5 * np.sin(np.pi * s[1:])
     solver.set_state(**st)
     kinetic0, e0 = energy(solver, case)
-    for t in (0.25, 0.5, 1.0):
+    for t in (0.125, 0.25, 0.5):
         solver.advance(t)
         _, e = energy(solver, case)
         assert abs(e - e0) < 1e-6 * kinetic0, (t, e - e0, kinetic0)

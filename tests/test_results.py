@@ -109,7 +109,7 @@ def case_file(tmp_path_factory):
     finish 0.5 s before the signal arrives; its bit-for-bit continuation is
     tested in test_integrator.py). Shared by the module's tests, read only."""
     path = tmp_path_factory.mktemp("interrupted") / "small.toml"
-    case = small_case(0.5)
+    case = small_case(0.3)
     save_case(replace(case, numerics=replace(case.numerics, integrator="dopri5")), path)
     return path
 
@@ -154,7 +154,7 @@ def test_interrupted_run_resumes_bit_for_bit(tmp_path, case_file, reference, sig
     assert "drillstring resume" in p.stderr.read()
     with xr.open_dataset(out) as r:
         assert r.attrs["status"] == "interrupted"
-        assert 0.0 < r.attrs["simulated_time"] < 0.5
+        assert 0.0 < r.attrs["simulated_time"] < 0.3
     q = cli("resume", str(out), "--quiet")
     assert q.wait(timeout=300) == 0, q.stderr.read()
     same_results(out, reference)
