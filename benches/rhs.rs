@@ -2,7 +2,7 @@
 //! factorisation and block solve on the Table 2 string
 //! (5 m elements in drill pipe, 1 m in the collar, the 0.25 m bit), on 1 and
 //! 2 threads; and the right-hand side of that string in the J well.
-//! Run: `cargo bench --bench rhs`. Figures go to BENCHMARKS.md.
+//! Run: `cargo bench -p drillstring-bench --bench rhs`. Figures go to BENCHMARKS.md.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use drillstring::integrate::{ArkImex, DormandPrince, StepLimits, Stepper, Tolerances};
