@@ -17,6 +17,7 @@ import numpy as np
 import pytest
 
 import drillstring as ds
+from drillstring import Kick
 from drillstring.input.case import Section, SetPoint
 from drillstring.input.presets import BIT, _case
 
@@ -148,6 +149,36 @@ def test_bit_bounces_when_the_hook_load_steps_by_more_than_half_the_wob(fraction
         off = first & (wob == 0.0)
         assert off.sum() >= 0.5 * first.sum(), "off bottom for most of the window"
         assert wob[t > 0.3].max() > 0.9 * wob_kN * 1e3, "and lands again"
+
+
+def test_a_rolling_collar_hangs_the_string_on_the_wall_as_far_as_its_friction_can_hold():
+    """The hang-up of docs/whirl.md on the pendulum's 100 m collar, kicked
+    backward at 2 s into rolling whirl at 100 rpm with the hook load held
+    for 80 kN. The wall can hold the string along the hole with at most
+    H = μ Σ |f_n| ℓ over the nodes on it, so the bit must carry at least
+    W − H (the axial balance; the string's axial inertia averages out over
+    0.5 s windows: measured, H exceeds W − WOB by 10–140 kN, and the bound
+    is checked with 3 kN to spare for the inertia). And the whirl does hang the string: its contact
+    force is its own centripetal force, so at full spin H reaches 100–210 kN
+    and the bit drills off to under half its WOB (measured 12–30 kN), then
+    lands again (over 0.8 W in a later window: 65 and 74 kN measured at
+    5.5–6.5 s) when the spin and H fall — the cycle the paper's string runs over 10–20 s."""
+    kick = Kick(t=2.0, from_bit=0.5, to_bit=100.0, direction="backward", speed=1.0, speed_unit="rolling")
+    case = pendulum(100.0, 80.0, "hook-load")
+    case = replace(case, disturbances=(kick,), numerics=replace(case.numerics, threads=1))
+    run = ds.simulate(case, 6.5, probes=(10.0,), probe_rate=500.0, snapshot_rate=20.0, progress=False)
+    length = ds.Solver(case).node_properties()["control_length"]
+    wall = np.abs(run.R.values) > 0.98
+    hold = case.contact.mu_d * (np.where(wall, np.abs(run.contact_force.values), 0.0) * length).sum(axis=1)
+    t, tp, wob, set_wob = run.time.values, run.time_probe.values, run.wob.values, 80e3
+    rows = []
+    for a in np.arange(2.5, 6.5 - 1e-9, 0.5):
+        rows.append((hold[(t >= a) & (t < a + 0.5)].mean(), wob[(tp >= a) & (tp < a + 0.5)].mean()))
+    held, carried = np.array(rows).T
+    assert np.all(carried >= set_wob - held - 3e3), rows
+    hung = np.flatnonzero((held > 1.2 * set_wob) & (carried < 0.5 * set_wob))
+    assert hung.size, f"the whirl never took half the WOB off the bit: {rows}"
+    assert np.any(carried[hung[0] + 1:] > 0.8 * set_wob), f"the bit never landed again: {rows}"
 
 
 def test_hook_load_needs_the_cutting_law_and_names_the_key():
