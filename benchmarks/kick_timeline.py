@@ -4,7 +4,7 @@ For each result file (a map cell's or a probe's kicked start), in windows of
 ``--window`` s from ``--from`` s on, over the BHA's nodes (the kick's span):
 
 - the bit's speed (mean, min–max) and the WOB on the bit;
-- how many of the BHA's nodes are on the wall (|R| > 0.98), their mean
+- how many of the BHA's nodes are on the wall (|R| > metrics.CONTACT_R, 0.98), their mean
   contact force f_n, their mean revolution speed v_t (Eq. 31, > 0 backward)
   against the rolling speed Ω r_o at each node's own spin (v_t/(Ω r_o) = 1 in
   pure rolling; the spin from the probe nearest ``--probe`` m, interpolated),
@@ -36,8 +36,8 @@ from drillstring import whirl  # noqa: E402
 
 def timeline(path: str, start: float, window: float, probe: float) -> list[dict]:
     with ds.open_result(path) as r:
-        case = ds.loads_case(r.attrs["case_toml"], source=path)
-        props = ds.Solver(case).node_properties()
+        case = r.drillstring.case
+        props = ds.Solver(case).node_properties()  # the lateral mass and damping too, which GridFacts leaves out
         above = case.length - r.s.values
         bha = (above <= whirl.default_kick_span(case)[1]) & (props["clearance"] > 0)
         k = int(np.argmin(np.abs(r.probe.values - probe)))
@@ -53,7 +53,7 @@ def timeline(path: str, start: float, window: float, probe: float) -> list[dict]
         for a in np.arange(start, t[-1] - window + 1e-9, window):
             s = (t >= a) & (t < a + window)
             sp = (tp >= a) & (tp < a + window)
-            wall = np.abs(R[s]) > 0.98
+            wall = np.abs(R[s]) > ds.metrics.CONTACT_R
             roll = np.abs(spin[s])[:, None] * ro[None, :]
 
             def on_wall(x: np.ndarray, wall: np.ndarray = wall) -> float:

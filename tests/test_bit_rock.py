@@ -167,8 +167,8 @@ def test_a_rolling_collar_hangs_the_string_on_the_wall_as_far_as_its_friction_ca
     case = pendulum(100.0, 80.0, "hook-load")
     case = replace(case, disturbances=(kick,), numerics=replace(case.numerics, threads=1))
     run = ds.simulate(case, 6.5, probes=(10.0,), probe_rate=500.0, snapshot_rate=20.0, progress=False)
-    length = ds.Solver(case).node_properties()["control_length"]
-    wall = np.abs(run.R.values) > 0.98
+    length = run.drillstring.grid.control_length
+    wall = np.abs(run.R.values) > ds.metrics.CONTACT_R
     hold = case.contact.mu_d * (np.where(wall, np.abs(run.contact_force.values), 0.0) * length).sum(axis=1)
     t, tp, wob, set_wob = run.time.values, run.time_probe.values, run.wob.values, 80e3
     rows = []
