@@ -11,6 +11,7 @@ c = 2 C_K,z / L (the moment is GJ κ + 2 C_K κ̇, docs/model.md §2).
 from __future__ import annotations
 
 import math
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import replace
 
 import numpy as np
@@ -142,6 +143,42 @@ def test_stick_slip_limit_cycle_near_the_torsional_period():
     onsets = t[late][begins[(ends - begins) * (t[1] - t[0]) > 0.02]]
     assert len(onsets) >= 5
     assert np.mean(np.diff(onsets)) == pytest.approx(natural_period, rel=0.1)
+
+
+def stick_lengths(rpm: float, wob_kN: float) -> tuple[np.ndarray, float]:
+    """The pendulum's stick phases over 3.5–8 s (runs below 1 rpm over 20 ms,
+    s) and the wind-up from the sliding to the static torque,
+    (μ_s − μ_d) W R_b / (k_t Ω) (s), k_t = 1/Σ L/(G J) over the sections."""
+    case = pendulum(rpm, wob_kN)
+    result = ds.simulate(case, 8.0, threads=1, progress=False)
+    t, bit = result.time_probe.values, result.bit_rpm.values
+    late, dt = t >= 3.5, float(t[1] - t[0])
+    stuck = np.concatenate([[0], (bit[late] < metrics.STUCK_RPM).astype(int), [0]])
+    lengths = (np.flatnonzero(np.diff(stuck) == -1) - np.flatnonzero(np.diff(stuck) == 1)) * dt
+    k_t = 1.0 / sum(sec.length / (case.material.shear_modulus * math.pi / 32 * (sec.od**4 - sec.id**4))
+                    for sec in case.sections)
+    wind_up = ((case.bit.mu_static - case.bit.mu_dynamic) * case.wob * 0.5 * case.hole_diameter
+               / (k_t * case.rotary_speed))
+    return lengths[lengths > 0.02], wind_up
+
+
+def test_the_bit_stands_while_the_string_winds_up_from_the_sliding_to_the_static_torque():
+    """A stuck bit holds until the top drive, turning on at Ω, has wound the
+    spring k_t up to the static torque μ_s W R_b; the slip before it swung
+    the twist from there through the sliding torque μ_d W R_b and — in an
+    undamped pendulum whose friction drops at once — as far below again, so
+    the stick lasts between t_1 = (μ_s − μ_d) W R_b/(k_t Ω) and 2 t_1. The
+    WOB's lever on stick–slip (docs/whirl.md: a whirl does not outlast a long
+    stick): the stick grows with W. Checked at 20 rpm with 20 and 40 kN
+    (median of five sticks; measured 1.5 t_1 and 1.67 t_1 — the pipe's
+    damping and the law's gradual weakening keep the swing below the
+    undamped 2 t_1 — and 0.12 s against 0.27 s, 2.2 times for twice the WOB)."""
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        (light, t_light), (heavy, t_heavy) = pool.map(lambda p: stick_lengths(*p), [(20.0, 20.0), (20.0, 40.0)])
+    for sticks, wind_up in ((light, t_light), (heavy, t_heavy)):
+        assert len(sticks) >= 4, sticks
+        assert wind_up < np.median(sticks) < 2.0 * wind_up, (sticks, wind_up)
+    assert np.median(heavy) > 1.8 * np.median(light), (light, heavy)
 
 
 def test_stick_slip_severity_of_synthetic_signals_is_exact():
