@@ -1,19 +1,21 @@
 """The mud's lateral forces (fluid.lateral_added_mass, fluid.lateral_damping;
 docs/model.md §3) against their formulas, on the uniform collar of
 test_modes (30 m, 7-inch OD, in the 9.5-inch hole; clamped at the driven top,
-pinned at the full-gauge bit; gravity, contact, fluid and bit torque off)."""
+pinned at the full-gauge bit; gravity, contact, fluid and bit torque off),
+and what the damping costs the top drive when the collar rolls on the wall."""
 
 from __future__ import annotations
 
 import dataclasses
 import math
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 import pytest
 
 import drillstring as ds
-from drillstring import modal
-from drillstring.input.case import Fluid, Material, Numerics, Physics, Section
+from drillstring import Kick, metrics, modal
+from drillstring.input.case import Contact, Fluid, Material, Numerics, Physics, Section
 
 COLLAR = Section("drill collar", 30.0, 0.1778, 0.0714, 0.0, 0.5)
 RHO_S, RHO_M, MU_P = 7850.0, 1300.0, 0.038
@@ -131,3 +133,42 @@ def test_damping_frequency_zero_takes_the_rotary_frequency_and_needs_a_speed():
     the key."""
     with pytest.raises(ValueError, match=r"fluid\.lateral_damping_frequency = 0"):
         collar_case(lateral_damping=True)
+
+
+def rolling_collar(damped: bool) -> ds.Case:
+    """The collar on the wall: 100 rpm, μ = 0.2, kicked at 1 s into backward
+    rolling whirl (the disturbance tests' kick), the mud's damping on or off."""
+    kick = Kick(t=1.0, from_bit=1.0, to_bit=29.0, direction="backward", speed=1.0, speed_unit="rolling")
+    return ds.Case(sections=(COLLAR, ds.presets.BIT), rpm=100.0, wob_kN=0.0, hole_diameter=2 * R_W,
+                   contact=Contact(mu_d=0.2), numerics=Numerics(t_ramp=0.5, threads=1), disturbances=(kick,),
+                   fluid=Fluid(lateral_damping=damped))
+
+
+def test_a_rolling_collar_pays_the_mud_s_damping_through_the_drive():
+    """In pure rolling the wall's friction takes power from the spin and
+    gives it to the orbit, so the mud's lateral damping on the orbit,
+    Σ c (r ω_w)² ℓ over the collar (r each node's orbit radius), is paid by
+    the top drive: its torque rises by that power over the spin — a viscous
+    torque on the BHA, the torsional damper of docs/whirl.md. Checked: the
+    surface torque over 2.5–3.5 s with the damping on minus off against
+    Σ c (r ω_w)² ℓ / Ω, r from the snapshots, ω_w and Ω from the probe, within
+    5 % (measured 1.6 %: the orbit is sampled at 50 Hz, and the damping
+    changes the whirl a little, 4.62 against 4.69 Hz)."""
+    def run(damped: bool):
+        return ds.simulate(rolling_collar(damped), 3.5, probes=(15.0,), probe_rate=1000.0, snapshot_rate=50.0,
+                           progress=False)
+
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        plain, damped = pool.map(run, [False, True])
+    for result in (plain, damped):
+        modes = metrics.whirl_modes(result, window=1.0, settle=2.0)
+        assert str(modes["mode"].values[-1, 0]) == "backward whirl (rolling)"
+    tp, t = damped.time_probe.values, damped.time.values
+    late, snaps = (tp >= 2.5) & (tp < 3.5), (t >= 2.5) & (t < 3.5)
+    extra = float(damped.surface_torque.values[late].mean() - plain.surface_torque.values[late].mean())
+    whirl = 2 * math.pi * float(metrics.whirl_modes(damped, window=1.0, settle=2.0)["revolution_hz"].values[-1, 0])
+    spin = float(damped.probe_rpm.values[late, 0].mean()) * math.pi / 30
+    c = ds.Solver(rolling_collar(True)).node_properties()["lateral_damping"]
+    radius = np.abs(damped.R.values[snaps]) * damped.node_clearance.values
+    power = np.nansum(c * (radius * whirl) ** 2 * damped.node_control_length.values, axis=1).mean()
+    assert extra == pytest.approx(power / spin, rel=0.05), (extra, power / spin)
