@@ -30,6 +30,7 @@ import argparse
 from dataclasses import replace
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 import drillstring as ds
 from drillstring import Kick
@@ -55,14 +56,6 @@ def string(name: str, rpm: float, wob_kN: float, v_s: float) -> tuple[ds.Case, f
     return replace(case, contact=replace(case.contact, v_s=v_s), numerics=replace(case.numerics, threads=1)), 2.0
 
 
-def rotation(q: np.ndarray) -> np.ndarray:
-    """Body-to-inertial matrices of unit quaternions (q0 scalar), (n, 3, 3)."""
-    w, x, y, z = (q / np.linalg.norm(q, axis=1)[:, None]).T
-    return np.stack([np.stack([w * w + x * x - y * y - z * z, 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
-                     np.stack([2 * (x * y + w * z), w * w - x * x + y * y - z * z, 2 * (y * z - w * x)], -1),
-                     np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), w * w - x * x - y * y + z * z], -1)], 1)
-
-
 def sample(solver: ds.Solver, r_o: np.ndarray, length: np.ndarray, mu: float) -> tuple[float, ...] | None:
     """(axial pull N, hold N, mean and mean-square axial slip, mean |slip round|, static share) now."""
     state, contact = solver.state(), solver.diagnostics()
@@ -70,14 +63,14 @@ def sample(solver: ds.Solver, r_o: np.ndarray, length: np.ndarray, mu: float) ->
     on = (contact["friction_state"] > 0) & (f_n > 0)
     if not on.any():
         return None
-    R = rotation(state["q"][on])
-    friction = np.einsum("nij,nj->ni", R, contact["friction_force"][on])
+    # Body to inertial components (the core's q is scalar-first, scipy's scalar-last).
+    to_inertial = Rotation.from_quat(state["q"][on][:, [1, 2, 3, 0]])
+    friction = to_inertial.apply(contact["friction_force"][on])
     x = state["x"][on]
     radial = np.zeros_like(x)
     radial[:, :2] = x[:, :2] / np.hypot(x[:, 0], x[:, 1])[:, None]
     # The contact point's velocity: the centre's plus the spin's at r_o towards the wall.
-    point = (np.einsum("nij,nj->ni", R, state["v"][on])
-             + np.cross(np.einsum("nij,nj->ni", R, state["omega"][on]), r_o[on, None] * radial))
+    point = to_inertial.apply(state["v"][on]) + np.cross(to_inertial.apply(state["omega"][on]), r_o[on, None] * radial)
     round_hole = np.einsum("ni,ni->n", point, np.cross([0.0, 0.0, 1.0], radial))
     weight = f_n[on] * length[on]
     return ((friction[:, 2] * length[on]).sum(), mu * weight.sum(), np.average(point[:, 2], weights=weight),

@@ -6,7 +6,8 @@ the bit after ``--kick`` s (bit speed under 1 rpm for more than 0.5 s):
 - its length, against the string's wind-up estimate: a stuck bit holds
   until the top drive has wound the string from the sliding torque to the
   static one, (μ_s − μ_d) W R_b / (k_t Ω) with k_t = 1/Σ L_i/(G J_i) the
-  string's torsional stiffness and Ω the set speed (a spring's estimate: the
+  string's torsional stiffness and Ω the set speed
+  (``formulas.stick_wind_up_time_of_case``; a spring's estimate: the
   10 km string is a wave guide of ≈ 3 s travel time, so only the trend in
   W/Ω is meant);
 - the orbit rate ω_w of the collar at the probe nearest ``--probe`` m
@@ -36,17 +37,10 @@ os.environ.setdefault("HDF5_USE_FILE_LOCKING", "FALSE")
 import numpy as np  # noqa: E402
 
 import drillstring as ds  # noqa: E402
-from drillstring import metrics  # noqa: E402
+from drillstring import formulas, metrics  # noqa: E402
 
 STUCK_RPM = 1.0
 WINDOW = 0.25
-
-
-def torsional_stiffness(case) -> float:
-    """k_t = 1/Σ L_i/(G J_i) of the whole string, N·m/rad."""
-    compliance = sum(s.length / (case.material.shear_modulus * np.pi / 32 * (s.od**4 - s.id**4))
-                     for s in case.sections)
-    return 1.0 / compliance
 
 
 def stick_phases(path: str, kick: float, probe: float) -> list[dict]:
@@ -62,9 +56,7 @@ def stick_phases(path: str, kick: float, probe: float) -> list[dict]:
     dt = float(t[1] - t[0])
     w = int(round(WINDOW / dt))
     rolling_per_rpm = 2 * np.pi / 60 * r_o / clearance  # ω_w of pure rolling per rpm of spin, rad/s
-    radius = case.hole_diameter / 2
-    wind_up = ((case.bit.mu_static - case.bit.mu_dynamic) * case.wob * radius
-               / (torsional_stiffness(case) * case.rpm * 2 * np.pi / 60))
+    wind_up = formulas.stick_wind_up_time_of_case(case)
     stuck = ((bit < STUCK_RPM) & (t >= kick)).astype(int)
     edges = np.diff(np.r_[0, stuck, 0])
     rows = []

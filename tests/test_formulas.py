@@ -223,6 +223,8 @@ def test_span_frequency_against_finite_differences():
         (lambda: formulas.neutral_point(1e3, [W_COLLAR, -1.0], [1.0, 1.0]), "weight_per_length[1]"),
         (lambda: formulas.neutral_point(1e3, [W_COLLAR], [1.0, 2.0]), "lengths"),
         (lambda: formulas.lateral_mass_per_length(OD, ID, added_mass_coefficient=-1), "added_mass_coefficient"),
+        (lambda: formulas.torsional_stiffness([100.0], [OD], [ID], shear_modulus=0.0), "shear_modulus"),
+        (lambda: formulas.torsional_stiffness([0.0], [OD], [ID]), "lengths"),
     ],
 )
 def test_bad_input_names_the_argument(call, argument):
@@ -230,6 +232,25 @@ def test_bad_input_names_the_argument(call, argument):
     offending argument, so the caller can see which input is wrong."""
     with pytest.raises(ValueError, match=argument.replace("[", r"\[").replace("]", r"\]")):
         call()
+
+
+def test_torsional_stiffness_and_stick_wind_up_by_hand():
+    """The collar's polar moment J = 2 I = 9.55616e-5 m⁴ (I of
+    test_collar_section_properties), so 100 m of it has G J/L = 7.84e10 ×
+    9.55616e-5 / 100 = 74 920 N·m/rad; two 50 m sections in series are the
+    same spring, and 100 m over 100 m half of it. The wind-up of a stuck
+    velocity-weakening bit under 100 m of collar at 60 rpm, 20 kN, the
+    Table 2 bit in the 0.2413 m hole (μ_s − μ_d = 0.3):
+    0.3 × 20e3 × 0.12065 / (74 920 × 2π) = 1.53780e-3 s, and the bit's
+    0.25 m of solid steel (J = 3.3284e-4 m⁴) add 0.0718 % to the compliance:
+    1.53890e-3 s."""
+    k = formulas.torsional_stiffness([100.0], [OD], [ID])
+    assert rel(k, 74920.3) < 1e-5
+    assert rel(formulas.torsional_stiffness([50.0, 50.0], [OD, OD], [ID, ID]), k) < 1e-12
+    assert rel(formulas.torsional_stiffness([100.0, 100.0], [OD, OD], [ID, ID]), k / 2) < 1e-12
+    collar = ds.Case(sections=(ds.Section("drill collar", 100.0, OD, ID, 0.0, 1.0), ds.presets.BIT), rpm=60.0,
+                     wob_kN=20.0, hole_diameter=HOLE, bit=ds.Bit(torque_law="velocity-weakening"))
+    assert rel(formulas.stick_wind_up_time_of_case(collar), 1.53890e-3) < 1e-4
 
 
 def test_neutral_point_beyond_the_string():

@@ -160,13 +160,13 @@ def test_a_rolling_collar_pays_the_mud_s_damping_through_the_drive():
 
     with ThreadPoolExecutor(max_workers=2) as pool:
         plain, damped = pool.map(run, [False, True])
-    for result in (plain, damped):
-        modes = metrics.whirl_modes(result, window=1.0, settle=2.0)
-        assert str(modes["mode"].values[-1, 0]) == "backward whirl (rolling)"
+    modes = [metrics.whirl_modes(result, window=1.0, settle=2.0) for result in (plain, damped)]
+    for m in modes:
+        assert str(m["mode"].values[-1, 0]) == "backward whirl (rolling)"
     tp, t = damped.time_probe.values, damped.time.values
     late, snaps = (tp >= 2.5) & (tp < 3.5), (t >= 2.5) & (t < 3.5)
     extra = float(damped.surface_torque.values[late].mean() - plain.surface_torque.values[late].mean())
-    whirl = 2 * math.pi * float(metrics.whirl_modes(damped, window=1.0, settle=2.0)["revolution_hz"].values[-1, 0])
+    whirl = 2 * math.pi * float(modes[1]["revolution_hz"].values[-1, 0])
     spin = float(damped.probe_rpm.values[late, 0].mean()) * math.pi / 30
     c = ds.Solver(rolling_collar(True)).node_properties()["lateral_damping"]
     radius = np.abs(damped.R.values[snaps]) * damped.node_clearance.values

@@ -18,6 +18,7 @@ import numpy as np
 import pytest
 
 import drillstring as ds
+from drillstring import formulas
 from drillstring.analysis import metrics, modal
 from drillstring.input.case import Section
 from drillstring.input.presets import BIT, _case
@@ -122,6 +123,17 @@ def test_a_small_disturbance_of_steady_rotation_grows_or_decays_as_the_linear_mo
     assert fitted == pytest.approx(rate, rel=0.2)
 
 
+def sticks(t: np.ndarray, bit_rpm: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(onset times s, lengths s) of the bit's stick phases: runs of samples
+    below metrics.STUCK_RPM lasting over 20 ms (the bit brushes past zero
+    once or twice as it comes to rest)."""
+    stuck = np.concatenate([[0], (bit_rpm < metrics.STUCK_RPM).astype(int), [0]])
+    begins, ends = np.flatnonzero(np.diff(stuck) == 1), np.flatnonzero(np.diff(stuck) == -1)
+    lengths = (ends - begins) * float(t[1] - t[0])
+    kept = lengths > 0.02
+    return t[begins[kept]], lengths[kept]
+
+
 def test_stick_slip_limit_cycle_near_the_torsional_period():
     """Below Ω_c the string stick–slips: from the usual start at 20 rpm the
     bit stops once a cycle (severity ≥ 1, stuck ≥ 5 % of the time) with the
@@ -136,11 +148,7 @@ def test_stick_slip_limit_cycle_near_the_torsional_period():
     late = t >= 3.5
     stick = metrics.stick_slip_severity(bit[late], float(t[1] - t[0]))
     assert stick.severity >= 1.0 and stick.stuck_share >= 0.05
-    # The sticks: runs of samples below 1 rpm lasting over 20 ms (the bit
-    # brushes past zero once or twice as it comes to rest).
-    stuck = np.concatenate([[0], (bit[late] < metrics.STUCK_RPM).astype(int), [0]])
-    begins, ends = np.flatnonzero(np.diff(stuck) == 1), np.flatnonzero(np.diff(stuck) == -1)
-    onsets = t[late][begins[(ends - begins) * (t[1] - t[0]) > 0.02]]
+    onsets, _ = sticks(t[late], bit[late])
     assert len(onsets) >= 5
     assert np.mean(np.diff(onsets)) == pytest.approx(natural_period, rel=0.1)
 
@@ -148,18 +156,12 @@ def test_stick_slip_limit_cycle_near_the_torsional_period():
 def stick_lengths(rpm: float, wob_kN: float) -> tuple[np.ndarray, float]:
     """The pendulum's stick phases over 3.5–8 s (runs below 1 rpm over 20 ms,
     s) and the wind-up from the sliding to the static torque,
-    (μ_s − μ_d) W R_b / (k_t Ω) (s), k_t = 1/Σ L/(G J) over the sections."""
+    (μ_s − μ_d) W R_b / (k_t Ω) (s; formulas.stick_wind_up_time_of_case)."""
     case = pendulum(rpm, wob_kN)
     result = ds.simulate(case, 8.0, threads=1, progress=False)
     t, bit = result.time_probe.values, result.bit_rpm.values
-    late, dt = t >= 3.5, float(t[1] - t[0])
-    stuck = np.concatenate([[0], (bit[late] < metrics.STUCK_RPM).astype(int), [0]])
-    lengths = (np.flatnonzero(np.diff(stuck) == -1) - np.flatnonzero(np.diff(stuck) == 1)) * dt
-    k_t = 1.0 / sum(sec.length / (case.material.shear_modulus * math.pi / 32 * (sec.od**4 - sec.id**4))
-                    for sec in case.sections)
-    wind_up = ((case.bit.mu_static - case.bit.mu_dynamic) * case.wob * 0.5 * case.hole_diameter
-               / (k_t * case.rotary_speed))
-    return lengths[lengths > 0.02], wind_up
+    late = t >= 3.5
+    return sticks(t[late], bit[late])[1], formulas.stick_wind_up_time_of_case(case)
 
 
 def test_the_bit_stands_while_the_string_winds_up_from_the_sliding_to_the_static_torque():

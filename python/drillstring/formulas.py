@@ -51,6 +51,8 @@ __all__ = [
     "critical_rotary_speeds",
     "rod_natural_frequencies",
     "rod_natural_frequencies_of_case",
+    "torsional_stiffness",
+    "stick_wind_up_time_of_case",
     "lateral_mode_spacing",
     "lateral_mode_spacing_of_case",
     "soft_string_torque_drag",
@@ -591,6 +593,39 @@ def rod_natural_frequencies_of_case(case: Any, motion: str = "axial", modes: int
     return rod_natural_frequencies(*_case_sections(case), motion=motion, modes=modes,
                                    youngs_modulus=m.youngs_modulus, shear_modulus=m.shear_modulus,
                                    steel_density=m.rho)
+
+
+def torsional_stiffness(lengths: Sequence[float], ods: Sequence[float], ids: Sequence[float],
+                        shear_modulus: float = 7.84e10) -> float:
+    """Static torsional stiffness of a string of sections in series, N·m/rad.
+
+    k_t = 1 / Σ L_i/(G J_i), J_i = π(od_i⁴ − id_i⁴)/32: the torque per radian
+    of twist between top and bit when the string is wound up slowly (a
+    spring; over times short against the torsional travel time the string is
+    a wave guide instead, :func:`rod_natural_frequencies`).
+
+    Args:
+        lengths, ods, ids: per section, m; id = 0 for a solid section.
+        shear_modulus: G, Pa.
+    """
+    secs = _sections(lengths, ods, ids)
+    modulus = _positive("shear_modulus", shear_modulus, "Pa")
+    return 1.0 / sum(length / (modulus * math.pi / 32 * (od**4 - id**4)) for length, od, id in secs)
+
+
+def stick_wind_up_time_of_case(case: Any) -> float:
+    """Time the top drive takes to wind the string from the velocity-weakening
+    bit's sliding torque to its static one, s.
+
+    t_1 = (μ_s − μ_d) W R_b / (k_t Ω), W the WOB, R_b the hole radius at the
+    bit, k_t :func:`torsional_stiffness` of the case's sections, Ω the set
+    rotary speed: a stuck bit stands between t_1 and 2 t_1 (the slip before
+    it overshoots the sliding torque by up to as much again; docs/whirl.md,
+    tests/test_stick_slip.py). Needs a positive rotary speed.
+    """
+    speed = _positive("rpm", case.rpm, "rpm") * math.pi / 30
+    k_t = torsional_stiffness(*_case_sections(case), shear_modulus=case.material.shear_modulus)
+    return (case.bit.mu_static - case.bit.mu_dynamic) * case.wob * 0.5 * case.hole_diameter / (k_t * speed)
 
 
 def lateral_mode_spacing(frequency: float, lengths: Sequence[float], ods: Sequence[float],
