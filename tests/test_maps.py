@@ -412,3 +412,38 @@ def test_the_cells_that_matter_are_confirmed():
                    coords={"wob_kN": [0.0], "rpm": [20.0, 40.0, 60.0, 80.0]})
     cells = [(None, r, 0.0, {}) for r in (20.0, 40.0, 60.0, 80.0)]
     assert cells_to_confirm(m, cells, grid=True) == [0, 2, 3]
+
+
+def test_starts_disagree_on_class_or_on_an_order_of_magnitude_of_grms():
+    """The ring of the map: different classes, or one class at GRMS more than
+    ten times apart — measured on the paper's string with the delayed depth
+    of cut at 100 rpm / 110 kN, the quiet start touched the wall now and then
+    (0.05 g) and the kicked one whirled violently (12.6 g), both "irregular".
+    Two starts on one attractor differ by tens of per cent at most, so a
+    factor of 10 cannot ring them; a start without a GRMS is left out."""
+    from drillstring.studies.maps import GRMS_RATIO_DISAGREE, starts_disagree
+
+    modes = np.array([["irregular", "irregular"], ["no contact", "backward whirl (rolling)"],
+                      ["backward whirl (rolling)"] * 2, ["irregular"] * 2, ["no contact"] * 2])
+    grms = np.array([[0.049, 12.57], [0.03, 0.03], [4.5, 6.3], [0.1, np.nan],
+                     [0.02, 0.02 * GRMS_RATIO_DISAGREE * 0.99]])
+    np.testing.assert_array_equal(starts_disagree(modes, grms), [True, True, False, False, False])
+
+
+def test_the_map_picture_hatches_stick_slip_visibly(tmp_path):
+    """Hatching where a start's stick–slip severity passes the limit: one
+    visible hatched patch per such cell (an invisible, fully transparent
+    hatch once passed this test's predecessor), none elsewhere."""
+    import matplotlib.colors
+
+    cells = {"grms": [[[0.05, 5.0], [0.02, 0.03]]], "stick_slip": [[[1.3, 0.2], [0.1, 0.2]]]}
+    m = xr.Dataset({name: (("wob_kN", "rpm", "start"), np.array(v)) for name, v in cells.items()},
+                   coords={"wob_kN": [50.0], "rpm": [60.0, 100.0], "start": ["quiet", "backward"]})
+    m["worst_grms"] = m.grms.max("start")
+    m["worst_mode"] = (("wob_kN", "rpm"), [["backward whirl (rolling)", "no contact"]])
+    m["starts_disagree"] = (("wob_kN", "rpm"), [[1, 0]])
+    m.attrs["cells"] = 2
+    fig = ds.plots.operating_map(m, path=tmp_path / "map.png")
+    hatched = [p for p in fig.axes[0].patches if p.get_hatch()]
+    assert len(hatched) == 1 and hatched[0].get_x() == pytest.approx(40.0)  # the 60 rpm cell, from 40 to 80
+    assert matplotlib.colors.to_rgba(hatched[0].get_edgecolor())[3] > 0 and hatched[0].get_alpha() in (None, 1.0)

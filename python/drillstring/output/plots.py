@@ -1097,6 +1097,10 @@ bit speed, 0.5 = the bit swinging between half and one and a half times its
 mean speed."""
 
 
+#: Hatching of the map's cells whose stick–slip severity passes the limit.
+STICK_SLIP_HATCH = "//"
+
+
 def operating_map(result: xr.Dataset, *, grms_limit: float = GRMS_LIMIT, stick_slip_limit: float = STICK_SLIP_LIMIT,
                   path: str | os.PathLike[str] | None = None) -> Figure:
     """The rpm–WOB plane of a :func:`drillstring.operating_map` result:
@@ -1143,6 +1147,8 @@ def operating_map(result: xr.Dataset, *, grms_limit: float = GRMS_LIMIT, stick_s
     fig.colorbar(mesh, ax=list(axes[:len(panels)]), label="worst GRMS over the starts, g")
     handles = [Line2D([], [], ls="", marker=m, mfc="white", mec="k", label=lab) for lab, m in seen.items()]
     handles.append(Line2D([], [], ls="", marker="o", ms=12, mfc="none", mec="tab:blue", label="starts disagree"))
+    handles.append(matplotlib.patches.Patch(fill=False, hatch=STICK_SLIP_HATCH, ec="0.55", lw=0,
+                                            label=f"stick–slip > {stick_slip_limit:g}"))
     handles.append(Line2D([], [], color="tab:green", lw=2, label=f"safe: GRMS < {grms_limit:g} g, "
                           f"stick–slip < {stick_slip_limit:g}"))
     starts = ", ".join(str(s) for s in result.start.values)
@@ -1177,9 +1183,11 @@ def _map_panel(ax: Any, result: xr.Dataset, norm: Any, grms_limit: float, stick_
             return np.concatenate([[2 * v[0] - mid[0]], mid, [2 * v[-1] - mid[-1]]])
 
         mesh = ax.pcolormesh(edges(rpm), edges(wob), worst, cmap="magma_r", norm=norm, shading="flat")
-        hatched = np.where(stick > stick_slip_limit, 1.0, np.nan)
-        if np.isfinite(hatched).any():
-            ax.pcolor(edges(rpm), edges(wob), np.ma.masked_invalid(hatched), hatch="//", alpha=0.0, shading="flat")
+        xe, ye = edges(rpm), edges(wob)
+        for j, i in zip(*np.nonzero(stick > stick_slip_limit)):
+            # Mid grey reads on the light and the dark end of the colour map alike.
+            ax.add_patch(matplotlib.patches.Rectangle((xe[i], ye[j]), xe[i + 1] - xe[i], ye[j + 1] - ye[j],
+                                                      fill=False, hatch=STICK_SLIP_HATCH, ec="0.55", lw=0))
         _outline(ax, safe, edges(rpm), edges(wob))
         xs, ys = r.ravel(), w.ravel()
     else:
@@ -1189,7 +1197,8 @@ def _map_panel(ax: Any, result: xr.Dataset, norm: Any, grms_limit: float, stick_
             if ok:
                 ax.add_patch(matplotlib.patches.Rectangle((x - 3, y - 4), 6, 8, fill=False, ec="tab:green", lw=2))
             if st > stick_slip_limit:
-                ax.scatter([x], [y], s=400, marker="s", facecolors="none", edgecolors="k", hatch="//", lw=0)
+                ax.scatter([x], [y], s=400, marker="s", facecolors="none", edgecolors="0.55", hatch=STICK_SLIP_HATCH,
+                           lw=0)
         pad_x = max(5.0, 0.08 * float(np.ptp(xs)))
         pad_y = max(5.0, 0.08 * float(np.ptp(ys)))
         ax.set_xlim(float(xs.min()) - pad_x, float(xs.max()) + pad_x)

@@ -186,7 +186,8 @@ def operating_map(
         ``start``, with ``rpm`` and ``wob_kN`` coordinates on ``point``) with
         the variables of :data:`MAP_VARIABLES` per start, and per cell
         ``worst_start``, ``worst_grms`` (g), ``worst_mode``,
-        ``starts_disagree`` (1 where the starts settle in different classes:
+        ``starts_disagree`` (1 where the starts settle in different classes
+        or their GRMS differ more than :data:`GRMS_RATIO_DISAGREE` times:
         the answer depends on how the string is started) and, with
         ``margin``, ``whirl_margin`` with its bracket ``margin_low`` and
         ``margin_high`` (fractions of Ω r_o); attributes
@@ -455,6 +456,26 @@ def _rows_of_probe(probe: xr.Dataset) -> list[dict[str, Any]]:
              "bit_turning_from": float(probe.attrs["bit_turning_from"])} for s, k in enumerate(worst)]
 
 
+#: Starts whose GRMS differ by more than this factor sit on different attractors
+#: even when they share a class: "irregular" covers a collar that touches the
+#: wall now and then (hundredths of a g) and a violent whirl (tens of g), while
+#: two starts on one attractor agree to within tens of per cent (the windows'
+#: spread of a settled whirl, docs/maps.md).
+GRMS_RATIO_DISAGREE = 10.0
+
+
+def starts_disagree(modes: np.ndarray, grms: np.ndarray) -> np.ndarray:
+    """Per cell (the last axis: starts), whether the answer depends on the
+    start: the starts settle in different classes, or their GRMS (g) differ
+    by more than :data:`GRMS_RATIO_DISAGREE` times (a start with no GRMS
+    is left out of the ratio)."""
+    classes = np.array([len(set(m)) > 1 for m in modes.reshape(-1, modes.shape[-1])]).reshape(modes.shape[:-1])
+    finite = np.isfinite(grms)
+    high = np.where(finite, grms, -np.inf).max(axis=-1)
+    low = np.where(finite, grms, np.inf).min(axis=-1)
+    return classes | (high > GRMS_RATIO_DISAGREE * low)
+
+
 def _assemble(rows: dict[tuple[float, float, int | None], dict[str, dict[str, Any]]], names: list[str],
               cells: list[tuple], grid: bool) -> xr.Dataset:
     """The map's Dataset from ``rows[(rpm, wob_kN, point)][start] = values``."""
@@ -480,8 +501,7 @@ def _assemble(rows: dict[tuple[float, float, int | None], dict[str, dict[str, An
     result["worst_start"] = (dims[:-1], np.array(names)[worst])
     result["worst_grms"] = (dims[:-1], np.nanmax(grms, axis=-1), {"units": "g"})
     result["worst_mode"] = (dims[:-1], np.take_along_axis(modes, worst[..., None], axis=-1)[..., 0])
-    disagree = np.array([len(set(m)) > 1 for m in modes.reshape(-1, len(names))]).reshape(shape[:-1])
-    result["starts_disagree"] = (dims[:-1], disagree.astype(np.int8))
+    result["starts_disagree"] = (dims[:-1], starts_disagree(modes, grms).astype(np.int8))
     result.rpm.attrs["units"] = "rpm"
     result.wob_kN.attrs["units"] = "kN"
     return result
