@@ -314,3 +314,64 @@ def test_modes_refuse_the_delayed_cut_and_say_why():
     analysis (a Jacobian of the state) would freeze it: it refuses, naming the key."""
     with pytest.raises(ValueError, match=r"bit\.depth_of_cut = 'delayed'.*delay equation"):
         ds.modal.modes(delayed(pendulum(60.0, 20.0, "hook-load")), count=2)
+
+
+def test_regenerative_roots_predict_how_steady_drilling_departs():
+    """The delay equation's rightmost root (modal.regenerative_roots) against
+    the simulation itself: started on the same steady drilling (the
+    pendulum at 60 rpm / 20 kN, the string sinking at the rate of
+    penetration on the helix of the cut that carries the WOB) with the bit's
+    axial speed nudged by 10 µm/s, the run's WOB swing is fitted by one
+    growing sinusoid over 1–2.75 s (the swing ±0.3 N to ±80 N: linear). The
+    root is the rightmost of three unstable ones up to 16 Hz (3.50 Hz at
+    3.48 1/s; 7.36 Hz at 1.92, and 26.7 Hz at 2.1 beyond the band), which
+    leave a few per cent in the fit; measured: frequency within 0.04 %,
+    growth rate within 0.5 %. The tolerances, 0.5 % and 3 %, are those
+    neighbours' share, not the method's (on the paper's string, fitted with
+    four roots, 0.05–1 % and 1–4 %: docs/modal.md). The steady cut itself
+    is the law's: d = (W − a σ l)/(n a ζ ε); the collocation's roots need
+    no refinement to 10⁻⁹ 1/s."""
+    from scipy.optimize import least_squares
+
+    from drillstring.analysis.modal import reference_state
+
+    case = delayed(pendulum(60.0, 20.0, "hook-load"))
+    roots = ds.modal.regenerative_roots(case)
+    top = roots.isel(root=0)
+    b, a = case.bit, 0.5 * case.hole_diameter
+    assert roots.attrs["blade_depth"] == pytest.approx(
+        (20e3 - a * b.contact_strength * b.wear_flat_length) / (b.blades * a * b.cutting_ratio * b.cutting_energy),
+        rel=1e-6)
+    assert roots.attrs["delay"] == pytest.approx(0.25, rel=1e-12)  # 2π/(nΩ): a quarter turn at 1 rev/s
+    assert float(top.growth_rate) > 1.0 and (roots.growth_rate.values[1:] < float(top.growth_rate)).all()
+    assert (roots.frequency.values <= 16.0).all() and float(roots.refinement.max()) < 1e-9
+
+    solver = reference_state(case, None, "spinning", 1, delay=True)
+    t0 = solver.t
+    assert np.abs(solver.derivatives()["v"][:, 2]).max() < 1e-6  # steady: nothing accelerates axially
+    st = solver.state()
+    st["v"][-1, 2] += 1e-5
+    solver.set_state(**st)
+    solver.configure_sampling([10.0], 500.0, 1.0)
+    solver.advance(t0 + 2.75)
+    samples = solver.take_samples()
+    t, swing = samples["probe_time"] - t0, samples["wob"] - 20e3
+    m = t >= 1.0
+    t, swing = t[m], swing[m]
+
+    def growing(p: np.ndarray) -> np.ndarray:
+        c, s, rate, f = p
+        return np.exp(rate * (t - t[-1])) * (c * np.cos(2 * np.pi * f * t) + s * np.sin(2 * np.pi * f * t))
+
+    fit = least_squares(lambda p: growing(p) - swing, [10.0, 10.0, 3.0, float(top.frequency)]).x
+    assert fit[3] == pytest.approx(float(top.frequency), rel=0.005)
+    assert fit[2] == pytest.approx(float(top.growth_rate), rel=0.03)
+
+
+def test_regenerative_roots_refuse_what_has_no_delay():
+    with pytest.raises(ValueError, match=r"needs bit\.depth_of_cut = 'delayed', not 'instantaneous'"):
+        ds.modal.regenerative_roots(pendulum(60.0, 20.0, "hook-load"))
+    with pytest.raises(ValueError, match=r"rpm = 0.0 must be a positive rotary speed"):
+        ds.modal.regenerative_roots(delayed(pendulum(60.0, 20.0, "hook-load")), rpm=0.0)
+    with pytest.raises(ValueError, match=r"no steady drilling at operating.wob_kN = 5"):
+        ds.modal.regenerative_roots(delayed(pendulum(60.0, 5.0, "hook-load")))

@@ -4,7 +4,9 @@ The core gives the sparse Jacobian of the full right-hand side at a state
 (:meth:`Solver.jacobian`). This module builds the reference states, reduces
 the Jacobian to the unknowns that carry dynamics, solves for the eigenvalues
 near requested frequencies with shift-invert (``scipy.sparse.linalg.eigs``)
-and classifies each mode.
+and classifies each mode. Under the delayed depth of cut the model is a
+delay equation: :func:`regenerative_roots` finds its roots about steady
+drilling.
 
 Reference states (mass eccentricity off: its load is a forcing at the spin
 frequency, not part of the linearisation):
@@ -53,14 +55,15 @@ from ..input.arguments import check_case, optional_count, raise_problems
 from ..input.case import Case
 from ..running.solver import Solver
 
-__all__ = ["reference_state", "reduced_jacobian", "modes", "rightmost", "campbell", "stability_map", "format_modes",
-           "critical_speeds", "buckling_load"]
+__all__ = ["reference_state", "reduced_jacobian", "modes", "rightmost", "regenerative_roots", "campbell",
+           "stability_map", "format_modes", "critical_speeds", "buckling_load"]
 
 # The state layout (rust/model/state.rs): a station is node k then element k.
 _STATION, _NODE = 19, 13
 _Q, _X, _KAPPA = 6, 10, 13  # offsets of q and X in the node, κ in the station
 # The reduced unknowns of axial and torsional motion; all others are lateral.
-_AXIAL_TORSIONAL = ("v_z", "omega_z", "kappa_z", "gamma_z", "drive_integral", "penetration")
+_AXIAL_TORSIONAL = ("v_z", "omega_z", "kappa_z", "gamma_z", "drive_integral", "penetration", "bit_angle",
+                    "bit_advance")
 MOTIONS = ("all", "lateral", "axial-torsional")
 # Shifts (1/s) of buckling_load's search for the softest or buckled mode.
 _BUCKLING_SHIFTS = (1e-3, 0.03, 0.1, 0.3)
@@ -81,14 +84,15 @@ def _restrict(a: scipy.sparse.csr_matrix, index: dict[str, np.ndarray],
             {"node": index["node"][sub], "field": index["field"][sub], "to_state": index["to_state"][:, sub]})
 
 
-def _case_at(case: Case, rpm: float | None, state: str) -> Case:
+def _case_at(case: Case, rpm: float | None, state: str, delay: bool = False) -> Case:
     if state not in ("static", "spinning"):
         raise ValueError(f"state = {state!r} must be 'static' or 'spinning'")
-    if case.bit.depth_of_cut == "delayed":
+    if case.bit.depth_of_cut == "delayed" and not delay:
         # The bottom's profile is memory outside the state vector: the
         # Jacobian would freeze it, and the regenerative coupling would be lost.
         raise ValueError("bit.depth_of_cut = 'delayed' makes the model a delay equation, which a Jacobian of the "
-                         "state does not linearise: take modes with bit.depth_of_cut = 'instantaneous'")
+                         "state does not linearise: take its roots with drillstring.modal.regenerative_roots, or "
+                         "modes with bit.depth_of_cut = 'instantaneous'")
     speed = case.rpm if rpm is None else float(rpm)
     if state == "static":
         speed = 0.0
@@ -96,7 +100,7 @@ def _case_at(case: Case, rpm: float | None, state: str) -> Case:
 
 
 def reference_state(case: Case, rpm: float | None = None, state: str = "spinning",
-                    threads: int | None = 1) -> Solver:
+                    threads: int | None = 1, delay: bool = False) -> Solver:
     """A solver set to the reference state of ``case`` (module docstring).
 
     Args:
@@ -104,17 +108,24 @@ def reference_state(case: Case, rpm: float | None = None, state: str = "spinning
         rpm: rotary speed, rev/min (default the case's); ignored for ``"static"``.
         state: ``"static"`` or ``"spinning"``.
         threads: solver threads.
+        delay: accept the delayed depth of cut; spinning, the reference is
+            then steady drilling on a helical bottom (:func:`_steady_cut`).
 
     Returns:
         The Solver, at a time after the start-up ramp, holding the state.
     """
-    ref = _case_at(case, rpm, state)
+    ref = _case_at(case, rpm, state, delay)
     solver = Solver(ref, threads=threads)
     t = ref.numerics.t_ramp + 1.0
     st = solver.state()
+    delayed = ref.bit.depth_of_cut == "delayed"
     if state == "spinning" and ref.rotary_speed > 0:
         st["omega"][:, 2] = ref.rotary_speed
         solver.set_state(t=t, **st)
+        if delayed:
+            # Before the torque balance: the bit's torque is that of the steady cut.
+            _steady_cut(solver)
+            st = solver.state()
         # Torque balance of every node: the twist's moment difference carries
         # the fluid torque (and the bit's torque at the end). The residual is
         # linear in κ_z (fluid torque depends on Ω only), so one correction
@@ -129,7 +140,7 @@ def reference_state(case: Case, rpm: float | None = None, state: str = "spinning
             delta[i - 1] = delta[i] + ell[i] * jz[i] * rate[i]
         st = solver.state()
         st["kappa"][:, 2] += delta[:n] / gj
-    if ref.bit.axial_control == "hook-load":
+    if ref.bit.axial_control == "hook-load" and not delayed:
         # Steady drilling: the whole string sinks at the rate of penetration
         # d Ω/(2π), so that the bit's penetration p stays put — the rate at
         # which p falls at rest (ṗ = v_z − d Ω/(2π), the bit's v_x slot).
@@ -139,6 +150,64 @@ def reference_state(case: Case, rpm: float | None = None, state: str = "spinning
     if ref.top_drive.model != "speed" and state == "spinning" and ref.rotary_speed > 0:
         _hold_drive(solver)
     return solver
+
+
+def _bit_axis(solver: Solver) -> np.ndarray:
+    """The bit's axis (its body e_z) in the inertial frame, from its quaternion."""
+    w, a, b, c = solver.state()["q"][-1]
+    return np.array([2 * (a * c + w * b), 2 * (b * c - w * a), 1 - 2 * (a * a + b * b)])
+
+
+def _lay_bottom(solver: Solver, depth: float) -> None:
+    """Lays the hole bottom as the helix of a steady cut of ``depth`` (m) per
+    blade under the bit as it stands (the delayed depth of cut, docs/model.md
+    §4): S(ψ) = U − d + (ψ − φ + 2π/n) n d/(2π) over the turn and sector the
+    blades read, so that each blade cuts d and the bottom sinks with the bit
+    at n d Ω/(2π). A straight line: two records carry it exactly."""
+    sector = 2 * math.pi / solver.case.bit.blades
+    st = solver.state()
+    phi, u = float(st["v"][-1, 0]), float(st["x"][-1] @ _bit_axis(solver))
+    psi = np.array([phi - sector - 2 * math.pi, phi])
+    bottom = u - depth + (psi - phi + sector) * depth / sector
+    checkpoint = solver.checkpoint()
+    checkpoint["cut_profile"] = np.column_stack([psi, bottom]).ravel()
+    solver.restore(checkpoint)
+
+
+def _steady_cut(solver: Solver) -> None:
+    """Steady drilling under the delayed depth of cut about the spinning
+    reference: the whole string sinking along the bit's axis at
+    V = n d Ω/(2π) on the helix of a cut d per blade (:func:`_lay_bottom`),
+    d the depth at which the rock carries the set WOB — where the bit's axial
+    acceleration vanishes (the static strains hold the WOB on the bit). The
+    reaction is linear in d while the flats slide (V far above
+    ``bit.flat_speed``), so a secant search converges in a few steps."""
+    bit, spin = solver.case.bit, float(solver.state()["omega"][-1, 2])
+    a = 0.5 * solver.case.hole_diameter
+    # The law's steady cut, W = n a ζ ε d + a σ l (flats sliding), as the first guess.
+    stiffness = bit.blades * a * bit.cutting_ratio * bit.cutting_energy
+    flats = a * bit.contact_strength * bit.wear_flat_length
+    if not solver.case.wob > flats:
+        raise ValueError(f"the delayed depth of cut has no steady drilling at operating.wob_kN = "
+                         f"{solver.case.wob_kN:g}: the wear flats carry up to {flats / 1e3:.4g} kN before the "
+                         f"cutters bite")
+    t = solver.t
+
+    def acceleration(depth: float) -> float:
+        st = solver.state()
+        st["v"][:, 2] = bit.blades * depth * spin / (2 * math.pi)
+        solver.set_state(t=t, **st)
+        _lay_bottom(solver, depth)
+        return float(solver.derivatives()["v"][-1, 2])
+
+    d0 = (solver.case.wob - flats) / stiffness
+    d1, f0 = 1.01 * d0, acceleration(d0)
+    for _ in range(30):
+        f1 = acceleration(d1)
+        if f1 == f0 or abs(d1 - d0) <= 1e-13 * d1:
+            break
+        d0, d1, f0 = d1, d1 - f1 * (d1 - d0) / (f1 - f0), f1
+    acceleration(d1)
 
 
 def _hold_drive(solver: Solver) -> None:
@@ -171,8 +240,11 @@ def _quaternion_tangent(q: np.ndarray, k: int) -> np.ndarray:
 def reduced_jacobian(solver: Solver) -> tuple[scipy.sparse.csr_matrix, dict[str, np.ndarray]]:
     """The Jacobian at the solver's state, reduced to the unknowns that carry
     dynamics: per node (1..N) v, Ω and the tilts δθ_x, δθ_y of the section,
-    per element κ_z and Γ, and under a PI-driven top drive its spin and
-    integral. The lateral curvatures follow from the tilts by
+    per element κ_z and Γ, under a PI-driven top drive its spin and
+    integral, with the hook load held the top's axial speed and the bit's
+    penetration, and under the delayed depth of cut the bit's angle φ and
+    its advance U = X_bit · axis (``bit_advance``: the cut reads it) instead
+    of the penetration. The lateral curvatures follow from the tilts by
     compatibility, κ_⊥,j = (δθ_{j+1} − δθ_j)/Δs_j + κ_ref × δθ̄_j (the
     linearised q' = ½ q ⊗ κ; δθ_0 = 0 at the clamped surface), and the tilts
     move as δθ̇ = δΩ − Ω_ref × δθ. Keeping q and κ both would carry a
@@ -191,7 +263,9 @@ def reduced_jacobian(solver: Solver) -> tuple[scipy.sparse.csr_matrix, dict[str,
     state = solver.state()
     q, omega, kappa = state["q"], state["omega"], state["kappa"]
     ds = solver.element_properties()["length"]
-    x_cols = [_STATION * i + _X + c for i in range(n + 1) for c in range(3)]
+    delayed = solver.case.bit.depth_of_cut == "delayed"
+    # Under the delayed depth of cut the bit's position along its axis sets the cut.
+    x_cols = [_STATION * i + _X + c for i in range(n + int(not delayed)) for c in range(3)]
     if abs(jac[:, x_cols]).sum() > 0:
         raise ValueError("the reference state touches the wall (the Jacobian depends on positions): "
                          "modes are computed about states off the wall")
@@ -217,7 +291,7 @@ def reduced_jacobian(solver: Solver) -> tuple[scipy.sparse.csr_matrix, dict[str,
             # v_x slot holds the bit's penetration of the rock instead.
             if i == n and (c == 1 or c == 0 and not hook_load):
                 continue
-            field.append("penetration" if i == n and c == 0 else names[c])
+            field.append(("bit_angle" if delayed else "penetration") if i == n and c == 0 else names[c])
             where.append(i)
             row_of.append(_STATION * i + c)
         for k in (0, 1):
@@ -230,6 +304,13 @@ def reduced_jacobian(solver: Solver) -> tuple[scipy.sparse.csr_matrix, dict[str,
             field.append(name)
             where.append(j)
             row_of.append(_STATION * j + _NODE + c)
+    advance = -1
+    if delayed:
+        # U = X_bit · axis, the bit's advance along its axis: the cut reads it.
+        advance = len(field)
+        field.append("bit_advance")
+        where.append(n)
+        row_of.append(-2)
     m = len(field)
     # T: reduced unknowns → full state (columns of J).
     t_rows, t_cols, t_vals = [], [], []
@@ -238,6 +319,12 @@ def reduced_jacobian(solver: Solver) -> tuple[scipy.sparse.csr_matrix, dict[str,
             t_rows.append(full)
             t_cols.append(r)
             t_vals.append(1.0)
+    axis = _bit_axis(solver)
+    if delayed:
+        for c in range(3):
+            t_rows.append(_STATION * n + _X + c)
+            t_cols.append(advance)
+            t_vals.append(axis[c])
     for (i, k), r in tilt.items():
         for c, d in enumerate(_quaternion_tangent(q[i], k)):
             if d != 0.0:
@@ -274,10 +361,16 @@ def reduced_jacobian(solver: Solver) -> tuple[scipy.sparse.csr_matrix, dict[str,
         r_cols += [position[(i, ("omega_x", "omega_y")[k])], tilt[(i, 1 - k)]]
         r_vals += [1.0, wz if k == 0 else -wz]
     tilts = scipy.sparse.csr_matrix((r_vals, (r_rows, r_cols)), shape=(len(tilt_rows), m))
+    blocks = [body, tilts]
     order = np.empty(m, dtype=np.int64)
     order[np.flatnonzero(dynamic)] = np.arange(dynamic.sum())
     order[np.array(tilt_rows, dtype=np.int64)] = dynamic.sum() + np.arange(len(tilt_rows))
-    reduced = scipy.sparse.vstack([body, tilts]).tocsr()[order, :]
+    if delayed:
+        # U̇ = axis · Ẋ_bit.
+        x_rows = [_STATION * n + _X + c for c in range(3)]
+        blocks.append(scipy.sparse.csr_matrix(axis @ (jac[x_rows, :] @ tmat).toarray()))
+        order[advance] = m - 1
+    reduced = scipy.sparse.vstack(blocks).tocsr()[order, :]
     return reduced.tocsr(), {"node": np.array(where), "field": np.array(field), "to_state": tmat.tocsr()}
 
 
@@ -455,6 +548,167 @@ def rightmost(case: Case, rpm: float | None = None, count: int = 4, band_hz: tup
     out = found.isel(mode=order).assign_coords(mode=np.arange(order.size))
     out.attrs.update(band_hz=[low, high], examined=int(found.sizes["mode"]))
     return out
+
+
+def regenerative_roots(case: Case, rpm: float | None = None, band_hz: tuple[float, float] = (0.05, 16.0),
+                       around_hz: float | Sequence[float] | None = None, count: int = 8, growth: float = 10.0,
+                       collocation: int = 48, threads: int | None = 1, tol: float = 1e-11,
+                       max_iterations: int = 50) -> xr.Dataset:
+    """The rightmost roots of steady drilling's characteristic equation under
+    the delayed depth of cut (``bit.depth_of_cut = "delayed"``): whether the
+    regenerative effect makes steady drilling unstable, at what frequency and
+    how fast (docs/modal.md, "Regenerative roots").
+
+    About steady drilling — the string sinking at the rate of penetration on
+    a helical bottom, each blade cutting the depth that carries the set WOB —
+    the depth per blade is d = U(t) − S(φ(t) − 2π/n), S the bottom the blade
+    before left. Linearised, with A₀ the Jacobian of the state with the
+    bottom held (the string standing on the blades' stiffness) and E the
+    columns of the bit's advance U and angle φ, the bottom's perturbation is
+    the bit's own a sector earlier, δS = δU(t − τ) − (V/Ω) δφ(t − τ) with
+    τ = 2π/(nΩ) (the delay's own change included), so that
+    ẋ = A₀x − A₀EEᵀx(t − τ): the roots solve
+    det(sI − A₀ + e^{−sτ} A₀EEᵀ) = 0, and since A₀EEᵀ has rank two, away
+    from A₀'s eigenvalues h(s) = det((1 − e^{−sτ})I + e^{−sτ} s Eᵀ(sI − A₀)⁻¹E) = 0.
+
+    The roots are found as DDE-BIFTOOL does: the history of U and φ over
+    the delay is carried at ``collocation`` Chebyshev points (a transport
+    equation, pseudospectral), the eigenvalues of that ordinary system near
+    ``around_hz`` approximate the rightmost roots, and each is refined by the
+    secant method on h(s).
+
+    Args:
+        case: the string and operating point, with the delayed depth of cut
+            (and hence the cutting law with the hook load held).
+        rpm: rotary speed, rev/min (default the case's); must be positive.
+        band_hz: the frequencies searched, Hz: shifts every growth/(4π) Hz
+            over it.
+        around_hz: frequencies, Hz, to search near instead of the band.
+        count: roots sought near each shift.
+        growth: real part, 1/s, of the second line of shifts, from which the
+            fast-growing roots are the nearest.
+        collocation: Chebyshev points over the delay; a root at f Hz needs
+            several per period, f τ ≲ collocation / 6.
+        threads: solver threads.
+        tol: relative change of a root at which its refinement stops.
+        max_iterations: secant steps per root at most.
+
+    Returns:
+        A Dataset on dim ``root`` (largest growth rate first): ``frequency``
+        (Hz), ``growth_rate`` (1/s, > 0 unstable), ``damping_ratio``,
+        ``refinement`` (1/s: how far the secant moved the collocation's
+        root; large against the root's spacing means the collocation is too
+        coarse there); attributes ``delay`` τ (s), ``blade_depth`` d (m),
+        ``rate_of_penetration`` V (m/s), ``rpm``, ``wob_kN``.
+
+    Raises:
+        ValueError: the case has no delayed depth of cut, ``rpm`` is not
+            positive, the WOB is too small to cut, or an argument is bad.
+    """
+    check_case("regenerative_roots", case)
+    if case.bit.depth_of_cut != "delayed":
+        raise ValueError(f"regenerative_roots needs bit.depth_of_cut = 'delayed', not {case.bit.depth_of_cut!r}: "
+                         "without the delay take drillstring.modal.modes")
+    speed = case.rpm if rpm is None else rpm
+    if not (isinstance(speed, (int, float)) and not isinstance(speed, bool) and math.isfinite(speed) and speed > 0):
+        raise ValueError(f"rpm = {speed!r} must be a positive rotary speed (rev/min): a standing bit has no delay")
+    if not (len(band_hz) == 2 and 0 <= band_hz[0] < band_hz[1] and math.isfinite(band_hz[1])):
+        raise ValueError(f"band_hz = {band_hz!r} must be two increasing frequencies ≥ 0 (Hz)")
+    if not (isinstance(growth, (int, float)) and math.isfinite(growth) and growth > 0):
+        raise ValueError(f"growth = {growth!r} must be a positive rate (1/s)")
+    raise_problems("regenerative_roots", [optional_count("count", count), optional_count("threads", threads, minimum=0),
+                                          optional_count("max_iterations", max_iterations),
+                                          optional_count("collocation", collocation, minimum=4)])
+    solver = reference_state(case, float(speed), "spinning", threads, delay=True)
+    a, index = _restrict(*reduced_jacobian(solver), "axial-torsional")
+    a = a.tocsc()
+    dim = a.shape[0]
+    spin = float(solver.state()["omega"][-1, 2])
+    tau = 2 * math.pi / (case.bit.blades * spin)
+    cols = [int(np.flatnonzero(index["field"] == name)[0]) for name in ("bit_advance", "bit_angle")]
+    select = scipy.sparse.csr_matrix((np.ones(2), ([0, 1], cols)), shape=(2, dim))  # Eᵀ
+    delayed_term = (a @ select.T).tocsc()  # A₀E
+    # The history w_j ≈ (U, φ)(t + θ_j), θ_j = τ(cos(jπ/M) − 1)/2 from 0 to −τ,
+    # moves by ∂w/∂t = ∂w/∂θ; w_0 is the state's own (U, φ).
+    m = collocation
+    diff = _chebyshev_derivative(m) * (2.0 / tau)
+    two = scipy.sparse.identity(2, format="csr")
+    last = scipy.sparse.csr_matrix((np.ones(2), ([0, 1], [2 * m - 2, 2 * m - 1])), shape=(2, 2 * m))
+    generator = scipy.sparse.bmat([
+        [a, -delayed_term @ last],
+        [scipy.sparse.kron(diff[1:, :1], two) @ select, scipy.sparse.kron(diff[1:, 1:], two)],
+    ]).tocsc().astype(complex)
+    eye = scipy.sparse.identity(dim, dtype=complex, format="csc")
+    rhs = select.T.toarray().astype(complex)
+
+    def characteristic(s: complex) -> complex:
+        g = scipy.sparse.linalg.splu(s * eye - a.astype(complex)).solve(rhs)[cols, :]
+        e = np.exp(-s * tau)
+        return complex(np.linalg.det((1 - e) * np.eye(2) + e * s * g))
+
+    def refine(s1: complex) -> complex | None:
+        s0 = s1 * (1 + 1e-7) + 1e-7j
+        f0 = characteristic(s0)
+        for _ in range(max_iterations):
+            f1 = characteristic(s1)
+            if f1 == f0:
+                return s1
+            s0, s1, f0 = s1, s1 - f1 * (s1 - s0) / (f1 - f0), f1
+            if abs(s1 - s0) <= tol * abs(s1):
+                return s1
+        return None
+
+    if around_hz is None:
+        # Spaced so that neighbouring shifts at +growth reach each other's roots.
+        low, high = band_hz
+        targets = np.linspace(low, high, int(math.ceil((high - low) / (growth / (4 * math.pi)))) + 1)
+    else:
+        targets = np.array([float(f) for f in np.atleast_1d(around_hz)])
+    approximate: list[complex] = []
+    k = min(count, generator.shape[0] - 2)
+    # Shifts near the imaginary axis find the roots near it. A dense spectrum
+    # (a long string's many modes) crowds a fast-growing root out of their
+    # nearest few; seen from a shift far to the right, every root near the
+    # axis is further away than the growing ones, so that line finds them.
+    shifts = [complex(re, 2 * math.pi * f) for f in targets for re in (1e-3 * max(1.0, 2 * math.pi * f), growth)]
+    for sigma in shifts:
+        for lam in scipy.sparse.linalg.eigs(generator, k=k, sigma=sigma, which="LM", return_eigenvectors=False):
+            # One of each conjugate pair; not the rigid sinking and turning (λ = 0).
+            if lam.imag > 1e-9 * abs(lam) and abs(lam) > 1e-8 and \
+                    all(abs(lam - o) > 1e-8 * abs(lam) for o in approximate):
+                approximate.append(complex(lam))
+    found: list[tuple[complex, complex]] = []
+    for lam in approximate:
+        root = refine(lam)
+        if root is None:
+            raise ValueError(f"regenerative_roots: the root near {lam.imag / (2 * math.pi):.4g} Hz, "
+                             f"{lam.real:.4g} 1/s did not converge within max_iterations = {max_iterations}")
+        if not any(abs(root - r) <= 1e-7 * abs(root) for r, _ in found):
+            found.append((root, lam))
+    if around_hz is None:
+        # What lies beyond the band was found by chance, not searched for.
+        found = [r for r in found if band_hz[0] <= abs(r[0].imag) / (2 * math.pi) <= band_hz[1]]
+    found.sort(key=lambda r: -r[0].real)
+    root = np.array([r for r, _ in found])
+    moved = np.array([abs(r - lam) for r, lam in found])
+    rop = float(solver.state()["v"][-1, 2])
+    data = {"frequency": ("root", np.abs(root.imag) / (2 * math.pi), {"units": "Hz"}),
+            "growth_rate": ("root", root.real, {"units": "s-1"}),
+            "damping_ratio": ("root", -root.real / np.abs(root), {"units": "1"}),
+            "refinement": ("root", moved, {"units": "s-1"})}
+    return xr.Dataset(data, coords={"root": np.arange(root.size)},
+                      attrs={"delay": tau, "blade_depth": rop * tau, "rate_of_penetration": rop,
+                             "rpm": spin * 30 / math.pi, "wob_kN": float(case.wob_kN), "collocation": m})
+
+
+def _chebyshev_derivative(m: int) -> np.ndarray:
+    """The (m+1) × (m+1) Chebyshev differentiation matrix at x_j = cos(jπ/m)
+    (Trefethen, Spectral Methods in MATLAB, 2000, ch. 6)."""
+    x = np.cos(np.pi * np.arange(m + 1) / m)
+    c = np.hstack([2.0, np.ones(m - 1), 2.0]) * (-1.0) ** np.arange(m + 1)
+    dx = x[:, None] - x[None, :]
+    d = np.outer(c, 1.0 / c) / (dx + np.eye(m + 1))
+    return d - np.diag(d.sum(axis=1))
 
 
 class ModalWarning(UserWarning):

@@ -195,7 +195,8 @@ class Solver:
         conditions leave free hold other states (docs/model.md §4):
         ``v[0, 0]`` the PI top drive's integral ∫(Ω_set − Ω_0) dt (rad), and
         ``v[-1, 0]`` the bit's penetration of the hole bottom (m) with the
-        hook load held.
+        hook load held, or its angle φ = ∫Ω dt (rad) under the delayed
+        depth of cut.
         """
         return dict(self._core.state())
 
