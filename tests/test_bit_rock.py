@@ -375,3 +375,22 @@ def test_regenerative_roots_refuse_what_has_no_delay():
         ds.modal.regenerative_roots(delayed(pendulum(60.0, 20.0, "hook-load")), rpm=0.0)
     with pytest.raises(ValueError, match=r"no steady drilling at operating.wob_kN = 5"):
         ds.modal.regenerative_roots(delayed(pendulum(60.0, 5.0, "hook-load")))
+
+
+def test_modes_command_gives_the_regenerative_roots(tmp_path):
+    """`drillstring modes CASE --regenerative`: the table of the rightmost
+    roots, the pendulum's 3.50 Hz root growing at 3.48 1/s first (the test
+    above checks it against a run), and its verdict."""
+    import subprocess
+    import sys
+
+    path = tmp_path / "pendulum.toml"
+    ds.save_case(delayed(pendulum(60.0, 20.0, "hook-load")), path)
+    out = subprocess.run([sys.executable, "-m", "drillstring", "modes", str(path), "--regenerative", "--count", "3"],
+                         capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr
+    lines = out.stdout.splitlines()
+    assert "delay 0.25 s" in lines[0] and "0.6512 mm per blade" in lines[0]
+    first = lines[2].split()
+    assert float(first[1]) == pytest.approx(3.5031, abs=1e-3) and float(first[2]) == pytest.approx(3.478, abs=2e-3)
+    assert lines[-1].startswith("steady drilling is unstable: 2 of")  # 3.50 and 7.36 Hz, up to 16 Hz

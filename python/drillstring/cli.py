@@ -282,6 +282,11 @@ def _modes(args: argparse.Namespace) -> int:
     from .analysis import modal
 
     case, name = _case_of(args)
+    if args.regenerative:
+        # Axial and torsional only: the straight string's lateral buckling does not enter.
+        around = [float(f) for f in args.around.split(",")] if args.around else None
+        print(modal.format_roots(modal.regenerative_roots(case, around_hz=around), limit=args.count))
+        return 0
     note = modal.straight_state_warning(case)
     if note is not None and not args.buckling:
         print(f"drillstring: warning: {note}", file=sys.stderr)
@@ -722,6 +727,9 @@ def _parser() -> argparse.ArgumentParser:
     mo.add_argument("--figure", help="with --campbell: write the diagram to this image")
     mo.add_argument("--rightmost", metavar="LOW:HIGH",
                     help="the --count least stable modes found scanning LOW..HIGH Hz (body frame)")
+    mo.add_argument("--regenerative", action="store_true",
+                    help="with bit.depth_of_cut = delayed: the roots of steady drilling's delay equation, the "
+                    "--count rightmost (modal.regenerative_roots)")
     mo.add_argument("--quiet", action="store_true", help="print only the results")
     mo.set_defaults(func=_modes)
 

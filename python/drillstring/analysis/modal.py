@@ -56,7 +56,7 @@ from ..input.case import Case
 from ..running.solver import Solver
 
 __all__ = ["reference_state", "reduced_jacobian", "modes", "rightmost", "regenerative_roots", "campbell",
-           "stability_map", "format_modes", "critical_speeds", "buckling_load"]
+           "stability_map", "format_modes", "format_roots", "critical_speeds", "buckling_load"]
 
 # The state layout (rust/model/state.rs): a station is node k then element k.
 _STATION, _NODE = 19, 13
@@ -91,8 +91,8 @@ def _case_at(case: Case, rpm: float | None, state: str, delay: bool = False) -> 
         # The bottom's profile is memory outside the state vector: the
         # Jacobian would freeze it, and the regenerative coupling would be lost.
         raise ValueError("bit.depth_of_cut = 'delayed' makes the model a delay equation, which a Jacobian of the "
-                         "state does not linearise: take its roots with drillstring.modal.regenerative_roots, or "
-                         "modes with bit.depth_of_cut = 'instantaneous'")
+                         "state does not linearise: take its roots with drillstring.modal.regenerative_roots "
+                         "(drillstring modes --regenerative), or modes with bit.depth_of_cut = 'instantaneous'")
     speed = case.rpm if rpm is None else float(rpm)
     if state == "static":
         speed = 0.0
@@ -796,6 +796,23 @@ def format_modes(result: xr.Dataset, limit: int = 30) -> str:
     unstable = int((result.growth_rate.values > 0).sum())
     lines.append(f"{unstable} of {result.sizes['mode']} modes found grow" if unstable else
                  f"all {result.sizes['mode']} modes found decay")
+    return "\n".join(lines)
+
+
+def format_roots(result: xr.Dataset, limit: int = 12) -> str:
+    """A table of a :func:`regenerative_roots` result, largest growth first."""
+    a = result.attrs
+    lines = [f"regenerative roots about steady drilling at {a['rpm']:.4g} rpm, {a['wob_kN']:g} kN: delay "
+             f"{a['delay']:.4g} s, {a['blade_depth'] * 1e3:.4g} mm per blade, ROP {a['rate_of_penetration'] * 3600:.4g} "
+             "m/h (growth > 0 is unstable)",
+             f"{'#':>3}  {'f Hz':>10}  {'growth 1/s':>11}  {'zeta':>8}"]
+    for k in range(min(limit, result.sizes["root"])):
+        r = result.isel(root=k)
+        lines.append(f"{k:>3}  {float(r.frequency):>10.4f}  {float(r.growth_rate):>11.4f}  "
+                     f"{float(r.damping_ratio):>8.4f}")
+    unstable = int((result.growth_rate.values > 0).sum())
+    lines.append(f"steady drilling is unstable: {unstable} of {result.sizes['root']} roots found grow" if unstable else
+                 f"steady drilling is stable: all {result.sizes['root']} roots found decay")
     return "\n".join(lines)
 
 
