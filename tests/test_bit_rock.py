@@ -394,3 +394,37 @@ def test_modes_command_gives_the_regenerative_roots(tmp_path):
     first = lines[2].split()
     assert float(first[1]) == pytest.approx(3.5031, abs=1e-3) and float(first[2]) == pytest.approx(3.478, abs=2e-3)
     assert lines[-1].startswith("steady drilling is unstable: 2 of")  # 3.50 and 7.36 Hz, up to 16 Hz
+
+
+def test_the_cut_couples_the_paper_strings_first_axial_and_torsional_modes_into_flutter():
+    """Why the WOB matters to the delayed law's stick–slip (docs/modal.md,
+    "Regenerative roots"). With the cut's timing held (angle_feedback =
+    False: d = U(t) − U(t − τ), the loop's gain n a ζ ε the same at any
+    WOB) the paper string's first torsional and first axial modes (0.082
+    and 0.118 Hz, near the quarter-wave c/(4L) of each) are the same at 50
+    and 150 kN, to rounding, and both decay. The bit's angle in the cut
+    (the model) couples them with a strength ∝ V/Ω, i.e. ∝ the WOB the
+    cutters carry: at 50 kN they are pulled to 0.090 and 0.112 Hz, both
+    still decaying; at 150 kN they have coalesced (0.1018 and 0.1033 Hz)
+    into a flutter pair, one growing at 0.13 1/s, the other decaying at
+    0.16 — the coupled-mode instability of non-symmetric (circulatory)
+    coupling. Tolerances: separate means > 15 % apart (measured 21 %),
+    coalesced < 2 % (1.5 %), the growth 0.1 1/s (measured 0.130)."""
+    base = ds.presets.paper_bha()
+
+    def pair(wob_kN: float, feedback: bool) -> tuple[np.ndarray, np.ndarray]:
+        case = replace(base, wob_kN=wob_kN, rpm=60.0,
+                       bit=replace(base.bit, torque_law="cutting", axial_control="hook-load", depth_of_cut="delayed"))
+        r = ds.modal.regenerative_roots(case, band_hz=(0.05, 0.15), angle_feedback=feedback)
+        order = np.argsort(r.frequency.values)
+        assert r.sizes["root"] == 2
+        return r.frequency.values[order], r.growth_rate.values[order]
+
+    held_low, held_high = pair(50.0, False), pair(150.0, False)
+    np.testing.assert_allclose(held_low[0], held_high[0], rtol=1e-9)
+    np.testing.assert_allclose(held_low[1], held_high[1], rtol=1e-6)
+    assert (held_low[1] < 0).all()
+    f, g = pair(50.0, True)
+    assert f[1] / f[0] > 1.15 and (g < 0).all()
+    f, g = pair(150.0, True)
+    assert f[1] / f[0] < 1.02 and g.max() > 0.1 and g.min() < 0

@@ -552,8 +552,8 @@ def rightmost(case: Case, rpm: float | None = None, count: int = 4, band_hz: tup
 
 def regenerative_roots(case: Case, rpm: float | None = None, band_hz: tuple[float, float] = (0.05, 16.0),
                        around_hz: float | Sequence[float] | None = None, count: int = 8, growth: float = 10.0,
-                       collocation: int = 48, threads: int | None = 1, tol: float = 1e-11,
-                       max_iterations: int = 50) -> xr.Dataset:
+                       collocation: int = 48, angle_feedback: bool = True, threads: int | None = 1,
+                       tol: float = 1e-11, max_iterations: int = 50) -> xr.Dataset:
     """The rightmost roots of steady drilling's characteristic equation under
     the delayed depth of cut (``bit.depth_of_cut = "delayed"``): whether the
     regenerative effect makes steady drilling unstable, at what frequency and
@@ -589,6 +589,11 @@ def regenerative_roots(case: Case, rpm: float | None = None, band_hz: tuple[floa
             fast-growing roots are the nearest.
         collocation: Chebyshev points over the delay; a root at f Hz needs
             several per period, f τ ≲ collocation / 6.
+        angle_feedback: the bit's angular motion changes the cut (the
+            model). ``False`` holds the cut's timing instead, d per blade =
+            U(t) − U(t − τ) with τ fixed — the regenerative chatter of a
+            constant spindle speed, the bit's torsion driven by the cut but
+            not feeding it back — to see what the torsional coupling adds.
         threads: solver threads.
         tol: relative change of a root at which its refinement stops.
         max_iterations: secant steps per root at most.
@@ -625,18 +630,27 @@ def regenerative_roots(case: Case, rpm: float | None = None, band_hz: tuple[floa
     dim = a.shape[0]
     spin = float(solver.state()["omega"][-1, 2])
     tau = 2 * math.pi / (case.bit.blades * spin)
-    cols = [int(np.flatnonzero(index["field"] == name)[0]) for name in ("bit_advance", "bit_angle")]
-    select = scipy.sparse.csr_matrix((np.ones(2), ([0, 1], cols)), shape=(2, dim))  # Eᵀ
+    names = ("bit_advance", "bit_angle") if angle_feedback else ("bit_advance",)
+    cols = [int(np.flatnonzero(index["field"] == name)[0]) for name in names]
+    if not angle_feedback:
+        # The bit's angle then leaves the cut alone: drop its column.
+        angle = int(np.flatnonzero(index["field"] == "bit_angle")[0])
+        keep = np.ones(dim)
+        keep[angle] = 0.0
+        a = (a @ scipy.sparse.diags(keep)).tocsc()
+    n_delayed = len(cols)
+    select = scipy.sparse.csr_matrix((np.ones(n_delayed), (np.arange(n_delayed), cols)), shape=(n_delayed, dim))  # Eᵀ
     delayed_term = (a @ select.T).tocsc()  # A₀E
     # The history w_j ≈ (U, φ)(t + θ_j), θ_j = τ(cos(jπ/M) − 1)/2 from 0 to −τ,
     # moves by ∂w/∂t = ∂w/∂θ; w_0 is the state's own (U, φ).
     m = collocation
     diff = _chebyshev_derivative(m) * (2.0 / tau)
-    two = scipy.sparse.identity(2, format="csr")
-    last = scipy.sparse.csr_matrix((np.ones(2), ([0, 1], [2 * m - 2, 2 * m - 1])), shape=(2, 2 * m))
+    unit = scipy.sparse.identity(n_delayed, format="csr")
+    last = scipy.sparse.csr_matrix((np.ones(n_delayed), (np.arange(n_delayed), n_delayed * (m - 1) +
+                                                         np.arange(n_delayed))), shape=(n_delayed, n_delayed * m))
     generator = scipy.sparse.bmat([
         [a, -delayed_term @ last],
-        [scipy.sparse.kron(diff[1:, :1], two) @ select, scipy.sparse.kron(diff[1:, 1:], two)],
+        [scipy.sparse.kron(diff[1:, :1], unit) @ select, scipy.sparse.kron(diff[1:, 1:], unit)],
     ]).tocsc().astype(complex)
     eye = scipy.sparse.identity(dim, dtype=complex, format="csc")
     rhs = select.T.toarray().astype(complex)
@@ -644,15 +658,18 @@ def regenerative_roots(case: Case, rpm: float | None = None, band_hz: tuple[floa
     def characteristic(s: complex) -> complex:
         g = scipy.sparse.linalg.splu(s * eye - a.astype(complex)).solve(rhs)[cols, :]
         e = np.exp(-s * tau)
-        return complex(np.linalg.det((1 - e) * np.eye(2) + e * s * g))
+        return complex(np.linalg.det((1 - e) * np.eye(n_delayed) + e * s * g))
 
-    def refine(s1: complex) -> complex | None:
-        s0 = s1 * (1 + 1e-7) + 1e-7j
+    def refine(start: complex) -> complex | None:
+        """The secant method on h from a collocation root; None if it does
+        not converge close by (1 % of |s|: the collocation is far more
+        accurate than that wherever it is converged)."""
+        s0, s1 = start * (1 + 1e-7) + 1e-7j, start
         f0 = characteristic(s0)
         for _ in range(max_iterations):
             f1 = characteristic(s1)
-            if f1 == f0:
-                return s1
+            if not np.isfinite(f1) or f1 == f0 or abs(s1 - start) > 0.01 * abs(start):
+                return None
             s0, s1, f0 = s1, s1 - f1 * (s1 - s0) / (f1 - f0), f1
             if abs(s1 - s0) <= tol * abs(s1):
                 return s1
@@ -677,9 +694,21 @@ def regenerative_roots(case: Case, rpm: float | None = None, band_hz: tuple[floa
             if lam.imag > 1e-9 * abs(lam) and abs(lam) > 1e-8 and \
                     all(abs(lam - o) > 1e-8 * abs(lam) for o in approximate):
                 approximate.append(complex(lam))
+    def uncoupled(lam: complex) -> complex | None:
+        """A root of the delay equation that is A₀'s own eigenvalue: a mode
+        whose (U, φ) do not move (Eᵀv = 0) never feels the delayed term,
+        and h(s), which divides A₀'s eigenvalues out, misses it."""
+        mu, vec = scipy.sparse.linalg.eigs(a.astype(complex), k=1, sigma=lam)
+        v = vec[:, 0]
+        if abs(mu[0] - lam) <= 1e-6 * abs(lam) and np.linalg.norm(v[cols]) <= 1e-9 * np.linalg.norm(v):
+            return complex(mu[0])
+        return None
+
     found: list[tuple[complex, complex]] = []
     for lam in approximate:
         root = refine(lam)
+        if root is None:
+            root = uncoupled(lam)
         if root is None:
             raise ValueError(f"regenerative_roots: the root near {lam.imag / (2 * math.pi):.4g} Hz, "
                              f"{lam.real:.4g} 1/s did not converge within max_iterations = {max_iterations}")
@@ -698,7 +727,8 @@ def regenerative_roots(case: Case, rpm: float | None = None, band_hz: tuple[floa
             "refinement": ("root", moved, {"units": "s-1"})}
     return xr.Dataset(data, coords={"root": np.arange(root.size)},
                       attrs={"delay": tau, "blade_depth": rop * tau, "rate_of_penetration": rop,
-                             "rpm": spin * 30 / math.pi, "wob_kN": float(case.wob_kN), "collocation": m})
+                             "rpm": spin * 30 / math.pi, "wob_kN": float(case.wob_kN), "collocation": m,
+                             "angle_feedback": int(angle_feedback)})
 
 
 def _chebyshev_derivative(m: int) -> np.ndarray:
