@@ -65,6 +65,9 @@ _Q, _X, _KAPPA = 6, 10, 13  # offsets of q and X in the node, κ in the station
 _AXIAL_TORSIONAL = ("v_z", "omega_z", "kappa_z", "gamma_z", "drive_integral", "penetration", "bit_angle",
                     "bit_advance")
 MOTIONS = ("all", "lateral", "axial-torsional")
+# Roots decaying e-fold this many times over the delay are kept unrefined
+# (e^{−sτ} would overflow in the characteristic function).
+_FAR_LEFT = 30.0
 # Shifts (1/s) of buckling_load's search for the softest or buckled mode.
 _BUCKLING_SHIFTS = (1e-3, 0.03, 0.1, 0.3)
 
@@ -627,38 +630,71 @@ def regenerative_roots(case: Case, rpm: float | None = None, band_hz: tuple[floa
     solver = reference_state(case, float(speed), "spinning", threads, delay=True)
     a, index = _restrict(*reduced_jacobian(solver), "axial-torsional")
     a = a.tocsc()
-    dim = a.shape[0]
     spin = float(solver.state()["omega"][-1, 2])
     tau = 2 * math.pi / (case.bit.blades * spin)
     names = ("bit_advance", "bit_angle") if angle_feedback else ("bit_advance",)
     cols = [int(np.flatnonzero(index["field"] == name)[0]) for name in names]
     if not angle_feedback:
         # The bit's angle then leaves the cut alone: drop its column.
-        angle = int(np.flatnonzero(index["field"] == "bit_angle")[0])
-        keep = np.ones(dim)
-        keep[angle] = 0.0
+        keep = np.ones(a.shape[0])
+        keep[int(np.flatnonzero(index["field"] == "bit_angle")[0])] = 0.0
         a = (a @ scipy.sparse.diags(keep)).tocsc()
-    n_delayed = len(cols)
-    select = scipy.sparse.csr_matrix((np.ones(n_delayed), (np.arange(n_delayed), cols)), shape=(n_delayed, dim))  # Eᵀ
-    delayed_term = (a @ select.T).tocsc()  # A₀E
-    # The history w_j ≈ (U, φ)(t + θ_j), θ_j = τ(cos(jπ/M) − 1)/2 from 0 to −τ,
-    # moves by ∂w/∂t = ∂w/∂θ; w_0 is the state's own (U, φ).
+    if around_hz is None:
+        # Spaced so that neighbouring shifts at +growth reach each other's roots.
+        low, high = band_hz
+        targets = np.linspace(low, high, int(math.ceil((high - low) / (growth / (4 * math.pi)))) + 1)
+    else:
+        targets = np.array([float(f) for f in np.atleast_1d(around_hz)])
+    # Shifts near the imaginary axis find the roots near it. A dense spectrum
+    # (a long string's many modes) crowds a fast-growing root out of their
+    # nearest few; seen from a shift far to the right, every root near the
+    # axis is further away than the growing ones, so that line finds them.
+    shifts = [complex(re, 2 * math.pi * f) for f in targets for re in (1e-3 * max(1.0, 2 * math.pi * f), growth)]
+    found = _delay_roots(a, cols, tau, shifts, count, collocation, tol, max_iterations)
+    if around_hz is None:
+        # What lies beyond the band was found by chance, not searched for.
+        found = [r for r in found if band_hz[0] <= abs(r[0].imag) / (2 * math.pi) <= band_hz[1]]
+    found.sort(key=lambda r: -r[0].real)
+    root = np.array([r for r, _ in found])
+    moved = np.array([abs(r - lam) for r, lam in found])
+    rop = float(solver.state()["v"][-1, 2])
+    data = {"frequency": ("root", np.abs(root.imag) / (2 * math.pi), {"units": "Hz"}),
+            "growth_rate": ("root", root.real, {"units": "s-1"}),
+            "damping_ratio": ("root", -root.real / np.abs(root), {"units": "1"}),
+            "refinement": ("root", moved, {"units": "s-1"})}
+    return xr.Dataset(data, coords={"root": np.arange(root.size)},
+                      attrs={"delay": tau, "blade_depth": rop * tau, "rate_of_penetration": rop,
+                             "rpm": spin * 30 / math.pi, "wob_kN": float(case.wob_kN), "collocation": collocation,
+                             "angle_feedback": int(angle_feedback)})
+
+
+def _delay_roots(a: scipy.sparse.csc_matrix, cols: list[int], tau: float, shifts: list[complex], count: int,
+                 collocation: int, tol: float, max_iterations: int) -> list[tuple[complex, complex]]:
+    """Roots of ẋ = A₀x − A₀EEᵀx(t − τ), E the unit columns ``cols``, near
+    ``shifts`` (1/s): the collocated system's eigenvalues (``count`` nearest
+    each shift) refined by the secant method on the characteristic function.
+    Returns (root, collocation's value) pairs, one of each conjugate pair."""
+    dim, n = a.shape[0], len(cols)
+    select = scipy.sparse.csr_matrix((np.ones(n), (np.arange(n), cols)), shape=(n, dim))  # Eᵀ
+    # The history w_j ≈ Eᵀx(t + θ_j), θ_j = τ(cos(jπ/M) − 1)/2 from 0 to −τ,
+    # moves by ∂w/∂t = ∂w/∂θ; w_0 is the state's own Eᵀx.
     m = collocation
     diff = _chebyshev_derivative(m) * (2.0 / tau)
-    unit = scipy.sparse.identity(n_delayed, format="csr")
-    last = scipy.sparse.csr_matrix((np.ones(n_delayed), (np.arange(n_delayed), n_delayed * (m - 1) +
-                                                         np.arange(n_delayed))), shape=(n_delayed, n_delayed * m))
+    unit = scipy.sparse.identity(n, format="csr")
+    last = scipy.sparse.csr_matrix((np.ones(n), (np.arange(n), n * (m - 1) + np.arange(n))), shape=(n, n * m))
     generator = scipy.sparse.bmat([
-        [a, -delayed_term @ last],
+        [a, -(a @ select.T) @ last],
         [scipy.sparse.kron(diff[1:, :1], unit) @ select, scipy.sparse.kron(diff[1:, 1:], unit)],
     ]).tocsc().astype(complex)
+    a_c = a.astype(complex)
     eye = scipy.sparse.identity(dim, dtype=complex, format="csc")
     rhs = select.T.toarray().astype(complex)
 
     def characteristic(s: complex) -> complex:
-        g = scipy.sparse.linalg.splu(s * eye - a.astype(complex)).solve(rhs)[cols, :]
+        """h(s) = det((1 − e^{−sτ})I + e^{−sτ} s Eᵀ(sI − A₀)⁻¹E)."""
+        g = scipy.sparse.linalg.splu(s * eye - a_c).solve(rhs)[cols, :]
         e = np.exp(-s * tau)
-        return complex(np.linalg.det((1 - e) * np.eye(n_delayed) + e * s * g))
+        return complex(np.linalg.det((1 - e) * np.eye(n) + e * s * g))
 
     def refine(start: complex) -> complex | None:
         """The secant method on h from a collocation root; None if it does
@@ -675,60 +711,36 @@ def regenerative_roots(case: Case, rpm: float | None = None, band_hz: tuple[floa
                 return s1
         return None
 
-    if around_hz is None:
-        # Spaced so that neighbouring shifts at +growth reach each other's roots.
-        low, high = band_hz
-        targets = np.linspace(low, high, int(math.ceil((high - low) / (growth / (4 * math.pi)))) + 1)
-    else:
-        targets = np.array([float(f) for f in np.atleast_1d(around_hz)])
+    def uncoupled(lam: complex) -> complex | None:
+        """A root that is A₀'s own eigenvalue: a mode whose Eᵀv = 0 never
+        feels the delayed term, and h, which divides A₀'s eigenvalues out,
+        misses it."""
+        mu, vec = scipy.sparse.linalg.eigs(a_c, k=1, sigma=lam)
+        v = vec[:, 0]
+        if abs(mu[0] - lam) <= 1e-6 * abs(lam) and np.linalg.norm(v[cols]) <= 1e-9 * np.linalg.norm(v):
+            return complex(mu[0])
+        return None
+
     approximate: list[complex] = []
     k = min(count, generator.shape[0] - 2)
-    # Shifts near the imaginary axis find the roots near it. A dense spectrum
-    # (a long string's many modes) crowds a fast-growing root out of their
-    # nearest few; seen from a shift far to the right, every root near the
-    # axis is further away than the growing ones, so that line finds them.
-    shifts = [complex(re, 2 * math.pi * f) for f in targets for re in (1e-3 * max(1.0, 2 * math.pi * f), growth)]
     for sigma in shifts:
         for lam in scipy.sparse.linalg.eigs(generator, k=k, sigma=sigma, which="LM", return_eigenvectors=False):
             # One of each conjugate pair; not the rigid sinking and turning (λ = 0).
             if lam.imag > 1e-9 * abs(lam) and abs(lam) > 1e-8 and \
                     all(abs(lam - o) > 1e-8 * abs(lam) for o in approximate):
                 approximate.append(complex(lam))
-    def uncoupled(lam: complex) -> complex | None:
-        """A root of the delay equation that is A₀'s own eigenvalue: a mode
-        whose (U, φ) do not move (Eᵀv = 0) never feels the delayed term,
-        and h(s), which divides A₀'s eigenvalues out, misses it."""
-        mu, vec = scipy.sparse.linalg.eigs(a.astype(complex), k=1, sigma=lam)
-        v = vec[:, 0]
-        if abs(mu[0] - lam) <= 1e-6 * abs(lam) and np.linalg.norm(v[cols]) <= 1e-9 * np.linalg.norm(v):
-            return complex(mu[0])
-        return None
-
     found: list[tuple[complex, complex]] = []
     for lam in approximate:
-        root = refine(lam)
-        if root is None:
-            root = uncoupled(lam)
+        if lam.real * tau < -_FAR_LEFT:
+            root: complex | None = lam  # decays within a small part of the delay: nothing to refine
+        else:
+            root = refine(lam) or uncoupled(lam)
         if root is None:
             raise ValueError(f"regenerative_roots: the root near {lam.imag / (2 * math.pi):.4g} Hz, "
                              f"{lam.real:.4g} 1/s did not converge within max_iterations = {max_iterations}")
         if not any(abs(root - r) <= 1e-7 * abs(root) for r, _ in found):
             found.append((root, lam))
-    if around_hz is None:
-        # What lies beyond the band was found by chance, not searched for.
-        found = [r for r in found if band_hz[0] <= abs(r[0].imag) / (2 * math.pi) <= band_hz[1]]
-    found.sort(key=lambda r: -r[0].real)
-    root = np.array([r for r, _ in found])
-    moved = np.array([abs(r - lam) for r, lam in found])
-    rop = float(solver.state()["v"][-1, 2])
-    data = {"frequency": ("root", np.abs(root.imag) / (2 * math.pi), {"units": "Hz"}),
-            "growth_rate": ("root", root.real, {"units": "s-1"}),
-            "damping_ratio": ("root", -root.real / np.abs(root), {"units": "1"}),
-            "refinement": ("root", moved, {"units": "s-1"})}
-    return xr.Dataset(data, coords={"root": np.arange(root.size)},
-                      attrs={"delay": tau, "blade_depth": rop * tau, "rate_of_penetration": rop,
-                             "rpm": spin * 30 / math.pi, "wob_kN": float(case.wob_kN), "collocation": m,
-                             "angle_feedback": int(angle_feedback)})
+    return found
 
 
 def _chebyshev_derivative(m: int) -> np.ndarray:
