@@ -723,8 +723,10 @@ def _delay_roots(a: scipy.sparse.csc_matrix, cols: list[int], tau: float, shifts
 
     approximate: list[complex] = []
     k = min(count, generator.shape[0] - 2)
+    start = np.ones(generator.shape[0], dtype=complex)  # ARPACK's start fixed: the same answer every call
     for sigma in shifts:
-        for lam in scipy.sparse.linalg.eigs(generator, k=k, sigma=sigma, which="LM", return_eigenvectors=False):
+        for lam in scipy.sparse.linalg.eigs(generator, k=k, sigma=sigma, which="LM", v0=start,
+                                            return_eigenvectors=False):
             # One of each conjugate pair; not the rigid sinking and turning (λ = 0).
             if lam.imag > 1e-9 * abs(lam) and abs(lam) > 1e-8 and \
                     all(abs(lam - o) > 1e-8 * abs(lam) for o in approximate):
