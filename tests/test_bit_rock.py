@@ -323,12 +323,12 @@ def test_regenerative_roots_predict_how_steady_drilling_departs():
     penetration on the helix of the cut that carries the WOB) with the bit's
     axial speed nudged by 10 µm/s, the run's WOB swing is fitted by one
     growing sinusoid over 1–2.75 s (the swing ±0.3 N to ±80 N: linear). The
-    root is the rightmost of three unstable ones up to 16 Hz (3.50 Hz at
-    3.48 1/s; 7.36 Hz at 1.92, and 26.7 Hz at 2.1 beyond the band), which
-    leave a few per cent in the fit; measured: frequency within 0.04 %,
+    root is the rightmost of the two unstable ones up to 16 Hz (3.50 Hz at
+    3.48 1/s; 7.36 Hz at 1.92; beyond the band 18.98 Hz at 0.43 and
+    26.7 Hz at 2.1), which leave a few per cent in the fit; measured: frequency within 0.04 %,
     growth rate within 0.5 %. The tolerances, 0.5 % and 3 %, are those
     neighbours' share, not the method's (on the paper's string, fitted with
-    four roots, 0.05–1 % and 1–4 %: docs/modal.md). The steady cut itself
+    four roots, 0.05 % and 0.1–4 %: docs/modal.md). The steady cut itself
     is the law's: d = (W − a σ l)/(n a ζ ε); the collocation's roots need
     no refinement that matters (measured 10⁻¹³–2·10⁻⁹ 1/s, ARPACK's
     convergence; asserted below 10⁻⁶ 1/s, nothing against rates of 0.1–10)."""
@@ -406,11 +406,11 @@ def test_the_cut_couples_the_paper_strings_first_axial_and_torsional_modes_into_
     and 150 kN, to rounding, and both decay. The bit's angle in the cut
     (the model) couples them with a strength ∝ V/Ω, i.e. ∝ the WOB the
     cutters carry: at 50 kN they are pulled to 0.090 and 0.112 Hz, both
-    still decaying; at 150 kN they have coalesced (0.1018 and 0.1033 Hz)
-    into a flutter pair, one growing at 0.13 1/s, the other decaying at
-    0.16 — the coupled-mode instability of non-symmetric (circulatory)
-    coupling. Tolerances: separate means > 15 % apart (measured 21 %),
-    coalesced < 2 % (1.5 %), the growth 0.1 1/s (measured 0.130)."""
+    still decaying; at 150 kN they are within 1.5 % (0.1018 and 0.1033 Hz),
+    a flutter pair, one growing at 0.13 1/s, the other decaying at 0.16 —
+    the coupled-mode instability of non-symmetric (circulatory) coupling.
+    Tolerances: apart means > 15 % apart (measured 21 %), together < 2 %
+    (1.5 %), the growth 0.1 1/s (measured 0.130)."""
     base = ds.presets.paper_bha()
 
     def pair(wob_kN: float, feedback: bool) -> tuple[np.ndarray, np.ndarray]:

@@ -51,7 +51,8 @@ import scipy.sparse
 import scipy.sparse.linalg
 import xarray as xr
 
-from ..input.arguments import check_case, optional_count, raise_problems
+from ..input.arguments import check_case, optional_count, positive_number, raise_problems
+from ..input.arguments import count as whole
 from ..input.case import Case
 from ..running.solver import Solver
 
@@ -186,7 +187,7 @@ def _steady_cut(solver: Solver) -> None:
     reaction is linear in d while the flats slide (V far above
     ``bit.flat_speed``), so a secant search converges in a few steps."""
     bit, spin = solver.case.bit, float(solver.state()["omega"][-1, 2])
-    a = 0.5 * solver.case.hole_diameter
+    a = float(solver.node_properties()["hole_radius"][-1])  # the core's bit radius r_o + r_c
     # The law's steady cut, W = n a ζ ε d + a σ l (flats sliding), as the first guess.
     stiffness = bit.blades * a * bit.cutting_ratio * bit.cutting_energy
     flats = a * bit.contact_strength * bit.wear_flat_length
@@ -205,12 +206,17 @@ def _steady_cut(solver: Solver) -> None:
 
     d0 = (solver.case.wob - flats) / stiffness
     d1, f0 = 1.01 * d0, acceleration(d0)
+    slope = 0.0
     for _ in range(30):
         f1 = acceleration(d1)
         if f1 == f0 or abs(d1 - d0) <= 1e-13 * d1:
             break
-        d0, d1, f0 = d1, d1 - f1 * (d1 - d0) / (f1 - f0), f1
-    acceleration(d1)
+        slope = (f1 - f0) / (d1 - d0)
+        d0, d1, f0 = d1, d1 - f1 / slope, f1
+    # Balanced: what is left is below a nanometre's worth of the blades' stiffness.
+    if not (d1 > 0 and abs(acceleration(d1)) <= 1e-9 * abs(slope)):
+        raise ValueError(f"the delayed depth of cut found no steady cut carrying operating.wob_kN = "
+                         f"{solver.case.wob_kN:g} (the bit's axial acceleration did not vanish)")
 
 
 def _hold_drive(solver: Solver) -> None:
@@ -567,10 +573,11 @@ def regenerative_roots(case: Case, rpm: float | None = None, band_hz: tuple[floa
     the depth per blade is d = U(t) − S(φ(t) − 2π/n), S the bottom the blade
     before left. Linearised, with A₀ the Jacobian of the state with the
     bottom held (the string standing on the blades' stiffness) and E the
-    columns of the bit's advance U and angle φ, the bottom's perturbation is
-    the bit's own a sector earlier, δS = δU(t − τ) − (V/Ω) δφ(t − τ) with
-    τ = 2π/(nΩ) (the delay's own change included), so that
-    ẋ = A₀x − A₀EEᵀx(t − τ): the roots solve
+    columns of the bit's advance U and angle φ, the bottom's perturbation at
+    a given angle is the bit's own a sector earlier, δS = δU(t − τ) −
+    (V/Ω) δφ(t − τ), τ = 2π/(nΩ), while the held helix's slope puts
+    −(V/Ω) δφ(t) into A₀ — the two φ terms are the delay's own change — so
+    that ẋ = A₀x − A₀EEᵀx(t − τ): the roots solve
     det(sI − A₀ + e^{−sτ} A₀EEᵀ) = 0, and since A₀EEᵀ has rank two, away
     from A₀'s eigenvalues h(s) = det((1 − e^{−sτ})I + e^{−sτ} s Eᵀ(sI − A₀)⁻¹E) = 0.
 
@@ -618,20 +625,20 @@ def regenerative_roots(case: Case, rpm: float | None = None, band_hz: tuple[floa
         raise ValueError(f"regenerative_roots needs bit.depth_of_cut = 'delayed', not {case.bit.depth_of_cut!r}: "
                          "without the delay take drillstring.modal.modes")
     speed = case.rpm if rpm is None else rpm
-    if not (isinstance(speed, (int, float)) and not isinstance(speed, bool) and math.isfinite(speed) and speed > 0):
+    if positive_number("rpm", speed, "rpm") is not None:
         raise ValueError(f"rpm = {speed!r} must be a positive rotary speed (rev/min): a standing bit has no delay")
     if not (len(band_hz) == 2 and 0 <= band_hz[0] < band_hz[1] and math.isfinite(band_hz[1])):
         raise ValueError(f"band_hz = {band_hz!r} must be two increasing frequencies ≥ 0 (Hz)")
-    if not (isinstance(growth, (int, float)) and math.isfinite(growth) and growth > 0):
-        raise ValueError(f"growth = {growth!r} must be a positive rate (1/s)")
-    raise_problems("regenerative_roots", [optional_count("count", count), optional_count("threads", threads, minimum=0),
-                                          optional_count("max_iterations", max_iterations),
-                                          optional_count("collocation", collocation, minimum=4)])
+    raise_problems("regenerative_roots", [
+        whole("count", count), whole("max_iterations", max_iterations), whole("collocation", collocation, 4),
+        optional_count("threads", threads, minimum=0), positive_number("growth", growth, "1/s"),
+        positive_number("tol", tol, "")])
     solver = reference_state(case, float(speed), "spinning", threads, delay=True)
     a, index = _restrict(*reduced_jacobian(solver), "axial-torsional")
     a = a.tocsc()
     spin = float(solver.state()["omega"][-1, 2])
     tau = 2 * math.pi / (case.bit.blades * spin)
+    _check_cut_columns(solver, a, index, spin)
     names = ("bit_advance", "bit_angle") if angle_feedback else ("bit_advance",)
     cols = [int(np.flatnonzero(index["field"] == name)[0]) for name in names]
     if not angle_feedback:
@@ -665,7 +672,34 @@ def regenerative_roots(case: Case, rpm: float | None = None, band_hz: tuple[floa
     return xr.Dataset(data, coords={"root": np.arange(root.size)},
                       attrs={"delay": tau, "blade_depth": rop * tau, "rate_of_penetration": rop,
                              "rpm": spin * 30 / math.pi, "wob_kN": float(case.wob_kN), "collocation": collocation,
-                             "angle_feedback": int(angle_feedback)})
+                             "angle_feedback": int(angle_feedback),
+                             **({"band_hz": [float(band_hz[0]), float(band_hz[1])]} if around_hz is None else {})})
+
+
+def _check_cut_columns(solver: Solver, a: scipy.sparse.csc_matrix, index: dict[str, np.ndarray],
+                       spin: float) -> None:
+    """What the delay equation rests on, checked on the Jacobian: the model
+    reads the bit's advance U and angle φ only through the depth of cut,
+    d = U − S(φ − 2π/n), so ∂f/∂φ = −(V/Ω) ∂f/∂U (the helix's slope), and
+    the axial–torsional unknowns do not couple to the lateral ones about
+    the straight reference. Anything else (the wall, a curved hole) would
+    enter A₀'s U column and be taken for the delayed term."""
+    full, where = reduced_jacobian(solver)
+    field = where["field"]
+    column = {name: full[:, int(np.flatnonzero(field == name)[0])].toarray().ravel()
+              for name in ("bit_advance", "bit_angle")}
+    pitch = float(solver.state()["v"][-1, 2]) / spin  # V/Ω, m/rad
+    # To the central differences' error (measured 2·10⁻⁵ of the column on the pendulum).
+    scale = np.abs(column["bit_angle"]).max()
+    if np.abs(column["bit_angle"] + pitch * column["bit_advance"]).max() > 1e-3 * scale:
+        raise ValueError("regenerative_roots: the model depends on the bit's advance or angle other than "
+                         "through the depth of cut here; its delay equation does not hold")
+    axial = np.isin(field, _AXIAL_TORSIONAL)
+    cross = abs(full[np.flatnonzero(~axial)][:, np.flatnonzero(axial)]).sum() + \
+        abs(full[np.flatnonzero(axial)][:, np.flatnonzero(~axial)]).sum()
+    if cross > 1e-9 * abs(a).sum():
+        raise ValueError("regenerative_roots: the axial–torsional motion couples to the lateral one about this "
+                         "reference (not straight?), which its axial–torsional delay equation leaves out")
 
 
 def _delay_roots(a: scipy.sparse.csc_matrix, cols: list[int], tau: float, shifts: list[complex], count: int,
@@ -715,7 +749,7 @@ def _delay_roots(a: scipy.sparse.csc_matrix, cols: list[int], tau: float, shifts
         """A root that is A₀'s own eigenvalue: a mode whose Eᵀv = 0 never
         feels the delayed term, and h, which divides A₀'s eigenvalues out,
         misses it."""
-        mu, vec = scipy.sparse.linalg.eigs(a_c, k=1, sigma=lam)
+        mu, vec = scipy.sparse.linalg.eigs(a_c, k=1, sigma=lam, v0=np.ones(dim, dtype=complex))
         v = vec[:, 0]
         if abs(mu[0] - lam) <= 1e-6 * abs(lam) and np.linalg.norm(v[cols]) <= 1e-9 * np.linalg.norm(v):
             return complex(mu[0])
@@ -727,10 +761,12 @@ def _delay_roots(a: scipy.sparse.csc_matrix, cols: list[int], tau: float, shifts
     for sigma in shifts:
         for lam in scipy.sparse.linalg.eigs(generator, k=k, sigma=sigma, which="LM", v0=start,
                                             return_eigenvectors=False):
-            # One of each conjugate pair; not the rigid sinking and turning (λ = 0).
-            if lam.imag > 1e-9 * abs(lam) and abs(lam) > 1e-8 and \
+            # One of each conjugate pair (and the real ones); not the rigid
+            # sinking and turning (λ = 0).
+            if lam.imag >= -1e-9 * abs(lam) and abs(lam) > 1e-8 and \
                     all(abs(lam - o) > 1e-8 * abs(lam) for o in approximate):
-                approximate.append(complex(lam))
+                approximate.append(complex(lam.real, max(lam.imag, 0.0)) if abs(lam.imag) <= 1e-9 * abs(lam)
+                                   else complex(lam))
     found: list[tuple[complex, complex]] = []
     for lam in approximate:
         if lam.real * tau < -_FAR_LEFT:
@@ -739,7 +775,9 @@ def _delay_roots(a: scipy.sparse.csc_matrix, cols: list[int], tau: float, shifts
             root = refine(lam) or uncoupled(lam)
         if root is None:
             raise ValueError(f"regenerative_roots: the root near {lam.imag / (2 * math.pi):.4g} Hz, "
-                             f"{lam.real:.4g} 1/s did not converge within max_iterations = {max_iterations}")
+                             f"{lam.real:.4g} 1/s was not refined: the secant left its 1 % neighbourhood or took "
+                             f"more than max_iterations = {max_iterations} (raise collocation = {collocation} "
+                             f"if f·τ = {lam.imag * tau / (2 * math.pi):.3g} exceeds collocation/6)")
         if not any(abs(root - r) <= 1e-7 * abs(root) for r, _ in found):
             found.append((root, lam))
     return found
@@ -855,8 +893,10 @@ def format_roots(result: xr.Dataset, limit: int = 12) -> str:
         lines.append(f"{k:>3}  {float(r.frequency):>10.4f}  {float(r.growth_rate):>11.4f}  "
                      f"{float(r.damping_ratio):>8.4f}")
     unstable = int((result.growth_rate.values > 0).sum())
-    lines.append(f"steady drilling is unstable: {unstable} of {result.sizes['root']} roots found grow" if unstable else
-                 f"steady drilling is stable: all {result.sizes['root']} roots found decay")
+    band = a.get("band_hz")
+    where = f" over {band[0]:g}–{band[1]:g} Hz" if band is not None else " near the frequencies searched"
+    lines.append(f"steady drilling is unstable: {unstable} of {result.sizes['root']} roots found{where} grow"
+                 if unstable else f"no root found{where} grows ({result.sizes['root']} found)")
     return "\n".join(lines)
 
 

@@ -15,7 +15,7 @@ from typing import Any
 
 from .case import Case
 
-__all__ = ["check_case", "positive_number", "optional_positive_number", "optional_count", "raise_problems"]
+__all__ = ["check_case", "positive_number", "optional_positive_number", "count", "optional_count", "raise_problems"]
 
 
 def check_case(where: str, case: Any) -> None:
@@ -41,9 +41,16 @@ def optional_positive_number(name: str, value: Any, unit: str) -> str | None:
     return None if value is None else positive_number(name, value, unit)
 
 
+def count(name: str, value: Any, minimum: int = 1) -> str | None:
+    """An integer ≥ ``minimum``."""
+    if isinstance(value, numbers.Integral) and not isinstance(value, bool) and value >= minimum:
+        return None
+    return f"{name} = {value!r} must be an integer ≥ {minimum}"
+
+
 def optional_count(name: str, value: Any, minimum: int = 1) -> str | None:
     """None, or an integer ≥ ``minimum``."""
-    if value is None or (isinstance(value, numbers.Integral) and not isinstance(value, bool) and value >= minimum):
+    if value is None or count(name, value, minimum) is None:
         return None
     return f"{name} = {value!r} must be None or an integer ≥ {minimum}"
 
