@@ -429,3 +429,23 @@ def test_the_cut_couples_the_paper_strings_first_axial_and_torsional_modes_into_
     assert f[1] / f[0] > 1.15 and (g < 0).all()
     f, g = pair(150.0, True)
     assert f[1] / f[0] < 1.02 and g.max() > 0.1 and g.min() < 0
+
+
+def test_regenerative_map_is_the_rightmost_root_at_each_speed(tmp_path):
+    """modal.regenerative_map, the stability lobes: at each rotary speed the
+    rightmost root of regenerative_roots (the same numbers: one computation
+    behind both) and the delay 2π/(nΩ) — 0.25 s at 60 rpm, 0.1875 s at 80
+    with four blades; on the pendulum steady drilling chatters at both
+    (3.48 and 3.97 1/s); plots.regenerative_lobes draws one line a WOB."""
+    case = delayed(pendulum(60.0, 20.0, "hook-load"))
+    lobes = ds.modal.regenerative_map(case, [60.0, 80.0], wobs_kN=[20.0, 40.0])
+    assert lobes.growth_rate.dims == ("wob_kN", "rpm")
+    np.testing.assert_allclose(lobes.delay.values[0], [0.25, 0.1875], rtol=1e-12)
+    single = ds.modal.regenerative_roots(case, rpm=80.0)
+    assert float(lobes.growth_rate.sel(wob_kN=20.0, rpm=80.0)) == float(single.growth_rate[0])
+    assert float(lobes.frequency.sel(wob_kN=20.0, rpm=80.0)) == float(single.frequency[0])
+    assert (lobes.growth_rate.values > 1.0).all() and (lobes.unstable.values >= 1).all()
+    fig = ds.plots.regenerative_lobes(lobes, path=tmp_path / "lobes.png")
+    assert len(fig.axes[0].lines) == 2 + 1  # two WOBs and the zero line
+    with pytest.raises(ValueError, match="rpm = 0.0 must be a positive rotary speed"):
+        ds.modal.regenerative_map(case, [0.0])

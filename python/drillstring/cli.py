@@ -284,9 +284,7 @@ def _modes(args: argparse.Namespace) -> int:
     case, name = _case_of(args)
     if args.regenerative:
         # Axial and torsional only: the straight string's lateral buckling does not enter.
-        around = [float(f) for f in args.around.split(",")] if args.around else None
-        print(modal.format_roots(modal.regenerative_roots(case, around_hz=around), limit=args.count))
-        return 0
+        return _regenerative(args, case, modal)
     note = modal.straight_state_warning(case)
     if note is not None and not args.buckling:
         print(f"drillstring: warning: {note}", file=sys.stderr)
@@ -295,13 +293,39 @@ def _modes(args: argparse.Namespace) -> int:
         return _modes_of(args, case, modal)
 
 
+def _rpm_sweep(text: str) -> np.ndarray:
+    """Rotary speeds of --campbell START:STOP:STEP, rpm."""
+    parts = [float(p) for p in text.split(":")]
+    if len(parts) != 3 or not parts[2] > 0 or not parts[1] >= parts[0]:
+        raise ValueError(f"--campbell {text!r} must be START:STOP:STEP in rpm, e.g. 20:160:10")
+    return np.arange(parts[0], parts[1] + 0.5 * parts[2], parts[2])
+
+
+def _regenerative(args: argparse.Namespace, case: Case, modal: Any) -> int:
+    """modes --regenerative: the roots at the case's speed, or with --campbell the lobes over rpm."""
+    if not args.campbell:
+        around = [float(f) for f in args.around.split(",")] if args.around else None
+        print(modal.format_roots(modal.regenerative_roots(case, around_hz=around), limit=args.count))
+        return 0
+    lobes = modal.regenerative_map(case, _rpm_sweep(args.campbell))
+    print(f"rightmost regenerative root at {case.wob_kN:g} kN over {lobes.attrs['band_hz'][0]:g}–"
+          f"{lobes.attrs['band_hz'][1]:g} Hz (growth > 0: steady drilling is unstable)")
+    print(f"{'rpm':>7}  {'growth 1/s':>11}  {'f Hz':>9}  {'unstable':>8}")
+    row = lobes.isel(wob_kN=0)
+    for r, g, f, u in zip(row.rpm.values, row.growth_rate.values, row.frequency.values, row.unstable.values):
+        print(f"{r:>7g}  {g:>11.4f}  {f:>9.4f}  {int(u):>8d}")
+    if args.figure:
+        from .output.plots import regenerative_lobes
+
+        regenerative_lobes(lobes, path=args.figure)
+        _say(args, f"stability lobes in {args.figure}")
+    return 0
+
+
 def _modes_of(args: argparse.Namespace, case: Case, modal: Any) -> int:
     around = [float(f) for f in args.around.split(",")] if args.around else None
     if args.campbell:
-        parts = [float(p) for p in args.campbell.split(":")]
-        if len(parts) != 3 or not parts[2] > 0 or not parts[1] >= parts[0]:
-            raise ValueError(f"--campbell {args.campbell!r} must be START:STOP:STEP in rpm, e.g. 20:160:10")
-        rpms = np.arange(parts[0], parts[1] + 0.5 * parts[2], parts[2])
+        rpms = _rpm_sweep(args.campbell)
         diagram = modal.campbell(case, rpms, count=args.count, around_hz=around, motion=args.motion)
         for kind, speed in modal.critical_speeds(diagram):
             what = f"{kind} whirl" if kind in ("forward", "backward") else kind
@@ -729,7 +753,8 @@ def _parser() -> argparse.ArgumentParser:
                     help="the --count least stable modes found scanning LOW..HIGH Hz (body frame)")
     mo.add_argument("--regenerative", action="store_true",
                     help="with bit.depth_of_cut = delayed: the roots of steady drilling's delay equation, the "
-                    "--count rightmost (modal.regenerative_roots)")
+                    "--count rightmost (modal.regenerative_roots); with --campbell the stability lobes over rpm "
+                    "(modal.regenerative_map; --figure draws them)")
     mo.add_argument("--quiet", action="store_true", help="print only the results")
     mo.set_defaults(func=_modes)
 

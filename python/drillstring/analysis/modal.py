@@ -56,8 +56,8 @@ from ..input.arguments import count as whole
 from ..input.case import Case
 from ..running.solver import Solver
 
-__all__ = ["reference_state", "reduced_jacobian", "modes", "rightmost", "regenerative_roots", "campbell",
-           "stability_map", "format_modes", "format_roots", "critical_speeds", "buckling_load"]
+__all__ = ["reference_state", "reduced_jacobian", "modes", "rightmost", "regenerative_roots", "regenerative_map",
+           "campbell", "stability_map", "format_modes", "format_roots", "critical_speeds", "buckling_load"]
 
 # The state layout (rust/model/state.rs): a station is node k then element k.
 _STATION, _NODE = 19, 13
@@ -864,6 +864,48 @@ def stability_map(case: Case, rpms: Sequence[float], wobs_kN: Sequence[float], c
             grid[i, j] = float(np.nanmax(m.growth_rate.values)) if m.sizes["mode"] else np.nan
     return xr.Dataset({"max_growth_rate": (("rpm", "wob_kN"), grid, {"units": "s-1"})},
                       coords={"rpm": np.asarray(rpms, float), "wob_kN": np.asarray(wobs_kN, float)})
+
+
+def regenerative_map(case: Case, rpms: Sequence[float], wobs_kN: Sequence[float] | None = None,
+                     band_hz: tuple[float, float] = (0.05, 16.0), threads: int | None = 1,
+                     **options: Any) -> xr.Dataset:
+    """The stability lobes of steady drilling under the delayed depth of
+    cut: the rightmost root of :func:`regenerative_roots` at each rotary
+    speed (and WOB), as machining's stability lobe diagram gives the chatter
+    of each spindle speed.
+
+    Args:
+        case: the string, with the delayed depth of cut.
+        rpms: rotary speeds, rev/min (each positive).
+        wobs_kN: weights on bit, kN (default: the case's).
+        band_hz: frequencies searched, Hz.
+        threads: solver threads.
+        **options: passed on to :func:`regenerative_roots` (``growth``,
+            ``collocation``, ``angle_feedback``, …).
+
+    Returns:
+        A Dataset on dims ``wob_kN`` × ``rpm``: ``growth_rate`` (1/s, the
+        rightmost root's; > 0 unstable), ``frequency`` (Hz, of that root),
+        ``unstable`` (roots found growing), ``delay`` (s).
+    """
+    wobs = [float(case.wob_kN)] if wobs_kN is None else [float(w) for w in wobs_kN]
+    rpm_values = [float(r) for r in rpms]
+    if not rpm_values or not wobs:
+        raise ValueError("regenerative_map: rpms and wobs_kN must each hold at least one value")
+    shape = (len(wobs), len(rpm_values))
+    growth, freq, unstable, delay = (np.full(shape, np.nan) for _ in range(4))
+    for j, w in enumerate(wobs):
+        for i, r in enumerate(rpm_values):
+            roots = regenerative_roots(replace(case, wob_kN=w), rpm=r, band_hz=band_hz, threads=threads, **options)
+            delay[j, i] = roots.attrs["delay"]
+            unstable[j, i] = int((roots.growth_rate.values > 0).sum())
+            if roots.sizes["root"]:
+                growth[j, i], freq[j, i] = float(roots.growth_rate[0]), float(roots.frequency[0])
+    dims = ("wob_kN", "rpm")
+    return xr.Dataset({"growth_rate": (dims, growth, {"units": "s-1"}), "frequency": (dims, freq, {"units": "Hz"}),
+                       "unstable": (dims, unstable), "delay": (dims, delay, {"units": "s"})},
+                      coords={"wob_kN": ("wob_kN", wobs, {"units": "kN"}), "rpm": ("rpm", rpm_values, {"units": "rpm"})},
+                      attrs={"band_hz": [float(band_hz[0]), float(band_hz[1])]})
 
 
 def format_modes(result: xr.Dataset, limit: int = 30) -> str:

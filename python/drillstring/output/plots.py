@@ -49,6 +49,7 @@ __all__ = [
     "esd_plot",
     "centerline_3d",
     "campbell",
+    "regenerative_lobes",
     "stability_map",
     "probe_orbits",
     "grms_table",
@@ -882,6 +883,30 @@ def probe_orbits(probe: xr.Dataset, at: float | None = None, *,
         ax.set_title(f"{name}: {mode}\nGRMS {float(probe.grms.values[s, k]):.2f} g", fontsize=9)
     fig.suptitle(f"whirl probe, {float(probe.probe.values[k]):g} m above the bit (last samples of each start)",
                  fontsize=10)
+    return _finish(fig, path, tight=True)
+
+
+def regenerative_lobes(lobes: xr.Dataset, *, path: str | os.PathLike[str] | None = None) -> Figure:
+    """Stability lobes of :func:`drillstring.modal.regenerative_map`: the
+    rightmost root's growth rate (1/s, > 0: steady drilling is unstable)
+    and its frequency (Hz) against the rotary speed, one line per WOB.
+
+    Args:
+        lobes: the Dataset of ``modal.regenerative_map``.
+        path: save the figure here.
+    """
+    fig = _figure((7.5, 5.5))
+    top, bottom = fig.subplots(2, 1, sharex=True)
+    for w in lobes.wob_kN.values:
+        row = lobes.sel(wob_kN=w)
+        top.plot(row.rpm, row.growth_rate, "o-", ms=4, label=f"{w:g} kN")
+        bottom.plot(row.rpm, row.frequency, "o", ms=4)
+    top.axhline(0.0, color="k", lw=0.8)
+    top.set_ylabel("growth rate of the rightmost root, 1/s")
+    top.set_title("regenerative stability of steady drilling (delayed depth of cut)", fontsize=9)
+    top.legend(fontsize=8)
+    bottom.set_ylabel("its frequency, Hz")
+    bottom.set_xlabel("rotary speed, rpm")
     return _finish(fig, path, tight=True)
 
 
