@@ -13,6 +13,7 @@ import os
 import subprocess
 import sys
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -447,3 +448,52 @@ def test_the_map_picture_hatches_stick_slip_visibly(tmp_path):
     hatched = [p for p in fig.axes[0].patches if p.get_hatch()]
     assert len(hatched) == 1 and hatched[0].get_x() == pytest.approx(40.0)  # the 60 rpm cell, from 40 to 80
     assert matplotlib.colors.to_rgba(hatched[0].get_edgecolor())[3] > 0 and hatched[0].get_alpha() in (None, 1.0)
+
+
+def test_sigterm_to_the_map_alone_stops_its_workers_too(tmp_path):
+    """`kill PID` of a map's parent (a batch scheduler or a user, not the
+    whole process group): the parent stops as on Ctrl-C (exit 143, the hint
+    to re-run), and its pool's workers stop with it — each checkpoints its
+    running start and starts none of the jobs the pool had already handed
+    it. Before, the parent died at once and its orphaned workers ran on
+    (found on the paper's S7: two workers computing for minutes after their
+    parent had gone, holding their files' locks). Six cells of 3000 s
+    starts (minutes of wall each, against the 60 s the test waits for all to
+    stop; a 30 s start takes about 3 s)."""
+    import signal
+    import time
+
+    path = tmp_path / "collar.toml"
+    save_case(collar_case(3000.0), path)
+    out = tmp_path / "m"
+    p = subprocess.Popen([sys.executable, "-m", "drillstring", "map", str(path), "--rpm", "40,60,80,100,120,140",
+                          "--wob", "0", "--starts", "quiet", "--no-settled-stop", "--out", str(out),
+                          "--workers", "2", "--threads", "1", "--quiet"],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 120
+    children: list[int] = []
+    while time.time() < deadline and len(children) < 2:
+        time.sleep(0.5)
+        try:
+            children = [int(c) for c in Path(f"/proc/{p.pid}/task/{p.pid}/children").read_text().split()]
+        except OSError:
+            pass
+        children = [c for c in children if "spawn_main" in Path(f"/proc/{c}/cmdline").read_text(errors="replace")] \
+            if children else []
+    assert len(children) == 2, "the pool's workers did not start"
+    time.sleep(3.0)  # the workers are in their runs
+    p.send_signal(signal.SIGTERM)
+    assert p.wait(timeout=60) == 143
+    assert "run the same 'drillstring map' command again" in p.stderr.read()
+    deadline = time.time() + 60
+    alive = children
+    while alive and time.time() < deadline:
+        time.sleep(0.5)
+        alive = [c for c in children if Path(f"/proc/{c}").exists()
+                 and "zombie" not in Path(f"/proc/{c}/status").read_text()]
+    assert not alive, f"workers {alive} ran on after their map was terminated"
+    statuses = []
+    for f in sorted(out.glob("cells/*/*.nc")):
+        with open_result(f) as r:
+            statuses.append(r.attrs["status"])
+    assert statuses and "running" not in statuses and set(statuses) <= {"interrupted", "complete"}

@@ -46,7 +46,7 @@ from .input import presets
 from .input.case import Case
 from .input.casefile import dumps_case, load_case, with_settings
 from .output.summary import format_summary, summarize
-from .running.simulate import Terminated, resume, simulate
+from .running.simulate import Terminated, resume, sigterm_as_interrupt, simulate
 from .running.solver import Solver
 from .text import metres, seconds
 
@@ -844,7 +844,9 @@ def main(argv: list[str] | None = None) -> int:
         parser.print_help()
         return 2
     try:
-        with warnings.catch_warnings():
+        # SIGTERM ends every command as Ctrl-C does: a map's or a study's pool
+        # is shut down and its running starts checkpointed, not orphaned.
+        with warnings.catch_warnings(), sigterm_as_interrupt():
             # A warning reads like the command's other messages: no source path and line.
             warnings.showwarning = _show_warning
             return args.func(args)

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import contextlib
 import math
+import multiprocessing
 import numbers
 import os
 import shutil
@@ -50,6 +51,19 @@ class Terminated(KeyboardInterrupt):
     """Raised in a run's main thread when the process receives SIGTERM (what
     ``kill`` and batch schedulers send): the run is checkpointed and marked
     'interrupted' exactly as on Ctrl-C, so :func:`resume` continues it."""
+
+# Set once a run in this process is interrupted (Ctrl-C, SIGTERM). A pool
+# worker then starts no further run: the jobs its pool had already handed
+# it would otherwise run on — for many minutes, after the parent has gone
+# on SIGTERM, or keeping a Ctrl-C'd parent waiting.
+_stop_requested = False
+
+
+def _refuse_if_stopping() -> None:
+    """Raises :class:`Terminated` in a pool worker (a child process) told to stop."""
+    if _stop_requested and multiprocessing.parent_process() is not None:
+        raise Terminated("this worker process was told to stop: no further run starts in it")
+
 
 class Monitor(Protocol):
     """What a run asks, at fixed simulated instants, whether it may stop
@@ -191,6 +205,7 @@ def simulate(
         probe_rate = run.probe_rate if probe_rate is None else probe_rate
         snapshot_rate = run.snapshot_rate if snapshot_rate is None else snapshot_rate
         checkpoint_every = run.checkpoint_every if checkpoint_every is None else checkpoint_every
+    _refuse_if_stopping()
     _check_arguments(case, duration, probes, probe_rate, snapshot_rate, threads)
     if not (isinstance(checkpoint_every, numbers.Real) and checkpoint_every > 0):
         raise ValueError(f"simulate:\ncheckpoint_every = {checkpoint_every!r} s must be positive")
@@ -258,6 +273,7 @@ def resume(
     Returns:
         The whole result, read lazily from the file.
     """
+    _refuse_if_stopping()
     refuse_staging(path)
     settle_end_of_allocation(path)  # killed inside a flush: the blocks it wrote become readable
     stored_file = ResultFile(path, None, (), {}, mode="r")
@@ -325,6 +341,7 @@ def fork(source: str | os.PathLike[str], path: str | os.PathLike[str], case: Cas
         ValueError: when the cases differ in more than such additions, or
             one of them acts before the fork point.
     """
+    _refuse_if_stopping()
     refuse_staging(source)
     with ResultFile(source, None, (), {}, mode="r") as f:
         stored = f.attrs()
@@ -396,7 +413,7 @@ def _raise_terminated(signum: int, frame: Any) -> None:
 
 
 @contextlib.contextmanager
-def _sigterm_as_interrupt() -> Iterator[None]:
+def sigterm_as_interrupt() -> Iterator[None]:
     """While a run goes, SIGTERM raises :class:`Terminated` (a KeyboardInterrupt)
     so that it is checkpointed like Ctrl-C; the previous handler comes back
     afterwards. Only in the main thread (Python delivers signals there); a
@@ -471,7 +488,7 @@ def _drive(solver: Solver, sink: Any, t_final: float, progress: bool,
             sink.attrs.update(attrs) if isinstance(sink, MemoryResult) else sink.set_attrs(**attrs)
 
     try:
-        with _sigterm_as_interrupt():
+        with sigterm_as_interrupt():
             while True:
                 reached = solver.advance(target, wall_seconds=_CHUNK_WALL)
                 reason = None
@@ -502,6 +519,8 @@ def _drive(solver: Solver, sink: Any, t_final: float, progress: bool,
                 if done:
                     break
     except KeyboardInterrupt:  # Ctrl-C, or SIGTERM as Terminated
+        global _stop_requested
+        _stop_requested = True
         record("interrupted", checkpoint=True)
         raise
     except SimulationError as e:

@@ -27,7 +27,7 @@ from typing import Any
 from ..input.case import Case
 from ..input.casefile import dumps_case, loads_case
 from ..running.progress import job_progress
-from .runner import executor_for, file_status, refuse_foreign
+from .runner import executor_for, file_status, refuse_foreign, stop_workers
 from .settling import SettledStop
 
 __all__ = ["PointPlan", "execute", "fork_time", "TRUNK"]
@@ -223,6 +223,8 @@ def execute(plans: Sequence[Any], executor: cf.Executor | None = None, workers: 
     except BaseException:
         for future in pending:
             future.cancel()  # queued jobs do not start; running ones checkpoint and stop
+        if own:
+            stop_workers(executor)
         raise
     finally:
         bar.close()

@@ -102,6 +102,20 @@ def refuse_foreign(jobs: list[tuple[str, str]], force: bool) -> None:
     print(f"drillstring: --force: overwriting {', '.join(foreign)}", file=sys.stderr)
 
 
+def stop_workers(executor: cf.Executor) -> None:
+    """Tells a local process pool's workers to stop, for an interrupted map
+    or study whose parent alone got the signal (``kill PID``; Ctrl-C reaches
+    the whole process group anyway): SIGTERM makes each checkpoint its
+    running start and start nothing more (``running.simulate``), and kills
+    an idle one, so the pool shuts down at once instead of running on the
+    jobs it was already handed."""
+    if isinstance(executor, cf.ProcessPoolExecutor):
+        # The pool's processes: a private attribute, the same since Python 3.8.
+        for process in list((getattr(executor, "_processes", None) or {}).values()):
+            if process.is_alive():
+                process.terminate()
+
+
 def executor_for(workers: int, dask: Any) -> tuple[cf.Executor, Any]:
     """The executor and whatever must be closed with it."""
     if dask is None:

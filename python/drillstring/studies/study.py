@@ -44,7 +44,7 @@ from ..input.case import Case, Stabilizer
 from ..input.casefile import dumps_case, load_case
 from ..running.progress import job_progress
 from .changes import apply_changes
-from .runner import executor_for, file_status, refuse_foreign, run_case
+from .runner import executor_for, file_status, refuse_foreign, run_case, stop_workers
 from .settling import SettledStop
 
 __all__ = ["Study", "apply_changes", "run_study", "run_case", "read_index", "load_study", "PRESETS", "preset"]
@@ -384,6 +384,10 @@ def run_study(
     if study.starts:
         try:
             _run_points_with_starts(study, out, cases, rows, executor, workers, threads, progress)
+        except BaseException:
+            if own:
+                stop_workers(executor)
+            raise
         finally:
             _release(executor, own, closer)
         _write_rows(out / INDEX, [rows[c] for c, _, _ in cases])
@@ -409,6 +413,8 @@ def run_study(
         interrupted = True
         for future in futures:
             future.cancel()  # queued cases do not start; running ones checkpoint and stop
+        if own:
+            stop_workers(executor)
         raise
     finally:
         bar.close()
