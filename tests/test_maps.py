@@ -481,7 +481,22 @@ def test_sigterm_to_the_map_alone_stops_its_workers_too(tmp_path):
         children = [c for c in children if "spawn_main" in Path(f"/proc/{c}/cmdline").read_text(errors="replace")] \
             if children else []
     assert len(children) == 2, "the pool's workers did not start"
-    time.sleep(3.0)  # the workers are in their runs
+    import h5py
+
+    def running() -> int:
+        """Cell files whose run has written samples (peeked without HDF5's lock)."""
+        n = 0
+        for f in out.glob("cells/*/*.nc"):
+            try:
+                with h5py.File(f, "r", locking=False) as h:
+                    n += float(np.ravel(h.attrs.get("simulated_time", 0.0))[0]) > 0.5
+            except (OSError, ValueError, KeyError):
+                pass
+        return n
+
+    while time.time() < deadline and running() < 2:
+        time.sleep(0.5)
+    assert running() == 2, "the workers' runs did not get going"  # both inside their runs: each checkpoints
     p.send_signal(signal.SIGTERM)
     assert p.wait(timeout=60) == 143
     assert "run the same 'drillstring map' command again" in p.stderr.read()

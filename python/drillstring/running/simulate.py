@@ -59,6 +59,19 @@ class Terminated(KeyboardInterrupt):
 _stop_requested = False
 
 
+def stop_on_sigterm() -> None:
+    """For a pool worker's whole life (its initializer): SIGTERM raises
+    :class:`Terminated` wherever the worker is — checkpointed inside a run,
+    the job abandoned outside one — and the worker starts no further run,
+    instead of dying at once in a job's setup."""
+    def handler(signum: int, frame: Any) -> None:
+        global _stop_requested
+        _stop_requested = True
+        raise Terminated(f"signal {signum} (SIGTERM)")
+
+    signal.signal(signal.SIGTERM, handler)
+
+
 def _refuse_if_stopping() -> None:
     """Raises :class:`Terminated` in a pool worker (a child process) told to stop."""
     if _stop_requested and multiprocessing.parent_process() is not None:

@@ -12,6 +12,7 @@ import sys
 from typing import Any
 
 from ..input.casefile import loads_case
+from ..running.simulate import stop_on_sigterm
 
 __all__ = ["run_case", "file_status", "refuse_foreign", "executor_for"]
 
@@ -120,7 +121,7 @@ def executor_for(workers: int, dask: Any) -> tuple[cf.Executor, Any]:
     """The executor and whatever must be closed with it."""
     if dask is None:
         ctx = multiprocessing.get_context("spawn")  # no fork of a process with thread pools
-        return cf.ProcessPoolExecutor(max_workers=workers, mp_context=ctx), None
+        return cf.ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=stop_on_sigterm), None
     try:
         from dask.distributed import Client, LocalCluster
     except ImportError:
