@@ -27,7 +27,7 @@ from typing import Any
 from ..input.case import Case
 from ..input.casefile import dumps_case, loads_case
 from ..running.progress import job_progress
-from .runner import executor_for, file_status, refuse_foreign, stop_workers
+from .runner import WAKE_EVERY, executor_for, file_status, refuse_foreign, stop_workers
 from .settling import SettledStop
 
 __all__ = ["PointPlan", "execute", "fork_time", "TRUNK"]
@@ -208,7 +208,10 @@ def execute(plans: Sequence[Any], executor: cf.Executor | None = None, workers: 
             else:
                 pending[executor.submit(trunk[0], *trunk[1])] = ("trunk", plan, -1)
         while pending:
-            done, _ = cf.wait(pending, return_when=cf.FIRST_COMPLETED)
+            # Woken every second: a signal caught by another of this process's
+            # threads runs its handler (SIGTERM → Terminated) only once the
+            # main thread wakes, which a wait for a start of minutes delays.
+            done, _ = cf.wait(pending, timeout=WAKE_EVERY, return_when=cf.FIRST_COMPLETED)
             for future in done:
                 kind, plan, k = pending.pop(future)
                 error = future.exception()

@@ -103,6 +103,11 @@ def refuse_foreign(jobs: list[tuple[str, str]], force: bool) -> None:
     print(f"drillstring: --force: overwriting {', '.join(foreign)}", file=sys.stderr)
 
 
+#: Longest wait, s, of a map's or study's main thread for its pool between
+#: wakes (so that a signal another thread caught is handled at once).
+WAKE_EVERY = 1.0
+
+
 def stop_workers(executor: cf.Executor) -> None:
     """Tells a local process pool's workers to stop, for an interrupted map
     or study whose parent alone got the signal (``kill PID``; Ctrl-C reaches

@@ -44,7 +44,7 @@ from ..input.case import Case, Stabilizer
 from ..input.casefile import dumps_case, load_case
 from ..running.progress import job_progress
 from .changes import apply_changes
-from .runner import executor_for, file_status, refuse_foreign, run_case, stop_workers
+from .runner import WAKE_EVERY, executor_for, file_status, refuse_foreign, run_case, stop_workers
 from .settling import SettledStop
 
 __all__ = ["Study", "apply_changes", "run_study", "run_case", "read_index", "load_study", "PRESETS", "preset"]
@@ -400,15 +400,19 @@ def run_study(
     try:
         futures = {executor.submit(run_case, dumps_case(case), str(out / f"{cid}.nc"), threads): cid
                    for cid, case in todo}
-        for future in cf.as_completed(futures):
-            cid = futures[future]
-            try:
-                summary = future.result()
-                rows[cid].update(summary, status="complete", error="")
-            except Exception as e:  # a failed case is recorded; the others go on
-                rows[cid].update(status="failed", error=f"{type(e).__name__}: {e}".replace("\n", " "))
-            _write_rows(out / INDEX, [rows[c] for c, _, _ in cases])
-            bar.update(1)
+        remaining = set(futures)
+        while remaining:
+            # Woken every second, as the map engine's wait (runner.WAKE_EVERY).
+            done, remaining = cf.wait(remaining, timeout=WAKE_EVERY, return_when=cf.FIRST_COMPLETED)
+            for future in done:
+                cid = futures[future]
+                try:
+                    summary = future.result()
+                    rows[cid].update(summary, status="complete", error="")
+                except Exception as e:  # a failed case is recorded; the others go on
+                    rows[cid].update(status="failed", error=f"{type(e).__name__}: {e}".replace("\n", " "))
+                _write_rows(out / INDEX, [rows[c] for c, _, _ in cases])
+                bar.update(1)
     except BaseException:
         interrupted = True
         for future in futures:
