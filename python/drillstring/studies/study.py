@@ -377,6 +377,10 @@ def run_study(
         try:
             _run_points_on_map(study, out, cases, rows, executor, workers, threads, progress, force,
                                until_settled, fidelity, confirm)
+        except BaseException:
+            if own:
+                stop_workers(executor)
+            raise
         finally:
             _release(executor, own, closer)
             _write_rows(out / INDEX, [rows[c] for c, _, _ in cases])
