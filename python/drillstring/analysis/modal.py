@@ -634,11 +634,12 @@ def regenerative_roots(case: Case, rpm: float | None = None, band_hz: tuple[floa
         optional_count("threads", threads, minimum=0), positive_number("growth", growth, "1/s"),
         positive_number("tol", tol, "")])
     solver = reference_state(case, float(speed), "spinning", threads, delay=True)
-    a, index = _restrict(*reduced_jacobian(solver), "axial-torsional")
+    full, where = reduced_jacobian(solver)
+    a, index = _restrict(full, where, "axial-torsional")
     a = a.tocsc()
     spin = float(solver.state()["omega"][-1, 2])
     tau = 2 * math.pi / (case.bit.blades * spin)
-    _check_cut_columns(solver, a, index, spin)
+    _check_cut_columns(solver, full, where, a, spin)
     names = ("bit_advance", "bit_angle") if angle_feedback else ("bit_advance",)
     cols = [int(np.flatnonzero(index["field"] == name)[0]) for name in names]
     if not angle_feedback:
@@ -676,15 +677,15 @@ def regenerative_roots(case: Case, rpm: float | None = None, band_hz: tuple[floa
                              **({"band_hz": [float(band_hz[0]), float(band_hz[1])]} if around_hz is None else {})})
 
 
-def _check_cut_columns(solver: Solver, a: scipy.sparse.csc_matrix, index: dict[str, np.ndarray],
-                       spin: float) -> None:
+def _check_cut_columns(solver: Solver, full: scipy.sparse.csr_matrix, where: dict[str, np.ndarray],
+                       a: scipy.sparse.csc_matrix, spin: float) -> None:
     """What the delay equation rests on, checked on the Jacobian: the model
     reads the bit's advance U and angle φ only through the depth of cut,
     d = U − S(φ − 2π/n), so ∂f/∂φ = −(V/Ω) ∂f/∂U (the helix's slope), and
     the axial–torsional unknowns do not couple to the lateral ones about
     the straight reference. Anything else (the wall, a curved hole) would
-    enter A₀'s U column and be taken for the delayed term."""
-    full, where = reduced_jacobian(solver)
+    enter A₀'s U column and be taken for the delayed term. ``full`` and
+    ``where`` are :func:`reduced_jacobian`'s, ``a`` its axial–torsional part."""
     field = where["field"]
     column = {name: full[:, int(np.flatnonzero(field == name)[0])].toarray().ravel()
               for name in ("bit_advance", "bit_angle")}
