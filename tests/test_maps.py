@@ -208,6 +208,12 @@ def test_operating_map_finds_both_attractors_and_reuses_finished_cells(pool, tmp
     np.testing.assert_allclose(m.simulated_time.values, m.stopped_at.values - KICK)
     files = sorted(out.glob("cells/*/*.nc"))
     assert [f.name for f in files] == ["backward.nc", "quiet.nc", "trunk.nc"] * 2
+    # The CPU clock too: each start's file carries its trunk's CPU, which the
+    # map counts once per cell (the files' sum counts it three times).
+    per_file = {f: float(xr.open_dataset(f, engine="h5netcdf").attrs["cpu_time"]) for f in files}
+    trunks = sum(c for f, c in per_file.items() if f.name == "trunk.nc")
+    assert m.attrs["cpu_time"] == pytest.approx(sum(per_file.values()) - 2 * trunks, rel=1e-9)
+    assert 0 < m.attrs["cpu_time"] < sum(per_file.values())
     assert (out / "map.nc").is_file()
     text = format_map(m)
     assert "backward whirl (rolling)" in text and "the starts disagree" in text

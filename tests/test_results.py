@@ -245,6 +245,7 @@ def test_finished_run_extends_to_a_longer_duration(tmp_path):
                 progress=False).close()
     same = ds.resume(path, progress=False)  # nothing left to run: the result as it is
     assert same.attrs["status"] == "complete" and abs(float(same.time_probe.values[-1]) - 0.06) < 1e-12
+    cpu_first = float(same.attrs["cpu_time"])
     same.close()
     with pytest.raises(ValueError, match="must exceed"):
         ds.resume(path, duration=0.05, progress=False)
@@ -252,7 +253,25 @@ def test_finished_run_extends_to_a_longer_duration(tmp_path):
     t = result.time_probe.values
     assert t[0] == 0.0 and abs(t[-1] - 0.1) < 1e-12 and np.all(np.diff(t) > 0)
     assert result.attrs["status"] == "complete"
+    # The CPU clock, like the wall clock, carries on over the extension: a
+    # 0.04 s extension costs some CPU, and the process's clock cannot run
+    # faster than one thread's wall time by more than the run's one thread
+    # (threads=1 here) plus the clock's tick.
+    assert 0.0 < cpu_first < float(result.attrs["cpu_time"])
+    assert float(result.attrs["cpu_time"]) <= float(result.attrs["wall_time"]) * 1.05 + 0.05
     result.close()
+
+
+def test_a_file_from_before_the_cpu_clock_resumes_with_it_unknown(tmp_path):
+    """A result file written before runs recorded their CPU time resumes;
+    its CPU time is then unknown (NaN), not the extension's alone."""
+    path = tmp_path / "r.nc"
+    ds.simulate(small_case(0.02), 0.02, probes=(3.0,), probe_rate=1000.0, snapshot_rate=100.0, path=path,
+                progress=False).close()
+    with h5netcdf.File(path, "a") as f:
+        del f.attrs["cpu_time"], f.attrs["cpu_time_units"]
+    with ds.resume(path, duration=0.04, progress=False) as result:
+        assert result.attrs["status"] == "complete" and np.isnan(float(result.attrs["cpu_time"]))
 
 
 MEMORY_SCRIPT = textwrap.dedent("""

@@ -244,8 +244,9 @@ def simulate(
         "case_toml": dumps_case(case),
         # All that the run updates, made now: new attributes later would
         # allocate file space that a kill could catch referenced, not written.
-        **_progress_attrs(solver, "running", 0.0),
+        **_progress_attrs(solver, "running", 0.0, 0.0),
         "wall_time_units": "s",
+        "cpu_time_units": "s",
         "stop_reason": "",
     }
     fields = case.run.snapshot_fields
@@ -254,7 +255,7 @@ def simulate(
     sink.checkpoint(solver.checkpoint())  # so that even a run killed at once can resume
     if monitor is not None:
         monitor.begin(solver, {})
-    _drive(solver, sink, duration, progress, checkpoint_every, wall_before=0.0, monitor=monitor)
+    _drive(solver, sink, duration, progress, checkpoint_every, wall_before=0.0, cpu_before=0.0, monitor=monitor)
     if path is None:
         return sink.dataset()
     return open_result(path)
@@ -319,12 +320,16 @@ def resume(
     solver = Solver(case, threads=threads, settle=False)
     solver.configure_sampling(probes, float(stored["probe_rate"]), float(stored["snapshot_rate"]))
     solver.restore(cp)
-    sink = ResultFile(path, solver, probes, {"duration": target, "status": "running"}, mode="a")
+    reopened: dict[str, Any] = {"duration": target, "status": "running"}
+    if "cpu_time" not in stored:  # a file from before 0.1's CPU clock: made now, not mid-run
+        reopened.update(cpu_time=float("nan"), cpu_time_units="s")
+    sink = ResultFile(path, solver, probes, reopened, mode="a")
     sink.truncate(cp)  # samples written after the checkpoint are made again
     if monitor is not None:
         monitor.begin(solver, sink.recent_probe_samples(monitor.lookback))
     _drive(solver, sink, target, progress, float(stored["checkpoint_every"]),
-           wall_before=float(stored["wall_time"]), monitor=monitor)
+           wall_before=float(stored["wall_time"]), cpu_before=float(stored.get("cpu_time", "nan")),
+           monitor=monitor)
     return open_result(path)
 
 
@@ -445,14 +450,17 @@ def sigterm_as_interrupt() -> Iterator[None]:
         signal.signal(signal.SIGTERM, previous)
 
 
-def _progress_attrs(solver: Solver, status: str, wall_time: float, failure: str = "") -> dict[str, Any]:
+def _progress_attrs(solver: Solver, status: str, wall_time: float, cpu_time: float,
+                    failure: str = "") -> dict[str, Any]:
     """The attributes a run updates as it goes: solver statistics, status,
-    simulated time (s), wall time (s) and, for a failed run, why (the
-    message the user saw; empty otherwise)."""
+    simulated time (s), wall time (s), CPU time (s, every thread of the
+    process that ran it: the cost on a machine shared with other jobs, where
+    the wall time is not) and, for a failed run, why (the message the user
+    saw; empty otherwise)."""
     stats = solver.stats
     attrs: dict[str, Any] = {f"solver_{k}": stats[k] for k in _STATS}
     attrs.update(status=status, simulated_time=float(solver.t), solver_integrator=stats["integrator"],
-                 wall_time=wall_time, failure=failure)
+                 wall_time=wall_time, cpu_time=cpu_time, failure=failure)
     return attrs
 
 
@@ -470,12 +478,13 @@ def _check_times(monitor: Monitor | None, t0: float, t_final: float) -> Iterator
 
 
 def _drive(solver: Solver, sink: Any, t_final: float, progress: bool,
-           checkpoint_every: float, wall_before: float, monitor: Monitor | None = None) -> None:
+           checkpoint_every: float, wall_before: float, cpu_before: float,
+           monitor: Monitor | None = None) -> None:
     """Advance `solver` to `t_final` (or until `monitor` says stop), handing
     samples to `sink` (a ResultFile or MemoryResult) after each wall-clock
     chunk, with checkpoints, progress, and clean handling of Ctrl-C, SIGTERM
     and failures."""
-    started = time.perf_counter()
+    started, cpu_started = time.perf_counter(), time.process_time()
     last_checkpoint = last_log = started
     t0 = solver.t
     start_stats = solver.stats
@@ -495,7 +504,8 @@ def _drive(solver: Solver, sink: Any, t_final: float, progress: bool,
                 monitor.update(samples)
             if checkpoint:
                 sink.checkpoint(solver.checkpoint())
-            attrs = _progress_attrs(solver, status, wall_before + time.perf_counter() - started, failure)
+            attrs = _progress_attrs(solver, status, wall_before + time.perf_counter() - started,
+                                    cpu_before + time.process_time() - cpu_started, failure)
             if reason is not None:
                 attrs["stop_reason"] = reason
             sink.attrs.update(attrs) if isinstance(sink, MemoryResult) else sink.set_attrs(**attrs)

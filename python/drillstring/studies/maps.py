@@ -191,8 +191,9 @@ def operating_map(
         the answer depends on how the string is started) and, with
         ``margin``, ``whirl_margin`` with its bracket ``margin_low`` and
         ``margin_high`` (fractions of Ω r_o); attributes
-        ``wall_time`` and ``simulated_time`` (s, all starts, each cell's
-        spin-up once), ``fidelity`` ("full": every value from the case's own
+        ``wall_time``, ``simulated_time`` and ``cpu_time`` (s, all starts,
+        each cell's spin-up once; ``cpu_time`` the runs' CPU, the figure of
+        cost on a shared machine, with ``method="points"``), ``fidelity`` ("full": every value from the case's own
         numerics), ``cells``, ``duration``, ``kick_time`` and the base case as TOML.
 
     Raises:
@@ -277,6 +278,7 @@ def operating_map(
             _add_margins(result, margins, cells, points is None)
         result.attrs.update(wall_time=time.perf_counter() - started,
                             simulated_time=float(sum(p.attrs["simulated_time"] for p in probes_)),
+                            cpu_time=float(sum(p.attrs["cpu_time"] for p in probes_)),
                             method="points", fidelity=fidelity, confirmed=len(confirmed), cells=len(cells),
                             duration=facts[0][2], kick_time=facts[0][0], case_toml=dumps_case(case),
                             screen_settings=repr(SCREEN_SETTINGS) if fidelity == "screen" else "")

@@ -35,7 +35,7 @@ from ..input.arguments import check_case, optional_count, optional_positive_numb
 from ..input.case import Case, Kick, Push
 from ..input.casefile import dumps_case
 from ..text import seconds
-from .engine import PointPlan, execute, fork_time
+from .engine import TRUNK, PointPlan, execute, fork_time
 from .settling import SettledStop, default_window
 
 __all__ = ["START_KINDS", "default_kick_time", "default_kick_span", "default_probes", "start_cases", "whirl_probe",
@@ -314,8 +314,10 @@ def whirl_probe(
         attributes ``attractors`` (the distinct ``bha_mode`` values),
         ``multiple_attractors`` (0/1), ``worst_grms`` (g), ``worst_start``,
         ``kick_time``, ``kick_span``, ``settle``, ``duration`` (s, m),
-        ``fork_time`` (s, NaN when not forked), ``simulated_time`` (s, the
-        starts' sum, the trunk counted once), ``wall_time`` (s) and the case as TOML.
+        ``fork_time`` (s, NaN when not forked), ``simulated_time`` and
+        ``cpu_time`` (s, the starts' sum, the trunk counted once; per start
+        ``cpu_time``, its own runs' CPU, NaN for files from before runs
+        recorded it), ``wall_time`` (s) and the case as TOML.
     """
     check_case("whirl_probe", case)
     raise_problems("whirl_probe", [optional_count("workers", workers), optional_count("threads", threads, minimum=0),
@@ -380,6 +382,12 @@ def collect_point(plan: PointPlan, settle: float, window: float, t_kick: float, 
     kick_rpm = float("nan")  # the bit's mean speed over the half second before the kick (a shared trunk)
     turning_from = float("nan")  # when the quiet start's bit first turns at a quarter of the set speed
     simulated = float(plan.fork_time) if plan.fork_time is not None else 0.0
+    # A forked start's file carries its trunk's clocks: the trunk is counted once.
+    cpu_shared = 0.0
+    if plan.fork_time is not None:
+        with open_result(plan.path(TRUNK)) as t:
+            cpu_shared = float(t.attrs.get("cpu_time", "nan"))
+    cpu = cpu_shared
     for name, _ in plan.starts:
         with open_result(plan.path(name)) as r:
             begin = _analysed_from(r, settle, plan.monitor)
@@ -389,6 +397,8 @@ def collect_point(plan: PointPlan, settle: float, window: float, t_kick: float, 
             orbits.append((r.probe_x.values[-n:], r.probe_y.values[-n:]))
             reached = float(r.attrs["simulated_time"])
             simulated += reached - (float(plan.fork_time) if plan.fork_time is not None else 0.0)
+            own_cpu = float(r.attrs.get("cpu_time", "nan")) - cpu_shared
+            cpu += own_cpu
             bit = bit_stick_slip(r, begin)
             tp = r.time_probe.values
             before = (tp >= t_kick - 0.5) & (tp < t_kick)
@@ -399,7 +409,7 @@ def collect_point(plan: PointPlan, settle: float, window: float, t_kick: float, 
                 turning_from = float(tp[turning[0]]) if turning.size else float("nan")
             final_from = max(begin, float(tp[-1]) - _FINAL_WINDOW)  # analyse_start's final_mode interval
             per_start.append((reached, begin, str(r.attrs.get("stop_reason", "")), bit.severity, bit.stuck_share,
-                              final_from))
+                              final_from, own_cpu))
     n = min(o[0].shape[0] for o in orbits)
     names = [name for name, _ in plan.starts]
     data = {k: (("start", "probe"), np.array([row[k] for row in rows], dtype=float))
@@ -419,6 +429,7 @@ def collect_point(plan: PointPlan, settle: float, window: float, t_kick: float, 
     result["stick_slip"] = ("start", [p[3] for p in per_start], {"units": "1"})
     result["stuck_share"] = ("start", [p[4] for p in per_start], {"units": "1"})
     result["final_from"] = ("start", [p[5] for p in per_start], {"units": "s"})
+    result["cpu_time"] = ("start", [p[6] for p in per_start], {"units": "s"})
     units = {"grms": "g", "dominant_frequency": "Hz", "revolution_frequency": "Hz", "rolling_frequency": "Hz",
              "whirl_frequency_min": "Hz", "whirl_frequency_max": "Hz", "rpm_min": "rpm", "rpm_max": "rpm",
              "contact_share": "1", "slip_ratio": "1", "orbit_x": "m", "orbit_y": "m", "grms_max": "g"}
@@ -432,7 +443,7 @@ def collect_point(plan: PointPlan, settle: float, window: float, t_kick: float, 
                         worst_grms=float(result["grms_max"].values[w]), worst_start=names[w],
                         kick_time=t_kick, kick_span=list(span), settle=settle, duration=duration,
                         fork_time=float("nan") if plan.fork_time is None else float(plan.fork_time),
-                        simulated_time=simulated, case_toml=dumps_case(plan.base),
+                        simulated_time=simulated, cpu_time=cpu, case_toml=dumps_case(plan.base),
                         bit_rpm_at_kick=kick_rpm, bit_turning_from=turning_from, set_rpm=float(plan.base.rpm))
     return result
 
