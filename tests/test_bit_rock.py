@@ -447,5 +447,9 @@ def test_regenerative_map_is_the_rightmost_root_at_each_speed(tmp_path):
     assert (lobes.growth_rate.values > 1.0).all() and (lobes.unstable.values >= 1).all()
     fig = ds.plots.regenerative_lobes(lobes, path=tmp_path / "lobes.png")
     assert len(fig.axes[0].lines) == 2 + 1  # two WOBs and the zero line
-    with pytest.raises(ValueError, match="rpm = 0.0 must be a positive rotary speed"):
-        ds.modal.regenerative_map(case, [0.0])
+    # Every bad value named at once, before any root is sought.
+    with pytest.raises(ValueError, match=r"rpms\[1\] = 0.0 rpm must be a positive(.|\n)*"
+                                         r"wobs_kN\[0\] = -5.0 kN must be a positive"):
+        ds.modal.regenerative_map(case, [60.0, 0.0], wobs_kN=[-5.0, 40.0])
+    with pytest.raises(ValueError, match=r"wobs_kN\[0\] = '70' kN must be a positive finite number"):
+        ds.modal.regenerative_map(case, [60.0], wobs_kN=["70"])

@@ -878,7 +878,7 @@ def regenerative_map(case: Case, rpms: Sequence[float], wobs_kN: Sequence[float]
     Args:
         case: the string, with the delayed depth of cut.
         rpms: rotary speeds, rev/min (each positive).
-        wobs_kN: weights on bit, kN (default: the case's).
+        wobs_kN: weights on bit, kN (each positive; default: the case's).
         band_hz: frequencies searched, Hz.
         threads: solver threads.
         **options: passed on to :func:`regenerative_roots` (``growth``,
@@ -889,10 +889,17 @@ def regenerative_map(case: Case, rpms: Sequence[float], wobs_kN: Sequence[float]
         rightmost root's; > 0 unstable), ``frequency`` (Hz, of that root),
         ``unstable`` (roots found growing), ``delay`` (s).
     """
-    wobs = [float(case.wob_kN)] if wobs_kN is None else [float(w) for w in wobs_kN]
-    rpm_values = [float(r) for r in rpms]
-    if not rpm_values or not wobs:
+    check_case("regenerative_map", case)
+    wob_list = [case.wob_kN] if wobs_kN is None else list(wobs_kN)
+    rpm_list = list(rpms)
+    if not rpm_list or not wob_list:
         raise ValueError("regenerative_map: rpms and wobs_kN must each hold at least one value")
+    # Every value checked before the first root is sought: a bad one late in
+    # the grid must not cost the minutes of the good ones before it. Steady
+    # drilling needs a turning bit and a bit carrying weight.
+    raise_problems("regenerative_map", [positive_number(f"rpms[{k}]", r, "rpm") for k, r in enumerate(rpm_list)]
+                   + [positive_number(f"wobs_kN[{k}]", w, "kN") for k, w in enumerate(wob_list)])
+    wobs, rpm_values = [float(w) for w in wob_list], [float(r) for r in rpm_list]
     shape = (len(wobs), len(rpm_values))
     growth, freq, unstable, delay = (np.full(shape, np.nan) for _ in range(4))
     for j, w in enumerate(wobs):
