@@ -456,25 +456,18 @@ def test_the_map_picture_hatches_stick_slip_visibly(tmp_path):
     assert matplotlib.colors.to_rgba(hatched[0].get_edgecolor())[3] > 0 and hatched[0].get_alpha() in (None, 1.0)
 
 
-def test_sigterm_to_the_map_alone_stops_its_workers_too(tmp_path):
-    """`kill PID` of a map's parent (a batch scheduler or a user, not the
-    whole process group): the parent stops as on Ctrl-C (exit 143, the hint
-    to re-run), and its pool's workers stop with it — each checkpoints its
-    running start and starts none of the jobs the pool had already handed
-    it. Before, the parent died at once and its orphaned workers ran on
-    (found on the paper's S7: two workers computing for minutes after their
-    parent had gone, holding their files' locks). Six cells of 3000 s
-    starts (minutes of wall each, against the 60 s the test waits for all to
-    stop; a 30 s start takes about 3 s)."""
+def _terminate_the_parent_alone(command: list[str], files: str, folder: Path) -> None:
+    """Starts ``command`` (a map or study with two pool workers), waits until
+    both workers' runs have samples in ``folder``'s ``files`` (a glob), sends
+    SIGTERM to the parent alone, and checks what a user must get: exit 143
+    with the hint to run the same command again, no worker alive within
+    60 s, and no result file left "running" (each checkpointed)."""
     import signal
     import time
 
-    path = tmp_path / "collar.toml"
-    save_case(collar_case(3000.0), path)
-    out = tmp_path / "m"
-    p = subprocess.Popen([sys.executable, "-m", "drillstring", "map", str(path), "--rpm", "40,60,80,100,120,140",
-                          "--wob", "0", "--starts", "quiet", "--no-settled-stop", "--out", str(out),
-                          "--workers", "2", "--threads", "1", "--quiet"],
+    import h5py
+
+    p = subprocess.Popen([sys.executable, "-m", "drillstring", *command],
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.time() + 120
     children: list[int] = []
@@ -487,12 +480,11 @@ def test_sigterm_to_the_map_alone_stops_its_workers_too(tmp_path):
         children = [c for c in children if "spawn_main" in Path(f"/proc/{c}/cmdline").read_text(errors="replace")] \
             if children else []
     assert len(children) == 2, "the pool's workers did not start"
-    import h5py
 
     def running() -> int:
-        """Cell files whose run has written samples (peeked without HDF5's lock)."""
+        """Result files whose run has written samples (peeked without HDF5's lock)."""
         n = 0
-        for f in out.glob("cells/*/*.nc"):
+        for f in folder.glob(files):
             try:
                 with h5py.File(f, "r", locking=False) as h:
                     n += float(np.ravel(h.attrs.get("simulated_time", 0.0))[0]) > 0.5
@@ -505,16 +497,45 @@ def test_sigterm_to_the_map_alone_stops_its_workers_too(tmp_path):
     assert running() == 2, "the workers' runs did not get going"  # both inside their runs: each checkpoints
     p.send_signal(signal.SIGTERM)
     assert p.wait(timeout=60) == 143
-    assert "run the same 'drillstring map' command again" in p.stderr.read()
+    assert f"run the same 'drillstring {command[0]}' command again" in p.stderr.read()
     deadline = time.time() + 60
     alive = children
     while alive and time.time() < deadline:
         time.sleep(0.5)
         alive = [c for c in children if Path(f"/proc/{c}").exists()
                  and "zombie" not in Path(f"/proc/{c}/status").read_text()]
-    assert not alive, f"workers {alive} ran on after their map was terminated"
+    assert not alive, f"workers {alive} ran on after their {command[0]} was terminated"
     statuses = []
-    for f in sorted(out.glob("cells/*/*.nc")):
+    for f in sorted(folder.glob(files)):
         with open_result(f) as r:
             statuses.append(r.attrs["status"])
     assert statuses and "running" not in statuses and set(statuses) <= {"interrupted", "complete"}
+
+
+def test_sigterm_to_the_map_alone_stops_its_workers_too(tmp_path):
+    """`kill PID` of a map's parent (a batch scheduler or a user, not the
+    whole process group): the parent stops as on Ctrl-C (exit 143, the hint
+    to re-run), and its pool's workers stop with it — each checkpoints its
+    running start and starts none of the jobs the pool had already handed
+    it. Before, the parent died at once and its orphaned workers ran on
+    (found on the paper's S7: two workers computing for minutes after their
+    parent had gone, holding their files' locks). Six cells of 3000 s
+    starts (minutes of wall each, against the 60 s the test waits for all to
+    stop; a 30 s start takes about 3 s)."""
+    path = tmp_path / "collar.toml"
+    save_case(collar_case(3000.0), path)
+    out = tmp_path / "m"
+    _terminate_the_parent_alone(["map", str(path), "--rpm", "40,60,80,100,120,140", "--wob", "0", "--starts",
+                                 "quiet", "--no-settled-stop", "--out", str(out), "--workers", "2", "--threads", "1",
+                                 "--quiet"], "cells/*/*.nc", out)
+
+
+def test_sigterm_to_a_study_alone_stops_its_workers_too(tmp_path):
+    """The same for a plain study (its own pool loop, not the maps' engine):
+    six 3000 s cases of a study file on two workers."""
+    save_case(collar_case(3000.0), tmp_path / "collar.toml")
+    (tmp_path / "rpm.toml").write_text('[study]\nname = "rpm"\nbase = "collar.toml"\n'
+                                       '[axes]\nrpm = [40.0, 60.0, 80.0, 100.0, 120.0, 140.0]\n')
+    out = tmp_path / "s"
+    _terminate_the_parent_alone(["study", str(tmp_path / "rpm.toml"), "--out", str(out), "--workers", "2",
+                                 "--threads", "1", "--quiet"], "*.nc", out)
