@@ -82,7 +82,7 @@ def _stream_run(monkeypatch, log: _WriteLog) -> tuple[int, list[float]]:
         m.setattr(results, "_snapshot_chunk", lambda n_nodes: 2)
         m.setattr(results, "_File", Recorded)
         m.setattr(results.os, "replace", lambda src, dst: renamed.append(len(log.ops)))
-        f = results.ResultFile("recorded.nc", solver, case.run.probes, _progress_attrs(solver, "running", 0.0))
+        f = results.ResultFile("recorded.nc", solver, case.run.probes, _progress_attrs(solver, "running", 0.0, 0.0))
         f.checkpoint(solver.checkpoint())
         # Named once the first checkpoint is flushed, not before, and once only.
         assert renamed == [len(log.ops)]
@@ -92,7 +92,7 @@ def _stream_run(monkeypatch, log: _WriteLog) -> tuple[int, list[float]]:
             if k % 2:
                 f.checkpoint(solver.checkpoint())
                 times.append(solver.t)
-            f.set_attrs(**_progress_attrs(solver, "running", float(k)))
+            f.set_attrs(**_progress_attrs(solver, "running", float(k), float(k)))
         f.set_attrs(status="complete")
         f.close()
     assert len(renamed) == 1
@@ -173,10 +173,10 @@ def test_unchanged_attributes_are_not_rewritten(tmp_path):
     solver = Solver(case)
     solver.configure_sampling(case.run.probes, case.run.probe_rate, case.run.snapshot_rate)
     path = tmp_path / "attrs.nc"
-    with results.ResultFile(path, solver, case.run.probes, _progress_attrs(solver, "running", 0.0)) as f:
+    with results.ResultFile(path, solver, case.run.probes, _progress_attrs(solver, "running", 0.0, 0.0)) as f:
         f.checkpoint(solver.checkpoint())  # as a run does first; the file now has its name
         size = path.stat().st_size
         for k in range(400):
-            f.set_attrs(**_progress_attrs(solver, "running", float(k)))
+            f.set_attrs(**_progress_attrs(solver, "running", float(k), float(k)))
         assert path.stat().st_size == size
         assert f.attrs()["wall_time"] == 399.0 and f.attrs()["status"] == "running"
