@@ -2,7 +2,14 @@
 
 from __future__ import annotations
 
+import os
 from dataclasses import replace
+
+# The suite runs on two xdist workers over two cores: one BLAS thread each.
+# OpenBLAS's default of one thread a core puts four busy threads on two cores
+# in the dense eigen-analyses, which then take several times longer (it
+# reads the variable once, when numpy first loads: hence before its import).
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import numpy as np
 import pytest

@@ -38,11 +38,16 @@ from .whirl import _plan, collect_point, kick_met_standing_bit
 
 __all__ = ["operating_map", "format_map", "cells_to_confirm", "screen_case", "MAP_VARIABLES", "SCREEN_SETTINGS"]
 
-SCREEN_SETTINGS = {"contact.friction_law": "regularised"}
+SCREEN_SETTINGS = {"contact.friction_law": "regularised", "numerics.atol_v": 1e-5, "numerics.atol_omega": 1e-4,
+                   "numerics.atol_x": 1e-6, "numerics.atol_kappa": 1e-7, "numerics.atol_gamma": 1e-8}
 """What ``fidelity="screen"`` changes: the regularised friction law (Coulomb's
-law made continuous below the stick speed, no per-node static solve), which
-makes the rolling phases ≈ 3.7× cheaper with the same whirl class
-(BENCHMARKS.md, "Wall contact"; docs/maps.md gives the band measured on maps)."""
+law made continuous below the stick speed, no per-node static solve) and
+absolute tolerances 10× the defaults (100× on the strain Γ). The law alone
+takes 3.7× fewer steps in a rolling whirl; with the tolerances the whirl
+steps at ``h_max``. On the six S7 points of the paper's string: every
+start's class, stop and revolution rate as at full fidelity, the GRMS
+within −2.1 … +1.1 %, for 0.36 of the CPU (BENCHMARKS.md, "Operating
+maps"; docs/maps.md)."""
 
 MAP_VARIABLES = {
     "mode": ("1", "settled whirl class at the BHA (the class at the probe of largest GRMS, last 5 s)"),
