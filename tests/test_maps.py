@@ -387,10 +387,11 @@ def test_whirl_margin_tells_how_easily_a_cell_whirls(pool, tmp_path):
 
 
 def test_screening_fidelity_keeps_the_class_and_the_grms_within_its_band(pool, tmp_path):
-    """fidelity="screen" (the regularised friction law): the same class in
-    every cell and start, the GRMS within 5 % of the full map's (measured on
-    this collar: −2.2 % at 60 rpm, −0.8 % at 100 rpm; the band docs/maps.md
-    states for the paper's string is wider). confirm=True re-runs at full
+    """fidelity="screen" (the regularised friction law, absolute tolerances
+    10–100× looser): the same class in every cell and start, the GRMS within
+    5 % of the full map's (measured on this collar: −2.3 % at 60 rpm, −0.8 %
+    at 100 rpm, the quiet starts' to 10⁻⁷; the band docs/maps.md states for
+    the paper's string is −2.1 … +1.1 %). confirm=True re-runs at full
     fidelity the cells that matter — here both: each has starts that
     disagree — and takes their values; the map says which fidelity each
     cell's values come from."""
@@ -402,7 +403,8 @@ def test_screening_fidelity_keeps_the_class_and_the_grms_within_its_band(pool, t
     np.testing.assert_allclose(screen.grms.values, full.grms.values, rtol=0.05, atol=0.01)
     assert set(screen.fidelity.values.ravel()) == {"screen"} and screen.attrs["fidelity"] == "screen"
     with open_result(tmp_path / "sc" / "cells-screen" / "rpm60_wob0" / "backward.nc") as r:
-        assert r.drillstring.case.contact.friction_law == "regularised"
+        screened = r.drillstring.case
+        assert screened.contact.friction_law == "regularised" and screened.numerics.atol_v == 1e-5
     confirmed = operating_map(collar_case(4.0), fidelity="screen", confirm=True, **kw)
     assert set(confirmed.fidelity.values.ravel()) == {"full"} and confirmed.attrs["confirmed"] == 2
     np.testing.assert_array_equal(confirmed.grms.values, full.grms.values)
