@@ -541,3 +541,41 @@ def test_sigterm_to_a_study_alone_stops_its_workers_too(tmp_path):
     out = tmp_path / "s"
     _terminate_the_parent_alone(["study", str(tmp_path / "rpm.toml"), "--out", str(out), "--workers", "2",
                                  "--threads", "1", "--quiet"], "*.nc", out)
+
+
+def test_a_second_signal_while_the_workers_are_told_does_not_leave_one_untold():
+    """stop_workers terminates every worker of the pool even when another
+    SIGTERM reaches the parent meanwhile (a scheduler that signals twice, a
+    user's second Ctrl-C): before, the second signal's KeyboardInterrupt cut
+    the loop after the first worker, and the parent then waited at exit on
+    the workers never told. Here each "worker's" terminate() signals the
+    parent itself, which takes SIGTERM as an interrupt as every command does."""
+    import concurrent.futures as cf
+    import signal
+
+    from drillstring.running.simulate import sigterm_as_interrupt
+    from drillstring.studies.runner import stop_workers
+
+    class Worker:
+        def __init__(self) -> None:
+            self.told = False
+
+        def is_alive(self) -> bool:
+            return not self.told
+
+        def terminate(self) -> None:
+            self.told = True
+            os.kill(os.getpid(), signal.SIGTERM)  # the second signal, at the worst moment
+
+    pool = cf.ProcessPoolExecutor(max_workers=3)
+    workers = [Worker() for _ in range(3)]
+    pool._processes = dict(enumerate(workers))  # never started: only the stopping is under test
+    with sigterm_as_interrupt():
+        try:
+            stop_workers(pool)
+        except KeyboardInterrupt:
+            pytest.fail(f"the second signal cut the loop short: told {[w.told for w in workers]}")
+        assert all(w.told for w in workers)
+        assert signal.getsignal(signal.SIGTERM) not in (signal.SIG_IGN, signal.SIG_DFL)  # the handler is back
+    pool._processes = {}
+    pool.shutdown()

@@ -6,9 +6,13 @@ cluster (`drillstring.studies`, `drillstring.whirl`)."""
 from __future__ import annotations
 
 import concurrent.futures as cf
+import contextlib
 import multiprocessing
 import os
+import signal
 import sys
+import threading
+from collections.abc import Iterator
 from typing import Any
 
 from ..input.casefile import loads_case
@@ -116,10 +120,30 @@ def stop_workers(executor: cf.Executor) -> None:
     an idle one, so the pool shuts down at once instead of running on the
     jobs it was already handed."""
     if isinstance(executor, cf.ProcessPoolExecutor):
-        # The pool's processes: a private attribute, the same since Python 3.8.
-        for process in list((getattr(executor, "_processes", None) or {}).values()):
-            if process.is_alive():
-                process.terminate()
+        # A second Ctrl-C or SIGTERM while the workers are told must not cut
+        # the loop short (a worker never told sits idle, and the parent waits
+        # on it at exit): they are ignored here, the parent is stopping anyway.
+        with _signals_ignored():
+            # The pool's processes: a private attribute, the same since Python 3.8.
+            for process in list((getattr(executor, "_processes", None) or {}).values()):
+                if process.is_alive():
+                    process.terminate()
+
+
+@contextlib.contextmanager
+def _signals_ignored() -> Iterator[None]:
+    """SIGINT and SIGTERM do nothing inside the block (main thread only:
+    where Python runs handlers; elsewhere a no-op)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    kinds = [signal.SIGINT] + ([signal.SIGTERM] if hasattr(signal, "SIGTERM") else [])
+    previous = {kind: signal.signal(kind, signal.SIG_IGN) for kind in kinds}
+    try:
+        yield
+    finally:
+        for kind, handler in previous.items():
+            signal.signal(kind, handler)
 
 
 def executor_for(workers: int, dask: Any) -> tuple[cf.Executor, Any]:
