@@ -321,7 +321,7 @@ def resume(
     solver.configure_sampling(probes, float(stored["probe_rate"]), float(stored["snapshot_rate"]))
     solver.restore(cp)
     reopened: dict[str, Any] = {"duration": target, "status": "running"}
-    if "cpu_time" not in stored:  # a file from before 0.1's CPU clock: made now, not mid-run
+    if "cpu_time" not in stored:  # written before runs kept a CPU clock: the attribute made now, not mid-run
         reopened.update(cpu_time=float("nan"), cpu_time_units="s")
     sink = ResultFile(path, solver, probes, reopened, mode="a")
     sink.truncate(cp)  # samples written after the checkpoint are made again
@@ -453,10 +453,11 @@ def sigterm_as_interrupt() -> Iterator[None]:
 def _progress_attrs(solver: Solver, status: str, wall_time: float, cpu_time: float,
                     failure: str = "") -> dict[str, Any]:
     """The attributes a run updates as it goes: solver statistics, status,
-    simulated time (s), wall time (s), CPU time (s, every thread of the
-    process that ran it: the cost on a machine shared with other jobs, where
-    the wall time is not) and, for a failed run, why (the message the user
-    saw; empty otherwise)."""
+    simulated time (s), wall time (s), CPU time (s: the process's, every
+    thread, while the run went — the cost on a machine shared with other
+    jobs, where the wall time is not; it includes whatever else the process
+    did meanwhile, so runs in threads of one process share it) and, for a
+    failed run, why (the message the user saw; empty otherwise)."""
     stats = solver.stats
     attrs: dict[str, Any] = {f"solver_{k}": stats[k] for k in _STATS}
     attrs.update(status=status, simulated_time=float(solver.t), solver_integrator=stats["integrator"],
