@@ -176,11 +176,90 @@ def test_settled_stop_waits_while_the_grms_grows(growth, settles):
         assert not any(verdicts.values())
 
 
+def _verdicts(stop: SettledStop, samples, seconds: int = 8) -> dict[int, str | None]:
+    """Feed `stop` 1 s windows of `samples(t)` and collect its verdicts."""
+    stop.begin(_FakeSolver(), {})
+    verdicts = {}
+    for k in range(seconds):
+        t = np.arange(k * 1000 + 1, (k + 1) * 1000 + 1) * 1e-3
+        stop.update(samples(t))
+        verdicts[k + 1] = stop.verdict(float(k + 1))
+    return verdicts
+
+
+def _creeping(t: np.ndarray, growth: float) -> dict[str, np.ndarray]:
+    """Samples of a collar centre off the wall (a tenth of the clearance)
+    circling at 1 Hz, the orbit's radius growing by `growth` per second,
+    with an acceleration GRMS of a few mg that does not grow (step noise)."""
+    rc = (HOLE - COLLAR.od) / 2
+    radius = 0.1 * rc * (1 + growth) ** t
+    phase = 2 * np.pi * t
+    two = lambda v: np.repeat(v[:, None], 2, axis=1)  # noqa: E731
+    noise = 0.005 * 9.81 * np.sin(2 * np.pi * 37 * t)
+    return {"probe_time": t, "probe_x": two(radius * np.cos(phase)), "probe_y": two(radius * np.sin(phase)),
+            "probe_vt": two(2 * np.pi * radius), "probe_slip": two(np.zeros(t.size)),
+            "probe_rpm": two(np.full(t.size, 100.0)), "probe_ar": two(noise)}
+
+
+@pytest.mark.parametrize("growth, settles", [(0.0, True), (0.03, True), (0.2, False)])
+def test_settled_stop_waits_while_a_quiet_bha_creeps_away(growth, settles):
+    """A quiet BHA that is slowly unstable: its class stays "no contact"
+    and its acceleration GRMS is noise that does not change, so class and
+    GRMS alone would call it settled at the first instant (3 s) — but its
+    lateral speed grows 20 % a window, more than the 5 % tolerated, so it
+    is never stopped and the stop says why; steady, or growing 3 % a window
+    (below the tolerance), it settles at 3 s. (On the paper's string the
+    quiet BHA at 40 rpm / 150 kN grows 10–45 % a window for 20–30 s before
+    it breaks into whirl: docs/maps.md.)"""
+    stop = SettledStop(origin=0.0, window=1.0, windows=2, transient=1.0)
+    verdicts = _verdicts(stop, lambda t: _creeping(t, growth))
+    assert stop._summaries[-1]["modes"] == ["no contact"] * 2
+    if settles:
+        assert min(t for t, v in verdicts.items() if v) == 3 and "no contact" in verdicts[3]
+    else:
+        assert not any(verdicts.values())
+        assert stop.objection.startswith("the quiet BHA's lateral speed grows 20% a window")
+
+
+def test_settled_stop_compares_a_swing_two_windows_long_window_by_window():
+    """A rolling whirl whose acceleration swings ±30 % with a period of two
+    windows (the string's fundamental torsional mode is two default windows
+    long): consecutive windows never agree (their GRMS differ by 46 %), but
+    each window agrees with the one a swing before, so with periods (1, 2)
+    the run is settled once two swings after the transient are in (5 s);
+    with periods (1,) it never is."""
+    def swinging(t):
+        s = _rolling(t, 0.0)
+        s["probe_ar"] = s["probe_ar"] * (1 + 0.3 * np.sign(np.sin(np.pi * (t - 1e-4)))[:, None])
+        return s
+
+    verdicts = _verdicts(SettledStop(origin=0.0, window=1.0, windows=2, transient=1.0), swinging)
+    assert min(t for t, v in verdicts.items() if v) == 5
+    assert "backward whirl (rolling)" in verdicts[5] and "2 swings of 2 windows" in verdicts[5]
+    steady_only = SettledStop(origin=0.0, window=1.0, windows=2, transient=1.0, periods=(1,))
+    assert not any(_verdicts(steady_only, swinging).values())
+    assert "GRMS changes" in steady_only.objection
+
+
+def test_a_run_that_reaches_its_cap_says_why_it_had_not_settled(tmp_path):
+    """A monitored run that reaches its duration before it can settle
+    records the monitor's last objection with the cap."""
+    stop = SettledStop(origin=KICK, window=0.5, windows=2, transient=0.5)
+    ds.simulate(collar_case(2.0), 2.0, path=tmp_path / "q.nc", progress=False, threads=1, monitor=stop).close()
+    with open_result(tmp_path / "q.nc") as r:
+        assert r.attrs["stop_reason"] == ("reached the duration, 2 s (not settled: fewer than 2 windows after "
+                                          "the transient)")
+
+
 def test_settled_stop_rejects_bad_settings():
     with pytest.raises(ValueError, match=r"windows = 1 must be an integer ≥ 2"):
         SettledStop(origin=0.0, window=1.0, windows=1)
     with pytest.raises(ValueError, match=r"window = 0.0 s must be positive"):
         SettledStop(origin=0.0, window=0.0)
+    with pytest.raises(ValueError, match=r"periods = \(0, 2\) must be whole numbers of windows ≥ 1"):
+        SettledStop(origin=0.0, window=1.0, periods=(0, 2))
+    with pytest.raises(ValueError, match=r"growth_tolerance = -0.1 must be ≥ 0"):
+        SettledStop(origin=0.0, window=1.0, growth_tolerance=-0.1)
 
 
 def test_operating_map_finds_both_attractors_and_reuses_finished_cells(pool, tmp_path):

@@ -92,6 +92,7 @@ class Monitor(Protocol):
     origin: float  # s
     every: float  # s
     lookback: float  # s of probe samples before a resumed run's checkpoint it needs again
+    objection: str | None  # why the last verdict was None, added to the reason of a run that reaches its duration
 
     def begin(self, solver: Solver, history: dict[str, np.ndarray]) -> None:
         """Called once before the run goes on: the solver (probe nodes and
@@ -524,6 +525,9 @@ def _drive(solver: Solver, sink: Any, t_final: float, progress: bool,
                 done = reached and (reason is not None or solver.t >= t_final)
                 if done and reason is None:
                     reason = f"reached the duration, {t_final:g} s"
+                    why = getattr(monitor, "objection", None)
+                    if why:
+                        reason += f" (not settled: {why})"
                 now = time.perf_counter()
                 due = now - last_checkpoint >= checkpoint_every
                 record("complete" if done else "running", checkpoint=done or due, reason=reason)

@@ -5,20 +5,25 @@ start that has found its state stays in it; simulating on after that only
 repeats the answer. :class:`SettledStop` is the :class:`~drillstring.running.
 simulate.Monitor` that ends such a run: from its ``origin`` (the kick time)
 it cuts the run into windows of ``window`` s and calls the motion settled
-when, over the last ``windows`` consecutive windows and at every watched
-probe,
+when, at every watched probe, the last ``windows`` windows agree — or,
+for a motion that swings with a period of two windows, the last ``windows``
+swings agree window by window (``periods``):
 
 - the whirl class (:func:`drillstring.metrics.classify_whirl`) is the same,
 - the window's GRMS of a_r changes less than ``grms_tolerance`` of its
   largest value plus ``grms_floor`` (below that floor a quiet string's
   GRMS is noise, not a state),
 - and, for a whirl (backward or forward), the revolution rate changes less
-  than ``frequency_tolerance`` of the largest rate,
+  than ``frequency_tolerance`` of the largest rate;
 
 with the first of those windows starting at least ``transient`` s after the
-origin (the kick's own transient is not a state). Otherwise the run goes on
-to its duration, the cap. The defaults and why are in docs/maps.md
-("Stopping when settled").
+origin (the kick's own transient is not a state); and, where no watched
+probe whirls, when the BHA's lateral speed has not grown by more than
+``growth_tolerance`` per window since the window a swing before (a quiet
+state that is slowly unstable shows in its lateral speed long before its
+GRMS, which is step noise until the whirl breaks out). Otherwise the run
+goes on to its duration, the cap, and says why it had not settled. The
+defaults and why are in docs/maps.md ("Stopping when settled").
 """
 
 from __future__ import annotations
@@ -63,12 +68,24 @@ class SettledStop:
     Args:
         origin: start of the first window, s (a kicked start's kick time).
         window: window length, s (see :func:`default_window`).
-        windows: consecutive windows that must agree (≥ 2).
+        windows: consecutive windows (or swings) that must agree (≥ 2).
         transient: time after ``origin`` before the first window counted, s.
         grms_tolerance: largest relative change of the windows' GRMS.
         grms_floor: GRMS change that always counts as settled, g.
         frequency_tolerance: largest relative change of a whirl's
             revolution rate.
+        growth_tolerance: where no watched probe whirls, largest growth per
+            window of the lateral speed (RMS over the window and the
+            probes) between the last window and the one a swing (the
+            longest of ``periods``) before it.
+        speed_floor: lateral speed below which a quiet BHA's growth is
+            not counted, m/s (a tenth of a millimetre a second: a centred
+            collar's round-off is not a state).
+        periods: the motion's periods, in windows, that the comparison
+            tries: 1 (steady from window to window) and 2 (a swing two
+            windows long, compared window by window with the swing before:
+            the string's fundamental torsional mode, period 4 L/c, is two
+            default windows long).
         probes: indices of the probes watched (default: every probe of the run).
     """
 
@@ -79,10 +96,15 @@ class SettledStop:
     grms_tolerance: float = 0.15
     grms_floor: float = 0.02
     frequency_tolerance: float = 0.15
+    growth_tolerance: float = 0.05
+    speed_floor: float = 1e-4
+    periods: tuple[int, ...] = (1, 2)
     probes: tuple[int, ...] | None = None
     # What the run has shown so far (filled while it runs).
     _buffer: dict[str, list[np.ndarray]] = field(default_factory=dict, init=False, repr=False, compare=False)
     _summaries: list[dict[str, Any]] = field(default_factory=list, init=False, repr=False, compare=False)
+    objection: str | None = field(default=None, init=False, repr=False, compare=False)
+    """Why the last verdict found the motion not settled (None before the first)."""
 
     def __post_init__(self) -> None:
         problems = []
@@ -92,11 +114,15 @@ class SettledStop:
             problems.append(f"windows = {self.windows!r} must be an integer ≥ 2 (one window cannot agree with itself)")
         if not self.transient >= 0:
             problems.append(f"transient = {self.transient!r} s must be ≥ 0")
-        for name in ("grms_tolerance", "grms_floor", "frequency_tolerance"):
+        for name in ("grms_tolerance", "grms_floor", "frequency_tolerance", "growth_tolerance", "speed_floor"):
             if not getattr(self, name) >= 0:
                 problems.append(f"{name} = {getattr(self, name)!r} must be ≥ 0")
+        periods = tuple(self.periods)
+        if not periods or any(not isinstance(k, (int, np.integer)) or isinstance(k, bool) or k < 1 for k in periods):
+            problems.append(f"periods = {self.periods!r} must be whole numbers of windows ≥ 1")
         if problems:
             raise ValueError("SettledStop:\n" + "\n".join(problems))
+        self.periods = tuple(sorted({int(k) for k in periods}))
 
     @property
     def every(self) -> float:
@@ -104,15 +130,25 @@ class SettledStop:
         return self.window
 
     @property
+    def _swing(self) -> int:
+        """Windows between the two compared for growth: the longest period."""
+        return max(self.periods)
+
+    @property
+    def _kept(self) -> int:
+        """Windows a verdict may look at: the longest period's swings, or the growth's reference."""
+        return max(self._swing * self.windows, self._swing + 1)
+
+    @property
     def lookback(self) -> float:
         """Probe samples a resumed run must see again, s: the windows compared."""
-        return self.window * (self.windows + 1)
+        return self.window * (self._kept + 1)
 
     @property
     def earliest(self) -> float:
         """The earliest instant the run can stop at, s."""
-        first = self.origin + self.window * np.ceil(self.transient / self.window - 1e-12)
-        return float(first + self.windows * self.window)
+        first = int(np.ceil(self.transient / self.window - 1e-12))  # windows left out as the transient
+        return float(self.origin + self.window * max(first + self.windows, self._swing + 1))
 
     def begin(self, solver: Any, history: dict[str, np.ndarray]) -> None:
         node = solver.node_properties()
@@ -124,13 +160,14 @@ class SettledStop:
         self._g = float(solver.case.physics.g)
         self._buffer = {k: [] for k in ("probe_time", *_KEYS)}
         self._summaries = []
+        self.objection = None
         if history:
             self.update(history)
             # Windows already past, summarised again as the run first did.
             t = np.concatenate(self._buffer["probe_time"]) if self._buffer["probe_time"] else np.zeros(0)
             if t.size:
                 k = np.floor((t[-1] - self.origin) / self.window + 1e-9)
-                ends = [self.origin + j * self.window for j in range(int(k) - self.windows, int(k) + 1)]
+                ends = [self.origin + j * self.window for j in range(int(k) - self._kept, int(k) + 1)]
                 for end in ends:
                     if end - self.window >= t[0] - 1e-9 and end > self.origin:
                         self._summaries.append(self._summary(end))
@@ -150,12 +187,14 @@ class SettledStop:
                 self._buffer[k] = [np.concatenate(parts)[keep]]
 
     def _summary(self, end: float) -> dict[str, Any]:
-        """Class, GRMS and revolution rate per watched probe over [end − window, end]."""
+        """Class, GRMS, revolution rate and mean-square lateral speed per
+        watched probe over [end − window, end]."""
         t = np.concatenate(self._buffer["probe_time"])
         inside = (t > end - self.window - 1e-9) & (t <= end + 1e-9)
         data = {k: np.concatenate(self._buffer[k])[inside] for k in _KEYS}
         n = int(inside.sum())
         modes, grms, rate = [], np.full(self._columns.size, np.nan), np.full(self._columns.size, np.nan)
+        speed2 = np.full(self._columns.size, np.nan)
         if n >= 16:
             dt = float(np.median(np.diff(t[inside])))
             for j in range(self._columns.size):
@@ -166,27 +205,78 @@ class SettledStop:
                 modes.append(state.mode)
                 rate[j] = state.revolution_hz
                 grms[j] = float(np.sqrt(np.mean((data["probe_ar"][:, j] / self._g) ** 2)))
-        return {"end": end, "start": end - self.window, "n": n, "modes": modes, "grms": grms, "rate": rate}
+                vx, vy = np.gradient(data["probe_x"][:, j], dt), np.gradient(data["probe_y"][:, j], dt)
+                speed2[j] = float(np.mean(vx**2 + vy**2))
+        return {"end": end, "start": end - self.window, "n": n, "modes": modes, "grms": grms, "rate": rate,
+                "speed2": speed2}
+
+    def _disagreement(self, group: list[dict[str, Any]], period: int) -> str | None:
+        """Why the windows of `group` (``windows`` swings of `period`
+        windows each) do not agree phase by phase, or None if they do."""
+        for phase in range(period):
+            same = group[phase::period]
+            for j in range(self._columns.size):
+                modes = [s["modes"][j] for s in same]
+                if len(set(modes)) > 1:
+                    return f"probe {self._columns[j]}'s class changes ({' → '.join(dict.fromkeys(modes))})"
+                g = np.array([s["grms"][j] for s in same])
+                if g.max() - g.min() > self.grms_tolerance * g.max() + self.grms_floor:
+                    return f"probe {self._columns[j]}'s GRMS changes ({g.min():.3g} … {g.max():.3g} g)"
+                if modes[0] in _WHIRLS:
+                    f = np.abs([s["rate"][j] for s in same])
+                    if f.max() - f.min() > self.frequency_tolerance * f.max():
+                        return f"probe {self._columns[j]}'s revolution rate changes ({f.min():.3g} … {f.max():.3g} Hz)"
+        return None
+
+    def _growth(self) -> float:
+        """Growth per window of a quiet BHA's lateral speed (RMS over the
+        last window and the watched probes) against the window a swing
+        before; 0 where a probe whirls (its GRMS and rate tell), NaN before
+        that window exists."""
+        last, m = self._summaries[-1], self._swing
+        if any(mode in _WHIRLS for mode in last["modes"]):
+            return 0.0
+        before = [s for s in self._summaries[:-1] if abs(s["end"] - (last["end"] - m * self.window)) < 1e-6]
+        if not before or before[0]["start"] < self.origin - 1e-9 or not before[0]["modes"]:
+            return float("nan")
+        now, then = np.mean(last["speed2"]), np.mean(before[0]["speed2"])
+        if not np.sqrt(now) > self.speed_floor:
+            return 0.0
+        if not then > 0:
+            return float("inf")
+        return float((now / then) ** (0.5 / m) - 1.0)
 
     def verdict(self, t: float) -> str | None:
         if t <= self.origin + 1e-9:
             return None
         self._summaries.append(self._summary(t))
-        recent = [s for s in self._summaries[-self.windows:] if s["start"] >= self.origin + self.transient - 1e-9]
-        if len(recent) < self.windows or any(not s["modes"] for s in recent):
+        eligible = [s for s in self._summaries if s["start"] >= self.origin + self.transient - 1e-9]
+        objection, settled = None, None
+        for period in self.periods:
+            group = eligible[-period * self.windows:]
+            if len(group) < period * self.windows or any(not s["modes"] for s in group):
+                objection = objection or f"fewer than {period * self.windows} windows after the transient"
+                continue
+            why = self._disagreement(group, period)
+            if why is None:
+                settled = period
+                break
+            objection = objection if objection and period > 1 else why
+        if settled is not None:
+            growth = self._growth()
+            if not np.isfinite(growth) and not growth == np.inf:
+                settled, objection = None, "no window a swing before the last yet"
+            elif growth > self.growth_tolerance:
+                settled = None
+                objection = (f"the quiet BHA's lateral speed grows {growth:.0%} a window "
+                             f"(more than {self.growth_tolerance:.0%})")
+        self.objection = objection if settled is None else None
+        if settled is None:
             return None
-        for j in range(self._columns.size):
-            modes = {s["modes"][j] for s in recent}
-            if len(modes) > 1:
-                return None
-            g = np.array([s["grms"][j] for s in recent])
-            if g.max() - g.min() > self.grms_tolerance * g.max() + self.grms_floor:
-                return None
-            if modes.pop() in _WHIRLS:
-                f = np.abs([s["rate"][j] for s in recent])
-                if f.max() - f.min() > self.frequency_tolerance * f.max():
-                    return None
-        classes = sorted({s["modes"][j] for s in recent for j in range(self._columns.size)})
+        classes = sorted({s["modes"][j] for s in self._summaries[-settled * self.windows:]
+                          for j in range(self._columns.size)})
+        how = (f"{self.windows} windows of {self.window:g} s" if settled == 1 else
+               f"{self.windows} swings of {settled} windows of {self.window:g} s, window by window")
         return (f"settled at {t:g} s: {' / '.join(classes)} at the {self._columns.size} watched probes over "
-                f"{self.windows} windows of {self.window:g} s (GRMS within {self.grms_tolerance:.0%} + "
-                f"{self.grms_floor:g} g, revolution rate within {self.frequency_tolerance:.0%})")
+                f"{how} (GRMS within {self.grms_tolerance:.0%} + {self.grms_floor:g} g, revolution rate within "
+                f"{self.frequency_tolerance:.0%}, lateral speed growing less than {self.growth_tolerance:.0%} a window)")
