@@ -59,7 +59,7 @@ MAP_VARIABLES = {
     "stopped_at": ("s", "time in its run where the start (or the sweep's dwell on this cell) ended"),
     "simulated_time": ("s", "simulated time the start spent on this cell, its shared spin-up not counted"),
     "analysed_from": ("s", "start of the settled interval analysed"),
-    "stop_reason": ("1", "why the start stopped: settled (and how), or its duration reached"),
+    "stop_reason": ("1", "why the start stopped: settled (and how), or its duration reached (and why not settled)"),
     "bit_rpm_at_kick": ("rpm", "bit speed over the half second before the start's kick (NaN: no kick, or a sweep)"),
     "bit_turning_from": ("s", "first time from the kick on that the quiet start's bit turns at a quarter of the "
                               "set speed (NaN: never, no quiet start, or a sweep)"),

@@ -251,20 +251,22 @@ class SettledStop:
             return None
         self._summaries.append(self._summary(t))
         eligible = [s for s in self._summaries if s["start"] >= self.origin + self.transient - 1e-9]
-        objection, settled = None, None
+        settled, reasons = None, []  # the period that agrees; why each shorter one does not
         for period in self.periods:
-            group = eligible[-period * self.windows:]
-            if len(group) < period * self.windows or any(not s["modes"] for s in group):
-                objection = objection or f"fewer than {period * self.windows} windows after the transient"
+            n = period * self.windows
+            group = eligible[-n:]
+            if len(group) < n or any(not s["modes"] for s in group):
+                reasons.append(f"fewer than {n} windows after the transient")
                 continue
             why = self._disagreement(group, period)
             if why is None:
                 settled = period
                 break
-            objection = objection if objection and period > 1 else why
+            reasons.append(why)
+        objection = reasons[0] if reasons else None  # the steady comparison's reason says most
         if settled is not None:
             growth = self._growth()
-            if not np.isfinite(growth) and not growth == np.inf:
+            if np.isnan(growth):
                 settled, objection = None, "no window a swing before the last yet"
             elif growth > self.growth_tolerance:
                 settled = None
