@@ -241,14 +241,61 @@ def test_settled_stop_compares_a_swing_two_windows_long_window_by_window():
     assert "GRMS changes" in steady_only.objection
 
 
+@pytest.mark.parametrize("growth", [0.0, 0.2])
+def test_settled_stop_resumed_at_an_instant_reaches_the_verdicts_of_the_run_not_interrupted(growth):
+    """A run resumed from a checkpoint at a verdict instant that is not on
+    the 1 ms sample grid (window 1.0037 s) gets back the windows it had
+    summarised and the objection it had, and then reaches the same verdicts
+    as the run not interrupted, instant by instant."""
+    window, dt = 1.0037, 1e-3
+    t_all = np.arange(1, 9001) * dt
+    samples = _creeping(t_all, growth)
+    part = lambda m: {k: v[m] for k, v in samples.items()}  # noqa: E731
+    instants = [k * window for k in range(1, 9)]
+
+    class _At(_FakeSolver):
+        t = instants[2]
+
+    whole = SettledStop(origin=0.0, window=window, windows=2, transient=1.0)
+    whole.begin(_FakeSolver(), {})
+    before, expected = 0.0, {}
+    for k, end in enumerate(instants):
+        whole.update(part((t_all > before + 1e-12) & (t_all <= end + 1e-9)))
+        expected[k] = whole.verdict(end)
+        if k == 2:
+            objection_then = whole.objection
+        before = end
+    resumed = SettledStop(origin=0.0, window=window, windows=2, transient=1.0)
+    resumed.begin(_At(), part((t_all >= instants[2] - resumed.lookback) & (t_all <= instants[2] + 1e-9)))
+    assert resumed.objection == objection_then
+    before, got = instants[2], {}
+    for k, end in list(enumerate(instants))[3:]:
+        resumed.update(part((t_all > before + 1e-12) & (t_all <= end + 1e-9)))
+        got[k] = resumed.verdict(end)
+        before = end
+    assert got == {k: v for k, v in expected.items() if k >= 3}
+    assert any(got.values()) == (growth == 0.0)
+
+
+def test_settled_stop_earliest_instant():
+    """The earliest stop: the transient's windows, then the shortest
+    period's windows (a whirl needs no growth reference)."""
+    assert SettledStop(origin=1.0, window=0.5, transient=0.5).earliest == 2.5
+    assert SettledStop(origin=0.0, window=1.0, transient=0.0).earliest == 2.0
+    assert SettledStop(origin=0.0, window=1.0, transient=1.0, periods=(2,)).earliest == 5.0
+    steady = SettledStop(origin=0.0, window=1.0, windows=2, transient=0.0)
+    verdicts = _verdicts(steady, lambda t: _rolling(t, 0.0))
+    assert min(t for t, v in verdicts.items() if v) == steady.earliest
+
+
 def test_a_run_that_reaches_its_cap_says_why_it_had_not_settled(tmp_path):
     """A monitored run that reaches its duration before it can settle
     records the monitor's last objection with the cap."""
     stop = SettledStop(origin=KICK, window=0.5, windows=2, transient=0.5)
     ds.simulate(collar_case(2.0), 2.0, path=tmp_path / "q.nc", progress=False, threads=1, monitor=stop).close()
     with open_result(tmp_path / "q.nc") as r:
-        assert r.attrs["stop_reason"] == ("reached the duration, 2 s (not settled: fewer than 2 windows after "
-                                          "the transient)")
+        assert r.attrs["stop_reason"] == ("reached the duration, 2 s (not settled: fewer than 2 windows of samples "
+                                          "after the transient)")
 
 
 def test_settled_stop_rejects_bad_settings():

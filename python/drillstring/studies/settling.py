@@ -146,9 +146,12 @@ class SettledStop:
 
     @property
     def earliest(self) -> float:
-        """The earliest instant the run can stop at, s."""
+        """The earliest instant the run can stop at, s: a whirl settled over
+        the shortest period's windows after the transient (a quiet BHA also
+        needs the window a swing before the last: not before
+        ``origin + window·(max(periods) + 1)``)."""
         first = int(np.ceil(self.transient / self.window - 1e-12))  # windows left out as the transient
-        return float(self.origin + self.window * max(first + self.windows, self._swing + 1))
+        return float(self.origin + self.window * (first + min(self.periods) * self.windows))
 
     def begin(self, solver: Any, history: dict[str, np.ndarray]) -> None:
         node = solver.node_properties()
@@ -163,14 +166,20 @@ class SettledStop:
         self.objection = None
         if history:
             self.update(history)
-            # Windows already past, summarised again as the run first did.
+            # Windows already past, summarised again as the run first did: up
+            # to the last instant at or before the checkpoint (solver.t; the
+            # last sample may lie just before an instant off the sample grid).
             t = np.concatenate(self._buffer["probe_time"]) if self._buffer["probe_time"] else np.zeros(0)
             if t.size:
-                k = np.floor((t[-1] - self.origin) / self.window + 1e-9)
+                k = np.floor((float(solver.t) - self.origin) / self.window + 1e-9)
                 ends = [self.origin + j * self.window for j in range(int(k) - self._kept, int(k) + 1)]
+                # A window is whole if no sample of it precedes the history's first.
+                spacing = float(np.median(np.diff(t))) if t.size > 1 else 0.0
                 for end in ends:
-                    if end - self.window >= t[0] - 1e-9 and end > self.origin:
+                    if end - self.window >= t[0] - spacing - 1e-9 and end > self.origin:
                         self._summaries.append(self._summary(end))
+                if self._summaries:
+                    self._judge()  # the last verdict's objection, as the run first had it
 
     def update(self, samples: dict[str, np.ndarray]) -> None:
         t = np.asarray(samples.get("probe_time", ()), dtype=np.float64)
@@ -243,20 +252,25 @@ class SettledStop:
         if not np.sqrt(now) > self.speed_floor:
             return 0.0
         if not then > 0:
-            return float("inf")
+            return float("inf")  # from standstill
         return float((now / then) ** (0.5 / m) - 1.0)
 
     def verdict(self, t: float) -> str | None:
         if t <= self.origin + 1e-9:
             return None
         self._summaries.append(self._summary(t))
+        return self._judge()
+
+    def _judge(self) -> str | None:
+        """The verdict on the windows summarised so far (sets ``objection``)."""
+        t = self._summaries[-1]["end"]
         eligible = [s for s in self._summaries if s["start"] >= self.origin + self.transient - 1e-9]
         settled, reasons = None, []  # the period that agrees; why each shorter one does not
         for period in self.periods:
             n = period * self.windows
             group = eligible[-n:]
             if len(group) < n or any(not s["modes"] for s in group):
-                reasons.append(f"fewer than {n} windows after the transient")
+                reasons.append(f"fewer than {n} windows of samples after the transient")
                 continue
             why = self._disagreement(group, period)
             if why is None:
@@ -270,8 +284,8 @@ class SettledStop:
                 settled, objection = None, "no window a swing before the last yet"
             elif growth > self.growth_tolerance:
                 settled = None
-                objection = (f"the quiet BHA's lateral speed grows {growth:.0%} a window "
-                             f"(more than {self.growth_tolerance:.0%})")
+                rate = "from standstill" if growth == np.inf else f"{growth:.0%} a window"
+                objection = f"the quiet BHA's lateral speed grows {rate} (more than {self.growth_tolerance:.0%})"
         self.objection = objection if settled is None else None
         if settled is None:
             return None
@@ -281,4 +295,5 @@ class SettledStop:
                f"{self.windows} swings of {settled} windows of {self.window:g} s, window by window")
         return (f"settled at {t:g} s: {' / '.join(classes)} at the {self._columns.size} watched probes over "
                 f"{how} (GRMS within {self.grms_tolerance:.0%} + {self.grms_floor:g} g, revolution rate within "
-                f"{self.frequency_tolerance:.0%}, lateral speed growing less than {self.growth_tolerance:.0%} a window)")
+                f"{self.frequency_tolerance:.0%}, a quiet BHA's lateral speed growing less than "
+                f"{self.growth_tolerance:.0%} a window)")
