@@ -525,7 +525,7 @@ def _drive(solver: Solver, sink: Any, t_final: float, progress: bool,
                 done = reached and (reason is not None or solver.t >= t_final)
                 if done and reason is None:
                     reason = f"reached the duration, {t_final:g} s"
-                    why = getattr(monitor, "objection", None)
+                    why = monitor.objection if monitor is not None else None
                     if why:
                         reason += f" (not settled: {why})"
                 now = time.perf_counter()
