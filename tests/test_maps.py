@@ -9,6 +9,7 @@ within a second — two attractors at every operating point, cheap to run.
 
 from __future__ import annotations
 
+import json
 import os
 import subprocess
 import sys
@@ -382,16 +383,27 @@ def test_a_kick_that_meets_a_standing_bha_is_flagged(tmp_path):
 
 
 def test_operating_map_of_points_with_their_own_changes(pool, tmp_path):
-    """A list of points, one with a case change of its own (a rougher
-    wall), quiet starts only: the map is on dims point × start and carries
-    each point's rpm, WOB and changes; bad arguments name themselves."""
-    m = operating_map(collar_case(2.0), points=[(100.0, 0.0), (100.0, 0.0, {"contact.mu_d": 0.3})],
+    """A list of points, with case changes of their own (a rougher wall; a
+    near-gauge stabilizer on the collar, as S7's variants carry), quiet
+    starts only: the map is on dims point × start and carries each point's
+    rpm, WOB and changes, and each cell ran its own case; bad arguments
+    name themselves."""
+    blades = {"distance_from_bit": 15.0, "length": 1.0, "od": 0.23}
+    m = operating_map(collar_case(2.0), points=[(100.0, 0.0), (100.0, 0.0, {"contact.mu_d": 0.3}),
+                                                (60.0, 0.0, {"stabilizer": blades})],
                       starts=("quiet",), kick_time=KICK, out=tmp_path / "pts", progress=False, executor=pool)
     assert m.grms.dims == ("point", "start")
-    assert list(m.rpm.values) == [100.0, 100.0] and list(m.changes.values) == ["", "contact.mu_d = 0.3"]
-    assert set(m["mode"].values.ravel()) == {"no contact"}
+    assert list(m.rpm.values) == [100.0, 100.0, 60.0]
+    assert list(m.changes.values) == ["", "contact.mu_d = 0.3", "stabilizer = 0.23 m OD at 15 m (1 m long)"]
+    assert list(m["mode"].values[:2, 0]) == ["no contact", "no contact"]
+    # The blades take the radial clearance from 32 mm (collar) to 5.6 mm: the
+    # quiet collar's start-up sway, clear of the wall without them, reaches it.
+    assert float(m.contact_share[2, 0]) > 0.1 and float(m.contact_share[0, 0]) == 0.0
     with open_result(tmp_path / "pts" / "cells" / "p01_rpm100_wob0" / "quiet.nc") as r:
         assert r.drillstring.case.contact.mu_d == 0.3
+    with open_result(tmp_path / "pts" / "cells" / "p02_rpm60_wob0" / "quiet.nc") as r:
+        (stabilizer,) = r.drillstring.case.stabilizers
+        assert (stabilizer.distance_from_bit, stabilizer.od) == (15.0, 0.23) and r.drillstring.case.rpm == 60.0
     with pytest.raises(ValueError, match="not both"):
         operating_map(collar_case(), rpm=[100.0], wob_kN=[0.0], points=[(100.0, 0.0)])
     with pytest.raises(ValueError, match=r"rpm = \[\] must name at least one value"):
@@ -448,6 +460,32 @@ def test_map_command_line(tmp_path):
     assert bad.returncode == 2 and "--rpm '60,fast' must be comma-separated numbers" in bad.stderr
 
 
+def test_map_command_line_points_set_and_dask_equal_the_python_map_on_a_pool(pool, tmp_path):
+    """`drillstring map CASE --points ... --set ... --dask local` (a Dask
+    LocalCluster of two worker processes) gives the map the Python call gives
+    on a local process pool with the same case change: every value of every
+    cell and start identical (a start's result depends on its case alone,
+    not on where it ran), the points and the changed friction coefficient in
+    map.nc."""
+    pytest.importorskip("dask.distributed")
+    path = tmp_path / "collar.toml"
+    save_case(collar_case(2.0), path)
+    out = tmp_path / "cli"
+    p = subprocess.run([sys.executable, "-m", "drillstring", "map", str(path), "--points", "60:0,100:0",
+                        "--set", "contact.mu_d=0.3", "--kick-time", "1.0", "--dask", "local", "--workers", "2",
+                        "--threads", "1", "--out", str(out), "--quiet"], capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stderr
+    case = replace(collar_case(2.0), contact=Contact(mu_d=0.3))
+    here = operating_map(case, points=[(60.0, 0.0), (100.0, 0.0)], kick_time=KICK, out=tmp_path / "py",
+                         progress=False, executor=pool, threads=1)
+    with xr.open_dataset(out / "map.nc") as m:
+        assert ds.loads_case(m.attrs["case_toml"]).contact.mu_d == 0.3
+        assert list(m.rpm.values) == [60.0, 100.0] and list(m.start.values) == ["quiet", "backward"]
+        for name in ("mode", "grms", "revolution_frequency", "contact_share", "stick_slip", "simulated_time"):
+            np.testing.assert_array_equal(m[name].values, here[name].values, err_msg=name)
+    assert str(here["mode"].sel(point=1, start="backward").values).startswith("backward whirl")
+
+
 def test_sweeps_up_and_down_show_the_hysteresis_of_the_collar(pool, tmp_path):
     """Continuation sweeps over 10 and 60 rpm from the quiet and the kicked
     start. Measured on this collar: kicked at 60 rpm it rolls backwards
@@ -487,6 +525,31 @@ def test_sweeps_up_and_down_show_the_hysteresis_of_the_collar(pool, tmp_path):
     xr.testing.assert_identical(again.drop_attrs(), m.drop_attrs())
 
 
+def test_a_sweep_carries_a_whirl_across_its_steps(pool, tmp_path):
+    """Sweeps over 60 and 100 rpm, where the kicked collar rolls at both
+    speeds: the backward branches keep rolling through the step to the
+    other speed (a dwell continues the whirl, it is not a fresh quiet
+    start, which would end in "no contact"), revolving at the new speed's
+    f_bw = f_rot r_o/(r_w − r_o) (3 %, as for an independent run), with the
+    class of the independent start at that cell (the other branch's first
+    dwell), and each continued dwell ends settled, not at its cap; the quiet
+    branches stay off the wall throughout."""
+    m = operating_map(collar_case(4.0), rpm=[60.0, 100.0], wob_kN=[0.0], method="sweep", kick_time=KICK,
+                      duration=4.0, until_settled=quick_stop(), out=tmp_path / "carry", progress=False,
+                      executor=pool, threads=1)
+    at = {(float(r), str(s)): m.sel(wob_kN=0.0, rpm=r, start=s) for r in m.rpm.values for s in m.start.values}
+    for rpm, continued, independent in ((100.0, "backward up", "backward down"), (60.0, "backward down",
+                                                                                   "backward up")):
+        cell = at[(rpm, continued)]
+        assert str(cell["mode"].values) == str(at[(rpm, independent)]["mode"].values) == "backward whirl (rolling)"
+        assert float(cell.revolution_frequency) == pytest.approx(
+            formulas.backward_whirl_frequency(rpm, COLLAR.od, HOLE), rel=0.03)
+        assert str(cell.stop_reason.values).startswith("settled"), str(cell.stop_reason.values)
+        assert str(cell.reached_from.values) == f"continued from {160.0 - rpm:g} rpm / 0 kN"
+        assert str(at[(rpm, independent)].reached_from.values) == "forked from the row's spin-up at 1 s"
+    assert all(str(at[(r, s)]["mode"].values) == "no contact" for r in (60.0, 100.0) for s in ("quiet up", "quiet down"))
+
+
 def test_whirl_margin_tells_how_easily_a_cell_whirls(pool, tmp_path):
     """The smallest backward kick (a fraction of Ω r_o) that ends in
     sustained backward whirl, by bisection on a log scale from forked
@@ -510,6 +573,30 @@ def test_whirl_margin_tells_how_easily_a_cell_whirls(pool, tmp_path):
     assert len(fig.axes) == 4  # the map and the margin, each with its colour bar
     with pytest.raises(ValueError, match="margin = True needs method"):
         operating_map(collar_case(), rpm=[30.0, 100.0], wob_kN=[0.0], method="sweep", margin=True)
+
+
+def test_whirl_margin_is_zero_where_the_unkicked_start_whirls_by_itself(tmp_path):
+    """Margin 0 where the cell's unkicked start ends in backward whirl, found
+    also for a map without a quiet start and without forked starts: the
+    margin runs its own spin-up to the kick time (margin-trunk.nc) and the
+    unkicked start from it (margin-0.nc), and needs no kicked trial. Here
+    the case carries a full backward kick of its own at 0.8 s, before the
+    map's kick time, so its "quiet" start rolls (the collar at 100 rpm
+    locks into rolling within a second of a kick)."""
+    early = Kick(t=0.8, from_bit=0.5, to_bit=30.0, direction="backward", speed=1.0, speed_unit="rolling")
+    case = replace(collar_case(4.0), disturbances=(early,))
+    out = tmp_path / "m0"
+    m = operating_map(case, rpm=[100.0], wob_kN=[0.0], starts=("backward",), kick_time=KICK, duration=4.0,
+                      forked=False, until_settled=quick_stop(), margin=True, out=out, progress=False, workers=1,
+                      threads=1)
+    cell = out / "cells" / "rpm100_wob0"
+    assert float(m.whirl_margin.sel(wob_kN=0.0, rpm=100.0)) == 0.0
+    assert (cell / "margin-trunk.nc").is_file() and (cell / "margin-0.nc").is_file()
+    trials = json.loads((cell / "margin.json").read_text())["trials"]  # fraction of Ω r_o → class
+    assert list(trials) == ["0"] and trials["0"].startswith("backward whirl")
+    assert str(m.margin_fidelity.sel(wob_kN=0.0, rpm=100.0).values) == "full"
+    assert str(m.reached_from.sel(wob_kN=0.0, rpm=100.0, start="backward").values) == "the static state"
+    assert m.attrs["margin_simulated_time"] > 1.0  # the margin's own spin-up (1 s) counts whole
 
 
 def test_screening_fidelity_keeps_the_class_and_the_grms_within_its_band(pool, tmp_path):
@@ -582,6 +669,41 @@ def test_the_map_picture_hatches_stick_slip_visibly(tmp_path):
     hatched = [p for p in fig.axes[0].patches if p.get_hatch()]
     assert len(hatched) == 1 and hatched[0].get_x() == pytest.approx(40.0)  # the 60 rpm cell, from 40 to 80
     assert matplotlib.colors.to_rgba(hatched[0].get_edgecolor())[3] > 0 and hatched[0].get_alpha() in (None, 1.0)
+
+
+def test_the_map_picture_rings_disagreement_and_outlines_the_safe_window(tmp_path):
+    """The other marks of the picture, on a hand-made two-cell map: the
+    colour is each cell's worst GRMS; the 60 rpm cell (starts disagree,
+    5 g) gets the blue ring and the rolling marker; the 100 rpm cell (every
+    start below 1 g and stick–slip 0.5) is the safe window, outlined in
+    green by exactly its four edges (80–120 rpm × 45–55 kN); raising the GRMS
+    limit to 10 g takes the 60 rpm cell in and the outline grows to both."""
+    import matplotlib.colors
+
+    cells = {"grms": [[[0.05, 5.0], [0.02, 0.03]]], "stick_slip": [[[0.1, 0.2], [0.1, 0.2]]]}
+    m = xr.Dataset({name: (("wob_kN", "rpm", "start"), np.array(v)) for name, v in cells.items()},
+                   coords={"wob_kN": [50.0], "rpm": [60.0, 100.0], "start": ["quiet", "backward"]})
+    m["worst_grms"] = m.grms.max("start")
+    m["worst_mode"] = (("wob_kN", "rpm"), [["backward whirl (rolling)", "no contact"]])
+    m["starts_disagree"] = (("wob_kN", "rpm"), [[1, 0]])
+    m.attrs["cells"] = 2
+
+    def outline(fig):
+        green = matplotlib.colors.to_rgba("tab:green")
+        segments = [line.get_xydata() for line in fig.axes[0].lines
+                    if matplotlib.colors.to_rgba(line.get_color()) == green]
+        points = np.concatenate(segments)
+        return len(segments), (points[:, 0].min(), points[:, 0].max(), points[:, 1].min(), points[:, 1].max())
+
+    fig = ds.plots.operating_map(m, path=tmp_path / "map.png")
+    ax = fig.axes[0]
+    np.testing.assert_allclose(np.ravel(ax.collections[0].get_array()), [5.0, 0.03])  # the mesh: worst GRMS
+    blue = matplotlib.colors.to_rgba("tab:blue")
+    rings = [c.get_offsets()[0].tolist() for c in ax.collections[1:]
+             if len(c.get_edgecolor()) and tuple(c.get_edgecolor()[0]) == blue]
+    assert rings == [[60.0, 50.0]]
+    assert outline(fig) == (4, (80.0, 120.0, 45.0, 55.0))
+    assert outline(ds.plots.operating_map(m, grms_limit=10.0)) == (6, (40.0, 120.0, 45.0, 55.0))
 
 
 def _terminate_the_parent_alone(command: list[str], files: str, folder: Path) -> None:

@@ -174,12 +174,21 @@ def _map(args: argparse.Namespace) -> int:
     cells = len(points) if points is not None else len(rpm) * len(wob)
     _say(args, f"drillstring {__version__}: operating map of {name}, {cells} cells, starts {', '.join(starts)}, "
                f"at most {case.run.duration:g} s each -> {out}/")
-    result = maps.operating_map(case, rpm=rpm, wob_kN=wob, points=points, starts=starts, kick_time=args.kick_time,
-                                until_settled=not args.no_settled_stop, method=args.method,
-                                along="wob_kN" if args.along == "wob" else "rpm", margin=args.margin,
-                                fidelity=args.fidelity, confirm=args.confirm,
-                                workers=args.workers, threads=args.threads, out=out, progress=not args.quiet,
-                                force=args.force)
+    executor, closer = None, None
+    if args.dask:
+        from .studies.runner import executor_for
+
+        executor, closer = executor_for(args.workers or 2, args.dask)
+    try:
+        result = maps.operating_map(case, rpm=rpm, wob_kN=wob, points=points, starts=starts,
+                                    kick_time=args.kick_time, until_settled=not args.no_settled_stop,
+                                    method=args.method, along="wob_kN" if args.along == "wob" else "rpm",
+                                    margin=args.margin, fidelity=args.fidelity, confirm=args.confirm,
+                                    executor=executor, workers=args.workers, threads=args.threads, out=out,
+                                    progress=not args.quiet, force=args.force)
+    finally:
+        for thing in closer or ():
+            thing.close()
     print(maps.format_map(result))
     if args.figure:
         from .output.plots import operating_map
@@ -731,6 +740,8 @@ def _parser() -> argparse.ArgumentParser:
     mp.add_argument("--margin", action="store_true",
                     help="also find each cell's whirl margin: the smallest backward kick (× the rolling speed) "
                     "that ends in backward whirl (points only)")
+    mp.add_argument("--dask", metavar="ADDRESS|local", help="run the starts on a Dask scheduler, or 'local' for a "
+                    "LocalCluster of --workers processes (needs pip install 'drillstring[cluster]')")
     _starts_options(mp, workers="the cores", out="the cells' result files and map.nc (default: NAME-map)",
                     figure="the map")
     mp.set_defaults(func=_map)

@@ -60,6 +60,8 @@ MAP_VARIABLES = {
     "simulated_time": ("s", "simulated time the start spent on this cell, its shared spin-up not counted"),
     "analysed_from": ("s", "start of the settled interval analysed"),
     "stop_reason": ("1", "why the start stopped: settled (and how), or its duration reached (and why not settled)"),
+    "reached_from": ("1", "how the start came to this cell: forked from the cell's spin-up (and when), from the "
+                          "static state, or (a sweep's later dwells) continued from the previous cell's state"),
     "bit_rpm_at_kick": ("rpm", "bit speed over the half second before the start's kick (NaN: no kick, or a sweep)"),
     "bit_turning_from": ("s", "first time from the kick on that the quiet start's bit turns at a quarter of the "
                               "set speed (NaN: never, no quiet start, or a sweep)"),
@@ -195,7 +197,8 @@ def operating_map(
         or their GRMS differ more than :data:`GRMS_RATIO_DISAGREE` times:
         the answer depends on how the string is started) and, with
         ``margin``, ``whirl_margin`` with its bracket ``margin_low`` and
-        ``margin_high`` (fractions of Ω r_o); attributes
+        ``margin_high`` (fractions of Ω r_o) and ``margin_fidelity`` (the
+        trials run at the map's fidelity, also in confirmed cells); attributes
         ``wall_time``, ``simulated_time`` and ``cpu_time`` (s, all starts,
         each cell's spin-up once; ``cpu_time`` the runs' CPU, the figure of
         cost on a shared machine, with ``method="points"``), ``fidelity`` ("full": every value from the case's own
@@ -250,7 +253,8 @@ def operating_map(
                                 until_settled, along, step_ramp, folder / ("sweeps" if fidelity == "full" else
                                                                            "sweeps-screen"),
                                 executor, workers, threads, progress, force)
-            result.attrs.update(fidelity=fidelity, case_toml=dumps_case(case))
+            result["fidelity"] = (("wob_kN", "rpm"), np.full((result.sizes["wob_kN"], result.sizes["rpm"]), fidelity))
+            result.attrs.update(fidelity=fidelity, confirmed=0, case_toml=dumps_case(case))
             result.attrs["wall_time"] = time.perf_counter() - started
             if out is not None:
                 result.to_netcdf(folder / "map.nc", engine="h5netcdf")
@@ -280,7 +284,7 @@ def operating_map(
                                   steps=int(margin_steps), settle=t_kick + (cap - t_kick) / 3, window=window)
                        for plan, (t_kick, span, cap) in zip(plans, facts)]
             execute(margins, executor, workers, threads, progress, force, desc="whirl margins")
-            _add_margins(result, margins, cells, points is None)
+            _add_margins(result, margins, cells, points is None, fidelity)
         result.attrs.update(wall_time=time.perf_counter() - started,
                             simulated_time=float(sum(p.attrs["simulated_time"] for p in probes_)),
                             cpu_time=float(sum(p.attrs["cpu_time"] for p in probes_)),
@@ -310,8 +314,10 @@ def _refuse_foreign_map(path: Path, case: Case, force: bool) -> None:
                          "or give force=True (--force) to overwrite it")
 
 
-def _add_margins(result: xr.Dataset, margins: list[Any], cells: list[tuple], grid: bool) -> None:
-    """The margin bisections' records (``margin.json`` per cell) into the map."""
+def _add_margins(result: xr.Dataset, margins: list[Any], cells: list[tuple], grid: bool, fidelity: str) -> None:
+    """The margin bisections' records (``margin.json`` per cell) into the map,
+    with the fidelity of their trials (``margin_fidelity``: a confirmed
+    cell's margin is still the screen's, its trials are not re-run)."""
     import json
 
     found = [json.loads((m.folder / "margin.json").read_text()) for m in margins]
@@ -328,6 +334,7 @@ def _add_margins(result: xr.Dataset, margins: list[Any], cells: list[tuple], gri
             ("margin_high", "margin_high", "smallest kick tried that whirled (the bracket's upper end)")):
         values = np.array([float(found[i][name]) for i in order]).reshape(shape)
         result[key] = (dims, values, {"units": "1", "long_name": long_name + ", a fraction of the rolling speed"})
+    result["margin_fidelity"] = (dims, np.full(shape, fidelity), {"long_name": "fidelity of the margin's trials"})
     result.attrs.update(margin_range=[margins[0].low, margins[0].high], margin_steps=margins[0].steps)
     # The trials' own simulated time (each forked from its cell's spin-up), in the map's total.
     from ..running.results import ResultFile
@@ -336,7 +343,8 @@ def _add_margins(result: xr.Dataset, margins: list[Any], cells: list[tuple], gri
     for m in margins:
         for trial in m.folder.glob("margin-*.nc"):
             with ResultFile(trial, None, (), {}, mode="r") as f:
-                extra += float(f.attrs()["simulated_time"]) - float(m.point.fork_time)
+                # a trial forks at the kick time; the margin's own spin-up (if any) counts whole
+                extra += float(f.attrs()["simulated_time"]) - (0.0 if trial.stem == "margin-trunk" else m.kick_time)
     result.attrs["margin_simulated_time"] = extra
 
 
@@ -449,6 +457,8 @@ def _rows_of_probe(probe: xr.Dataset) -> list[dict[str, Any]]:
     """The map's values of each start of one cell's probe."""
     worst = np.nanargmax(probe.grms.values, axis=1)
     shared = 0.0 if np.isnan(probe.attrs["fork_time"]) else float(probe.attrs["fork_time"])
+    reached = "the static state" if np.isnan(probe.attrs["fork_time"]) else \
+        f"forked from the cell's spin-up at {shared:.4g} s"
     return [{"mode": str(probe.bha_mode.values[s]), "grms": float(probe.grms_max.values[s]),
              "revolution_frequency": float(probe.revolution_frequency.values[s, k]),
              "contact_share": float(probe.contact_share.values[s, k]),
@@ -457,7 +467,7 @@ def _rows_of_probe(probe: xr.Dataset) -> list[dict[str, Any]]:
              "stuck_share": float(probe["stuck_share"].values[s]) if "stuck_share" in probe else float("nan"),
              "stopped_at": float(probe.simulated_time.values[s]),
              "simulated_time": float(probe.simulated_time.values[s]) - shared,
-             "stop_reason": str(probe.stop_reason.values[s]),
+             "stop_reason": str(probe.stop_reason.values[s]), "reached_from": reached,
              "bit_rpm_at_kick": float("nan") if str(probe.start.values[s]) == "quiet" else
              float(probe.attrs["bit_rpm_at_kick"]),
              "bit_turning_from": float(probe.attrs["bit_turning_from"])} for s, k in enumerate(worst)]

@@ -23,7 +23,8 @@ from typing import Any
 
 from ..input.case import Kick
 from ..input.casefile import dumps_case, loads_case
-from .engine import PointPlan, start_job
+from .engine import TRUNK, PointPlan, start_job
+from .engine import trunk_job as run_trunk
 from .settling import SettledStop
 
 __all__ = ["MarginPlan", "margin_job", "is_whirl", "MARGIN_LOW", "MARGIN_HIGH", "MARGIN_STEPS"]
@@ -71,12 +72,15 @@ class MarginPlan:
     def jobs(self, threads: int) -> list[tuple[Any, tuple[Any, ...]]]:
         p = self.point
         starts = {dumps_case(c): p.path(name) for name, c in p.starts}
-        return [(margin_job, (dumps_case(p.base), str(p.folder), dumps_case(p.starts[0][1]), starts, self.kick_time,
-                              self.span, p.monitor, self.low, self.high, self.steps, self.settle, self.window,
-                              threads))]
+        # The trials fork at the kick time: from the point's own spin-up when
+        # it parts there, else from a spin-up of the margin's own.
+        trunk = p.path(TRUNK) if p.fork_time == self.kick_time else str(p.folder / "margin-trunk.nc")
+        return [(margin_job, (dumps_case(p.base), str(p.folder), dumps_case(p.starts[0][1]), starts, trunk,
+                              self.kick_time, self.span, p.monitor, self.low, self.high, self.steps, self.settle,
+                              self.window, threads))]
 
 
-def _trial(base_toml: str, folder: str, run_toml: str, starts: dict[str, str], t_kick: float,
+def _trial(base_toml: str, folder: str, run_toml: str, starts: dict[str, str], trunk: str, t_kick: float,
            span: tuple[float, float], fraction: float, monitor: SettledStop | None, settle: float, window: float,
            threads: int) -> str:
     """Runs (or reuses) the trial with a backward kick of `fraction` Ω r_o
@@ -90,16 +94,17 @@ def _trial(base_toml: str, folder: str, run_toml: str, starts: dict[str, str], t
                 speed_unit="rolling")
     text = dumps_case(replace(base, run=run, disturbances=tuple(base.disturbances) + (kick,)))
     path = starts.get(text, str(Path(folder) / f"margin-{fraction:.6g}.nc"))
-    start_job(text, path, threads, str(Path(folder) / "trunk.nc"), monitor)
+    start_job(text, path, threads, trunk, monitor)
     with open_result(path) as r:
         return start_row(r, _analysed_from(r, settle, monitor), window)["mode"]
 
 
-def margin_job(base_toml: str, folder: str, run_toml: str, starts: dict[str, str], t_kick: float,
+def margin_job(base_toml: str, folder: str, run_toml: str, starts: dict[str, str], trunk: str, t_kick: float,
                span: tuple[float, float], monitor: SettledStop | None, low: float, high: float, steps: int,
                settle: float, window: float, threads: int) -> dict[str, Any]:
     """The whirl margin of one cell (the unit of work sent to a pool): the
-    quiet start's and the strongest kick's classes first, then bisection.
+    unkicked start's class first (run as a trial ``margin-0.nc`` where the
+    cell has no quiet start), the strongest kick's next, then bisection.
     Writes ``margin.json`` in the cell's folder (and reuses one made with
     the same settings).
 
@@ -124,15 +129,21 @@ def margin_job(base_toml: str, folder: str, run_toml: str, starts: dict[str, str
         record.write_text(json.dumps(out, indent=1))
         return out
 
-    quiet = Path(folder) / "quiet.nc"
-    if quiet.exists():
-        with open_result(quiet) as r:
-            if is_whirl(start_row(r, _analysed_from(r, settle, monitor), window)["mode"]):
-                return done(0.0, 0.0, 0.0)
+    # The unkicked start (the point's own quiet start when it has one, found
+    # by its case, else a trial of its own): margin 0 if it whirls by itself.
+    base, run = loads_case(base_toml), loads_case(run_toml).run
+    run_trunk(dumps_case(replace(base, run=replace(run, duration=t_kick))), trunk, threads)  # kept if done
+    quiet_toml = dumps_case(replace(base, run=run))
+    quiet = starts.get(quiet_toml, str(Path(folder) / "margin-0.nc"))
+    start_job(quiet_toml, quiet, threads, trunk, monitor)
+    with open_result(quiet) as r:
+        trials["0"] = start_row(r, _analysed_from(r, settle, monitor), window)["mode"]
+    if is_whirl(trials["0"]):
+        return done(0.0, 0.0, 0.0)
 
     def whirls(f: float) -> bool:
-        trials[f"{f:.6g}"] = _trial(base_toml, folder, run_toml, starts, t_kick, span, f, monitor, settle, window,
-                                    threads)
+        trials[f"{f:.6g}"] = _trial(base_toml, folder, run_toml, starts, trunk, t_kick, span, f, monitor, settle,
+                                    window, threads)
         return is_whirl(trials[f"{f:.6g}"])
 
     if not whirls(high):

@@ -179,6 +179,7 @@ def branch_rows(path: str, window: float) -> list[dict[str, Any]]:
     rows = []
     with open_result(path) as r:
         t = r.time_probe.values
+        previous = None
         for d in read_dwells(path):
             inside = np.flatnonzero((t >= d["begin"]) & (t <= d["end"] + 1e-9))
             part = r.isel(time_probe=slice(int(inside[0]), int(inside[-1]) + 1))
@@ -186,6 +187,9 @@ def branch_rows(path: str, window: float) -> list[dict[str, Any]]:
             # A dwell starts from the previous cell's state, not from a kick of its own.
             row.update(rpm=d["rpm"], wob_kN=d["wob_kN"], stop_reason=d["stop_reason"], stopped_at=d["end"],
                        simulated_time=d["end"] - d["begin"], bit_rpm_at_kick=float("nan"),
-                       bit_turning_from=float("nan"))
+                       bit_turning_from=float("nan"),
+                       reached_from=f"forked from the row's spin-up at {d['begin']:.4g} s" if previous is None
+                       else f"continued from {previous['rpm']:g} rpm / {previous['wob_kN']:g} kN")
             rows.append(row)
+            previous = d
     return rows
