@@ -652,19 +652,26 @@ def test_starts_disagree_on_class_or_on_an_order_of_magnitude_of_grms():
     np.testing.assert_array_equal(starts_disagree(modes, grms), [True, True, False, False, False])
 
 
-def test_the_map_picture_hatches_stick_slip_visibly(tmp_path):
-    """Hatching where a start's stick–slip severity passes the limit: one
-    visible hatched patch per such cell (an invisible, fully transparent
-    hatch once passed this test's predecessor), none elsewhere."""
-    import matplotlib.colors
-
-    cells = {"grms": [[[0.05, 5.0], [0.02, 0.03]]], "stick_slip": [[[1.3, 0.2], [0.1, 0.2]]]}
+def _two_cell_map(quiet_stick_slip_at_60: float) -> xr.Dataset:
+    """A hand-made map at 50 kN: 60 rpm (quiet 0.05 g, backward 5 g rolling:
+    the starts disagree) and 100 rpm (0.02 and 0.03 g, no contact)."""
+    cells = {"grms": [[[0.05, 5.0], [0.02, 0.03]]], "stick_slip": [[[quiet_stick_slip_at_60, 0.2], [0.1, 0.2]]]}
     m = xr.Dataset({name: (("wob_kN", "rpm", "start"), np.array(v)) for name, v in cells.items()},
                    coords={"wob_kN": [50.0], "rpm": [60.0, 100.0], "start": ["quiet", "backward"]})
     m["worst_grms"] = m.grms.max("start")
     m["worst_mode"] = (("wob_kN", "rpm"), [["backward whirl (rolling)", "no contact"]])
     m["starts_disagree"] = (("wob_kN", "rpm"), [[1, 0]])
     m.attrs["cells"] = 2
+    return m
+
+
+def test_the_map_picture_hatches_stick_slip_visibly(tmp_path):
+    """Hatching where a start's stick–slip severity passes the limit: one
+    visible hatched patch per such cell (an invisible, fully transparent
+    hatch once passed this test's predecessor), none elsewhere."""
+    import matplotlib.colors
+
+    m = _two_cell_map(quiet_stick_slip_at_60=1.3)
     fig = ds.plots.operating_map(m, path=tmp_path / "map.png")
     hatched = [p for p in fig.axes[0].patches if p.get_hatch()]
     assert len(hatched) == 1 and hatched[0].get_x() == pytest.approx(40.0)  # the 60 rpm cell, from 40 to 80
@@ -680,13 +687,7 @@ def test_the_map_picture_rings_disagreement_and_outlines_the_safe_window(tmp_pat
     limit to 10 g takes the 60 rpm cell in and the outline grows to both."""
     import matplotlib.colors
 
-    cells = {"grms": [[[0.05, 5.0], [0.02, 0.03]]], "stick_slip": [[[0.1, 0.2], [0.1, 0.2]]]}
-    m = xr.Dataset({name: (("wob_kN", "rpm", "start"), np.array(v)) for name, v in cells.items()},
-                   coords={"wob_kN": [50.0], "rpm": [60.0, 100.0], "start": ["quiet", "backward"]})
-    m["worst_grms"] = m.grms.max("start")
-    m["worst_mode"] = (("wob_kN", "rpm"), [["backward whirl (rolling)", "no contact"]])
-    m["starts_disagree"] = (("wob_kN", "rpm"), [[1, 0]])
-    m.attrs["cells"] = 2
+    m = _two_cell_map(quiet_stick_slip_at_60=0.1)
 
     def outline(fig):
         green = matplotlib.colors.to_rgba("tab:green")
