@@ -174,11 +174,9 @@ def _map(args: argparse.Namespace) -> int:
     cells = len(points) if points is not None else len(rpm) * len(wob)
     _say(args, f"drillstring {__version__}: operating map of {name}, {cells} cells, starts {', '.join(starts)}, "
                f"at most {case.run.duration:g} s each -> {out}/")
-    executor, closer = None, None
-    if args.dask:
-        from .studies.runner import executor_for
+    from .studies.runner import executor_for, release_executor
 
-        executor, closer = executor_for(args.workers or 2, args.dask)
+    executor, closer = executor_for(args.workers or 2, args.dask) if args.dask else (None, None)
     try:
         result = maps.operating_map(case, rpm=rpm, wob_kN=wob, points=points, starts=starts,
                                     kick_time=args.kick_time, until_settled=not args.no_settled_stop,
@@ -187,8 +185,7 @@ def _map(args: argparse.Namespace) -> int:
                                     executor=executor, workers=args.workers, threads=args.threads, out=out,
                                     progress=not args.quiet, force=args.force)
     finally:
-        for thing in closer or ():
-            thing.close()
+        release_executor(executor, False, closer)  # closes the Dask client and cluster, if any
     print(maps.format_map(result))
     if args.figure:
         from .output.plots import operating_map

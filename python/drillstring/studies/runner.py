@@ -163,3 +163,12 @@ def executor_for(workers: int, dask: Any) -> tuple[cf.Executor, Any]:
         return client.get_executor(), (client, cluster)
     client = Client(dask)
     return client.get_executor(), (client,)
+
+
+def release_executor(executor: cf.Executor | None, own: bool, closer: Any) -> None:
+    """Shuts down a pool this call started (``own``) and closes what came
+    with an executor of :func:`executor_for` (a Dask client and cluster)."""
+    if own and executor is not None:
+        executor.shutdown(wait=True, cancel_futures=True)
+    for thing in closer or ():
+        thing.close()

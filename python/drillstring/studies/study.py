@@ -44,20 +44,12 @@ from ..input.case import Case, Stabilizer
 from ..input.casefile import dumps_case, load_case
 from ..running.progress import job_progress
 from .changes import apply_changes
-from .runner import WAKE_EVERY, executor_for, file_status, refuse_foreign, run_case, stop_workers
+from .runner import WAKE_EVERY, executor_for, file_status, refuse_foreign, release_executor, run_case, stop_workers
 from .settling import SettledStop
 
 __all__ = ["Study", "apply_changes", "run_study", "run_case", "read_index", "load_study", "PRESETS", "preset"]
 
 INDEX = "index.csv"
-
-
-def _release(executor: Any, own: bool, closer: Any) -> None:
-    """Shuts down a pool this call started and closes what came with it (a Dask cluster)."""
-    if own:
-        executor.shutdown(wait=True, cancel_futures=True)
-    for thing in closer or ():
-        thing.close()
 
 
 def _slug(changes: dict[str, Any]) -> str:
@@ -382,7 +374,7 @@ def run_study(
                 stop_workers(executor)
             raise
         finally:
-            _release(executor, own, closer)
+            release_executor(executor, own, closer)
             _write_rows(out / INDEX, [rows[c] for c, _, _ in cases])
         return [rows[c] for c, _, _ in cases]
     if study.starts:
@@ -393,7 +385,7 @@ def run_study(
                 stop_workers(executor)
             raise
         finally:
-            _release(executor, own, closer)
+            release_executor(executor, own, closer)
         _write_rows(out / INDEX, [rows[c] for c, _, _ in cases])
         return [rows[c] for c, _, _ in cases]
     todo = [(cid, case) for cid, _, case in cases
