@@ -652,6 +652,25 @@ def test_starts_disagree_on_class_or_on_an_order_of_magnitude_of_grms():
     np.testing.assert_array_equal(starts_disagree(modes, grms), [True, True, False, False, False])
 
 
+def test_whirl_margin_refuses_to_overwrite_results_of_another_case(tmp_path):
+    """A margin trial's file name (here margin-0.nc, the unkicked start the
+    margin runs when the map has none) holding a finished result of another
+    case is refused before any trial runs, naming the file, and left
+    untouched; every file the bisection can write is checked, not only
+    those it happens to reach."""
+    early = Kick(t=0.8, from_bit=0.5, to_bit=30.0, direction="backward", speed=1.0, speed_unit="rolling")
+    cell = tmp_path / "m" / "cells" / "rpm100_wob0"
+    cell.mkdir(parents=True)
+    ds.simulate(collar_case(0.6, rpm=60.0), 0.6, path=cell / "margin-0.nc", progress=False, threads=1).close()
+    before = os.stat(cell / "margin-0.nc").st_mtime_ns
+    with pytest.raises(ValueError, match=r"margin-0\.nc: holds the results of another case"):
+        operating_map(replace(collar_case(4.0), disturbances=(early,)), rpm=[100.0], wob_kN=[0.0],
+                      starts=("backward",), kick_time=KICK, duration=4.0, until_settled=quick_stop(), margin=True,
+                      out=tmp_path / "m", progress=False, workers=1, threads=1)
+    assert os.stat(cell / "margin-0.nc").st_mtime_ns == before
+    assert not (cell / "margin-1.nc").exists() and not (cell / "margin.json").exists()
+
+
 def _two_cell_map(quiet_stick_slip_at_60: float) -> xr.Dataset:
     """A hand-made map at 50 kN: 60 rpm (quiet 0.05 g, backward 5 g rolling:
     the starts disagree) and 100 rpm (0.02 and 0.03 g, no contact)."""

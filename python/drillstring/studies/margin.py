@@ -21,7 +21,7 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
-from ..input.case import Kick
+from ..input.case import Case, Kick, Run
 from ..input.casefile import dumps_case, loads_case
 from .engine import TRUNK, PointPlan, start_job
 from .engine import trunk_job as run_trunk
@@ -63,8 +63,27 @@ class MarginPlan:
     def folder(self) -> Path:
         return self.point.folder
 
+    def _trunk(self) -> str:
+        """Where the trials fork at the kick time: the point's own spin-up
+        when it parts there, else a spin-up of the margin's own."""
+        p = self.point
+        return p.path(TRUNK) if p.fork_time == self.kick_time else str(p.folder / "margin-trunk.nc")
+
     def files(self) -> list[tuple[str, str]]:
-        return []  # trials are named by their kick; a foreign file is refused by start_job's reuse check
+        """(case TOML, path) of every file the bisection may write — its own
+        spin-up, the unkicked start where the point has none, and every kick
+        the bisection can reach — so that results of another case there are
+        refused before anything runs (the point's own starts are its plan's)."""
+        p = self.point
+        base, run = p.base, p.starts[0][1].run
+        own = {dumps_case(c) for _, c in p.starts}
+        out = [] if self._trunk() == p.path(TRUNK) else [(dumps_case(_trunk_case(base, run, self.kick_time)),
+                                                          self._trunk())]
+        for f in [0.0, *_fractions(self.low, self.high, self.steps)]:
+            text = dumps_case(_trial_case(base, run, self.kick_time, self.span, f))
+            if text not in own:
+                out.append((text, _trial_path(self.folder, f)))
+        return out
 
     def trunk_job(self, threads: int) -> None:
         return None
@@ -72,28 +91,58 @@ class MarginPlan:
     def jobs(self, threads: int) -> list[tuple[Any, tuple[Any, ...]]]:
         p = self.point
         starts = {dumps_case(c): p.path(name) for name, c in p.starts}
-        # The trials fork at the kick time: from the point's own spin-up when
-        # it parts there, else from a spin-up of the margin's own.
-        trunk = p.path(TRUNK) if p.fork_time == self.kick_time else str(p.folder / "margin-trunk.nc")
-        return [(margin_job, (dumps_case(p.base), str(p.folder), dumps_case(p.starts[0][1]), starts, trunk,
+        return [(margin_job, (dumps_case(p.base), str(p.folder), dumps_case(p.starts[0][1]), starts, self._trunk(),
                               self.kick_time, self.span, p.monitor, self.low, self.high, self.steps, self.settle,
                               self.window, threads))]
+
+
+def _trunk_case(base: Case, run: Run, t_kick: float) -> Case:
+    """The spin-up the trials fork from: the base case run to the kick time."""
+    return replace(base, run=replace(run, duration=t_kick))
+
+
+def _trial_case(base: Case, run: Run, t_kick: float, span: tuple[float, float], fraction: float) -> Case:
+    """The trial with a backward kick of `fraction` Ω r_o at `t_kick` over
+    `span` (m above the bit); fraction 0 is the unkicked start."""
+    if fraction == 0:
+        return replace(base, run=run)
+    kick = Kick(t=t_kick, from_bit=span[0], to_bit=span[1], direction="backward", speed=fraction,
+                speed_unit="rolling")
+    return replace(base, run=run, disturbances=tuple(base.disturbances) + (kick,))
+
+
+def _trial_path(folder: str | Path, fraction: float) -> str:
+    return str(Path(folder) / f"margin-{fraction:.6g}.nc")
+
+
+def _fractions(low: float, high: float, steps: int) -> list[float]:
+    """Every kick the bisection can try: both ends and each midpoint it may
+    reach in `steps` steps, computed as :func:`margin_job` computes them."""
+    out = [high, low]
+
+    def split(lo: float, hi: float, left: int) -> None:
+        if left:
+            mid = math.sqrt(lo * hi)
+            out.append(mid)
+            split(lo, mid, left - 1)
+            split(mid, hi, left - 1)
+
+    split(low, high, steps)
+    return out
 
 
 def _trial(base_toml: str, folder: str, run_toml: str, starts: dict[str, str], trunk: str, t_kick: float,
            span: tuple[float, float], fraction: float, monitor: SettledStop | None, settle: float, window: float,
            threads: int) -> str:
     """Runs (or reuses) the trial with a backward kick of `fraction` Ω r_o
-    (a start of the point when it is one: the backward start is the
-    fraction 1); its class."""
+    (a start of the point when it is one: the quiet start is the fraction
+    0, the backward start the fraction 1); its class."""
     from ..running.results import open_result
     from .whirl import _analysed_from, start_row
 
     base, run = loads_case(base_toml), loads_case(run_toml).run
-    kick = Kick(t=t_kick, from_bit=span[0], to_bit=span[1], direction="backward", speed=fraction,
-                speed_unit="rolling")
-    text = dumps_case(replace(base, run=run, disturbances=tuple(base.disturbances) + (kick,)))
-    path = starts.get(text, str(Path(folder) / f"margin-{fraction:.6g}.nc"))
+    text = dumps_case(_trial_case(base, run, t_kick, span, fraction))
+    path = starts.get(text, _trial_path(folder, fraction))
     start_job(text, path, threads, trunk, monitor)
     with open_result(path) as r:
         return start_row(r, _analysed_from(r, settle, monitor), window)["mode"]
@@ -113,9 +162,6 @@ def margin_job(base_toml: str, folder: str, run_toml: str, starts: dict[str, str
         ``margin_low``, ``margin_high`` (the bracket) and ``trials``
         (fraction → class).
     """
-    from ..running.results import open_result
-    from .whirl import _analysed_from, start_row
-
     record = Path(folder) / "margin.json"
     asked = {"low": low, "high": high, "steps": steps, "kick_time": t_kick, "span": list(span)}
     if record.exists():
@@ -129,23 +175,16 @@ def margin_job(base_toml: str, folder: str, run_toml: str, starts: dict[str, str
         record.write_text(json.dumps(out, indent=1))
         return out
 
-    # The unkicked start (the point's own quiet start when it has one, found
-    # by its case, else a trial of its own): margin 0 if it whirls by itself.
-    base, run = loads_case(base_toml), loads_case(run_toml).run
-    run_trunk(dumps_case(replace(base, run=replace(run, duration=t_kick))), trunk, threads)  # kept if done
-    quiet_toml = dumps_case(replace(base, run=run))
-    quiet = starts.get(quiet_toml, str(Path(folder) / "margin-0.nc"))
-    start_job(quiet_toml, quiet, threads, trunk, monitor)
-    with open_result(quiet) as r:
-        trials["0"] = start_row(r, _analysed_from(r, settle, monitor), window)["mode"]
-    if is_whirl(trials["0"]):
-        return done(0.0, 0.0, 0.0)
+    run_trunk(dumps_case(_trunk_case(loads_case(base_toml), loads_case(run_toml).run, t_kick)), trunk,
+              threads)  # kept if done
 
     def whirls(f: float) -> bool:
         trials[f"{f:.6g}"] = _trial(base_toml, folder, run_toml, starts, trunk, t_kick, span, f, monitor, settle,
                                     window, threads)
         return is_whirl(trials[f"{f:.6g}"])
 
+    if whirls(0.0):  # the unkicked start whirls by itself
+        return done(0.0, 0.0, 0.0)
     if not whirls(high):
         return done(math.inf, high, math.inf)
     if whirls(low):
